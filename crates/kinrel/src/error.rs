@@ -1,0 +1,84 @@
+//! Typed errors of the library. Each variant carries the data that explains it, and its message
+//! says how to fix the input.
+
+use std::path::PathBuf;
+
+/// Every error the library reports.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A study or robot file is not valid TOML or does not have the expected shape.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What the parser said, with the line and column.
+        message: String,
+    },
+    /// A value in a study is out of its domain.
+    #[error("invalid `{field}`: {message}")]
+    Invalid {
+        /// Where the value sits in the study, e.g. `robot.joints[2].limits`.
+        field: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// A list of joint values has the wrong length.
+    #[error("expected {expected} joint values, found {found}: give one value per joint, comma-separated")]
+    JointCount {
+        /// The number of joints of the mechanism.
+        expected: usize,
+        /// The number of values given.
+        found: usize,
+    },
+    /// A joint value is outside its limits.
+    #[error("joint {joint} value {value} is outside its limits [{lower}, {upper}] (file units)")]
+    OutsideLimits {
+        /// The joint (1-based).
+        joint: usize,
+        /// The value given, in the file's units.
+        value: f64,
+        /// The lower limit, in the file's units.
+        lower: f64,
+        /// The upper limit, in the file's units.
+        upper: f64,
+    },
+    /// Inverse kinematics found no configuration within the joint limits.
+    #[error("target {target} is out of reach: {message}")]
+    Unreachable {
+        /// The target, as given.
+        target: String,
+        /// What the solver found (best residual, reach).
+        message: String,
+    },
+    /// A URDF file could not be turned into a chain.
+    #[error("URDF {path}: {message}")]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A configuration is singular where the method needs a regular one.
+    #[error("singular configuration: {message}")]
+    Singular {
+        /// Which matrix is singular and what to do.
+        message: String,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Shorthand for an [`Error::Invalid`].
+pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Invalid { field: field.into(), message: message.into() }
+}

@@ -1,0 +1,9 @@
+//! Manipulator models: serial chains from DH tables or URDF, their kinematics, and inverse
+//! kinematics.
+
+pub mod chain;
+pub mod dh;
+pub mod urdf;
+
+pub use chain::{Chain, Dexterity, Frames, JacobianKind, Joint, JointKind, LinkParameter, Site};
+pub use dh::{DhConvention, DhJoint, DhRow, chain_from_dh};

@@ -1,0 +1,82 @@
+//! Units of a study: lengths in metres or millimetres as given, angles in degrees or radians in
+//! files and radians inside. Conversion happens once, at validation, and once on output.
+
+use serde::{Deserialize, Serialize};
+
+/// The length unit of a study; lengths are kept in this unit inside the library too.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LengthUnit {
+    /// Metres.
+    #[serde(rename = "m")]
+    Metre,
+    /// Millimetres.
+    #[serde(rename = "mm")]
+    Millimetre,
+}
+
+impl LengthUnit {
+    /// How many of this unit make one metre.
+    pub fn per_metre(self) -> f64 {
+        match self {
+            Self::Metre => 1.0,
+            Self::Millimetre => 1000.0,
+        }
+    }
+    /// The unit's symbol as written in files.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Metre => "m",
+            Self::Millimetre => "mm",
+        }
+    }
+}
+
+/// The angle unit of a study's files; angles are radians inside the library.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AngleUnit {
+    /// Degrees.
+    #[serde(rename = "deg")]
+    Degree,
+    /// Radians.
+    #[serde(rename = "rad")]
+    Radian,
+}
+
+impl AngleUnit {
+    /// Converts a value in this unit to radians.
+    pub fn to_rad(self, v: f64) -> f64 {
+        match self {
+            Self::Degree => v.to_radians(),
+            Self::Radian => v,
+        }
+    }
+    /// Converts radians to this unit.
+    pub fn from_rad(self, v: f64) -> f64 {
+        match self {
+            Self::Degree => v.to_degrees(),
+            Self::Radian => v,
+        }
+    }
+    /// The unit's symbol as written in files.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Degree => "deg",
+            Self::Radian => "rad",
+        }
+    }
+}
+
+/// The pair of units of a study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Units {
+    /// Unit of lengths (and of prismatic joint values).
+    pub length: LengthUnit,
+    /// Unit of angles in files (and of revolute joint values).
+    pub angle: AngleUnit,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Self { length: LengthUnit::Metre, angle: AngleUnit::Radian }
+    }
+}
