@@ -1,0 +1,3 @@
+//! Benchmarks (filled in with the code they measure).
+
+fn main() {}
