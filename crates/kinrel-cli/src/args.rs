@@ -23,6 +23,55 @@ pub enum Command {
     Fk(FkArgs),
     /// Inverse kinematics: joint values that reach a position (and orientation).
     Ik(IkArgs),
+    /// The end-effector pose error at the nominal (modal/mean) inputs, and which inputs matter.
+    Error(ErrorArgs),
+}
+
+/// The error model of a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// First-order adjoint propagation (the papers' model).
+    Linear,
+    /// Exact perturbed forward kinematics.
+    Exact,
+}
+
+impl From<ModelArg> for kinrel::propagation::ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Linear => Self::Linear,
+            ModelArg::Exact => Self::Exact,
+        }
+    }
+}
+
+/// Where a command evaluates: a position (solved by inverse kinematics) or joint values.
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+pub struct Where {
+    /// End-effector (platform) position x,y,z in the length unit.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
+    pub position: Option<List>,
+    /// Joint values in the file's units (serial robots).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
+    pub q: Option<List>,
+}
+
+/// `kinrel error`.
+#[derive(Debug, Args)]
+pub struct ErrorArgs {
+    /// The study file.
+    pub study: PathBuf,
+    #[command(flatten)]
+    pub at: Where,
+    /// Error model (default linear).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Same as `--model exact`.
+    #[arg(long, conflicts_with = "model")]
+    pub exact: bool,
+    #[command(flatten)]
+    pub common: Common,
 }
 
 /// Options shared by every command.

@@ -1,3 +1,42 @@
-//! Benchmarks (filled in with the code they measure).
+//! Benchmarks of the pose-error models: the linear (adjoint) model of the fuzzy paper's 3R arm
+//! with its 15 clearance parameters and of the SOFM arm with 12 inputs, and exact perturbed FK of
+//! the SOFM arm.
 
-fn main() {}
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kinrel::propagation::exact::ExactModel;
+use kinrel::propagation::linear::LinearModel;
+use kinrel::propagation::{ErrorKind, PoseErrorModel};
+use kinrel::study::Study;
+
+fn load(name: &str) -> Study {
+    Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).expect("example loads")
+}
+
+fn propagation(c: &mut Criterion) {
+    let s3 = load("fuzzy-3r.toml");
+    let q3: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
+    let lin3 = LinearModel::new(&s3.robot.chain, &s3.inputs, &q3);
+    let x3 = s3.inputs.nominal();
+    assert_eq!(x3.len(), 15);
+    c.bench_function("linear dp 3R 15 clearance params (e_t)", |b| {
+        b.iter(|| ErrorKind::Translation.of(&lin3.pose_error(black_box(&x3))));
+    });
+
+    let s6 = load("sofm-6dof-normal.toml");
+    let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
+    let x6: Vec<f64> = s6.inputs.parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
+    assert_eq!(x6.len(), 12);
+    let lin6 = LinearModel::new(&s6.robot.chain, &s6.inputs, &q6);
+    c.bench_function("linear dp 6-DOF 12 inputs (e_t)", |b| {
+        b.iter(|| ErrorKind::Translation.of(&lin6.pose_error(black_box(&x6))));
+    });
+    let ex6 = ExactModel::new(&s6.robot.chain, &s6.inputs, &q6);
+    c.bench_function("exact perturbed FK 6-DOF 12 inputs (dp)", |b| b.iter(|| ex6.pose_error(black_box(&x6))));
+    c.bench_function("exact perturbed pose 6-DOF 12 inputs", |b| b.iter(|| ex6.perturbed_pose(black_box(&x6))));
+}
+
+criterion_group!(benches, propagation);
+criterion_main!(benches);

@@ -15,10 +15,13 @@
 //! Conventions: twists are `[δr; δt]`, rotation first; lengths are in the study's length unit,
 //! angles are radians inside the library and in the study's angle unit in files and results.
 
+pub mod analysis;
 pub mod error;
 pub mod mechanism;
+pub mod propagation;
 pub mod se3;
 pub mod study;
+pub mod uncertainty;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -43,6 +43,17 @@ pub fn exp_rotation(omega: &Vector3<f64>) -> UnitQuaternion<f64> {
 pub fn exp_twist(xi: &Twist) -> Iso3 {
     let w = Vector3::new(xi[0], xi[1], xi[2]);
     let v = Vector3::new(xi[3], xi[4], xi[5]);
+    // Fast exact paths: a pure translation, and a screw along the z axis (Rz(w) Tz(t)).
+    if w.x == 0.0 && w.y == 0.0 {
+        if w.z == 0.0 {
+            return Iso3::translation(v.x, v.y, v.z);
+        }
+        if v.x == 0.0 && v.y == 0.0 {
+            let (s, c) = (0.5 * w.z).sin_cos();
+            let r = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, 0.0, 0.0, s));
+            return Iso3::from_parts(Translation3::new(0.0, 0.0, v.z), r);
+        }
+    }
     let theta2 = w.norm_squared();
     let (c1, c2) = if theta2 < 1e-8 {
         // Taylor series: (1 − cos θ)/θ² = 1/2 − θ²/24 + θ⁴/720, (θ − sin θ)/θ³ = 1/6 − θ²/120.
@@ -117,6 +128,16 @@ mod tests {
         assert_relative_eq!(t.to_homogeneous(), rot_z(0.3).to_homogeneous(), epsilon = 1e-15);
         let t = exp_twist(&Twist::new(0.0, 0.0, 0.0, 1.0, 2.0, 3.0));
         assert_relative_eq!(t.translation.vector, Vector3::new(1.0, 2.0, 3.0), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn fast_paths_equal_the_general_exponential() {
+        // exp(ξ) = T⁻¹ exp(adj(T) ξ) T, where adj(T) ξ is a general twist (no fast path).
+        let t = Iso3::from_parts(Translation3::new(0.3, -0.2, 0.5), rpy(0.2, -0.4, 1.0));
+        for xi in [Twist::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.2), Twist::new(0.0, 0.0, 0.0, 0.1, -0.2, 0.3)] {
+            let general = t.inverse() * exp_twist(&(adjoint(&t) * xi)) * t;
+            assert_relative_eq!(exp_twist(&xi).to_homogeneous(), general.to_homogeneous(), epsilon = 1e-14);
+        }
     }
 
     #[test]

@@ -3,6 +3,9 @@
 //! Parse, then validate once: the numerics only ever see validated objects (a [`Chain`] in
 //! internal units, checked uncertain inputs, …). Unknown keys are errors everywhere.
 
+pub mod inputs;
+
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Translation3, Vector3};
@@ -11,8 +14,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result, invalid};
 use crate::mechanism::chain::{Chain, JointKind};
 use crate::mechanism::dh::{DhConvention, DhJoint, DhRow, chain_from_dh};
+use crate::propagation::inputs::Inputs;
 use crate::se3::{Iso3, rpy};
+use crate::uncertainty::UncertainSpec;
 use crate::units::{AngleUnit, LengthUnit, Units};
+use inputs::{ClearanceSpec, JointErrorSpec, Limit, LimitSpec};
 
 /// A DH row as written in a file (angles in the file's angle unit).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -45,7 +51,7 @@ pub struct JointSpec {
     #[serde(default)]
     pub theta: f64,
     /// `[lower, upper]` in the file's units (angle unit for revolute, length unit for prismatic).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact_array_opt::<_, 2>")]
     pub limits: Option<[f64; 2]>,
 }
 
@@ -55,10 +61,10 @@ pub struct JointSpec {
 #[serde(deny_unknown_fields)]
 pub struct TransformSpec {
     /// Translation `[x, y, z]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array::<_, 3>")]
     pub xyz: [f64; 3],
     /// Roll, pitch, yaw.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array::<_, 3>")]
     pub rpy: [f64; 3],
 }
 
@@ -107,7 +113,7 @@ pub struct AnalysisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// End-effector position `[x, y, z]` in the length unit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact_array_opt::<_, 3>")]
     pub position: Option<[f64; 3]>,
     /// Joint values in file units (in place of `position`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -127,6 +133,21 @@ pub struct StudySpec {
     /// Poses the study asks about.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub analysis: Vec<AnalysisSpec>,
+    /// Joint clearances.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<ClearanceSpec>,
+    /// Errors added to joint values.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_error: Option<JointErrorSpec>,
+    /// Deviations of DH parameters, keyed by parameter name (`a2`, `d4`, `alpha1`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_error: Option<BTreeMap<String, UncertainSpec>>,
+    /// The failure limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<LimitSpec>,
+    /// An identical-limb parallel manipulator whose limb is `[robot]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parallel: Option<crate::propagation::parallel::ParallelSpec>,
 }
 
 /// A validated robot: its chain and reference configuration (internal units).
@@ -165,8 +186,29 @@ pub struct Study {
     pub robot: Robot,
     /// Poses named by the study.
     pub analyses: Vec<Analysis>,
+    /// The uncertain inputs of the serial chain (empty when the study has none).
+    pub inputs: Inputs,
+    /// The failure limit, if the study sets one.
+    pub limit: Option<Limit>,
+    /// The parallel manipulator, if the study describes one.
+    pub parallel: Option<crate::propagation::parallel::Parallel>,
     /// The file as parsed, for echoing.
     pub spec: StudySpec,
+}
+
+/// Deserializes exactly `N` numbers (TOML's array reader would silently drop extra entries of a
+/// fixed-size array).
+pub(crate) fn exact_array<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::custom(format!("expected exactly {N} numbers, found {n}")))
+}
+
+/// [`exact_array`] for an optional field (use with `#[serde(default)]`).
+pub(crate) fn exact_array_opt<'de, D: serde::Deserializer<'de>, const N: usize>(
+    d: D,
+) -> Result<Option<[f64; N]>, D::Error> {
+    exact_array::<D, N>(d).map(Some)
 }
 
 fn read(path: &Path) -> Result<String> {
@@ -233,7 +275,29 @@ impl Study {
             };
             analyses.push(Analysis { name: a.name.clone().unwrap_or_else(|| format!("analysis {}", i + 1)), target });
         }
-        Ok(Self { path: path.to_owned(), robot, analyses, spec })
+        let limit = spec.limit.as_ref().map(|l| inputs::validate_limit(l, robot.chain.units)).transpose()?;
+        let parallel = spec
+            .parallel
+            .as_ref()
+            .map(|p| crate::propagation::parallel::validate(p, &robot.chain, spec.clearance.as_ref()))
+            .transpose()?;
+        let inputs = if parallel.is_some() {
+            if spec.joint_error.is_some() || spec.link_error.is_some() {
+                return Err(invalid(
+                    "parallel",
+                    "a parallel study takes its actuator errors in `parallel.actuator_error`; [joint_error] and [link_error] are for serial robots",
+                ));
+            }
+            Inputs::default()
+        } else {
+            inputs::validate_inputs(
+                &robot.chain,
+                spec.clearance.as_ref(),
+                spec.joint_error.as_ref(),
+                spec.link_error.as_ref(),
+            )?
+        };
+        Ok(Self { path: path.to_owned(), robot, analyses, inputs, limit, parallel, spec })
     }
 }
 
@@ -248,8 +312,11 @@ fn validate_row(field: &str, alpha: f64, a: f64, d: f64, theta: f64, angle: Angl
 
 /// Converts a file transform into an isometry in internal units.
 pub fn transform_from_spec(field: &str, t: &TransformSpec, angle: AngleUnit) -> Result<Iso3> {
-    for (k, &v) in t.xyz.iter().chain(&t.rpy).enumerate() {
-        finite(&format!("{field}[{k}]"), v)?;
+    for (k, &v) in t.xyz.iter().enumerate() {
+        finite(&format!("{field}.xyz[{k}]"), v)?;
+    }
+    for (k, &v) in t.rpy.iter().enumerate() {
+        finite(&format!("{field}.rpy[{k}]"), v)?;
     }
     let r = rpy(angle.to_rad(t.rpy[0]), angle.to_rad(t.rpy[1]), angle.to_rad(t.rpy[2]));
     Ok(Iso3::from_parts(Translation3::new(t.xyz[0], t.xyz[1], t.xyz[2]), r))

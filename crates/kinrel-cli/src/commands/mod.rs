@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+mod error;
 mod fk;
+mod ik;
 mod run;
 
 use crate::args::{Cli, Command};
@@ -10,6 +12,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(a) => run::run(&a),
         Command::Fk(a) => fk::run(&a),
-        Command::Ik(a) => anyhow::bail!("ik: {} is not available in this build", a.robot.display()),
+        Command::Error(a) => error::run(&a),
+        Command::Ik(a) => ik::run(&a),
     }
 }

@@ -3,7 +3,9 @@
 
 pub mod chain;
 pub mod dh;
+pub mod ik;
 pub mod urdf;
 
 pub use chain::{Chain, Dexterity, Frames, JacobianKind, Joint, JointKind, LinkParameter, Site};
 pub use dh::{DhConvention, DhJoint, DhRow, chain_from_dh};
+pub use ik::{IkOptions, IkSolution, IkTarget};

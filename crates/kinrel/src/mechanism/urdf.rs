@@ -110,14 +110,26 @@ pub fn chain_from_urdf_robot(
             None
         } else {
             let (lo, hi) = (j.limit.lower, j.limit.upper);
-            if !lo.is_finite() || !hi.is_finite() || lo > hi {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
                 return Err(urdf_error(
                     path,
                     format!("joint `{}` has limits [{lo}, {hi}]: write lower ≤ upper", j.name),
                 ));
             }
+            if lo == hi {
+                return Err(urdf_error(
+                    path,
+                    format!(
+                        "joint `{}` is {:?} but its limits are [{lo}, {hi}] (no <limit lower=… upper=…> given?): \
+                         give its limits, or make it `continuous` or `fixed`",
+                        j.name, j.joint_type
+                    ),
+                ));
+            }
             let s = if kind == JointKind::Prismatic { scale } else { 1.0 };
-            Some((lo * s, hi * s))
+            // URDF 1.2: an omitted lower/upper is no limit on that side (read as ∓∞). kinrel's
+            // limits are two-sided: a joint open on either side is taken as unlimited.
+            if lo.is_infinite() || hi.is_infinite() { None } else { Some((lo * s, hi * s)) }
         };
         joints.push(Joint {
             name: j.name.clone(),

@@ -1,0 +1,180 @@
+//! `kinrel error`: the pose error at the nominal inputs.
+
+use anyhow::{Context, bail};
+use kinrel::analysis::pose::{
+    ContributionBasis, PoseErrorReport, configuration_for, parallel_error, serial_error, to_file_units,
+};
+use kinrel::mechanism::chain::Dimension;
+use kinrel::propagation::parallel::Readings;
+use kinrel::propagation::{ErrorKind, ModelKind};
+use kinrel::study::Study;
+use kinrel::units::Units;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::args::ErrorArgs;
+use crate::output::{fmt_list, fmt_num, print_json};
+
+/// One input's contribution, file units.
+#[derive(Debug, Serialize)]
+struct ContributionOut {
+    name: String,
+    contribution: f64,
+}
+
+/// One uncertain input at its nominal value, file units.
+#[derive(Debug, Serialize)]
+struct InputOut {
+    name: String,
+    nominal: f64,
+    scale: f64,
+}
+
+/// The JSON document of `kinrel error`.
+#[derive(Debug, Serialize)]
+struct ErrorOut {
+    model: ModelKind,
+    /// Serial: the configuration used (file units); parallel: absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    q: Option<Vec<f64>>,
+    /// Parallel: each limb's configuration (file units).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limbs: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    readings: Option<Readings>,
+    position: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ik_residual: Option<f64>,
+    dp: [f64; 6],
+    e_t: f64,
+    e_r: f64,
+    response: ErrorKind,
+    contribution_basis: ContributionBasis,
+    contributions: Vec<ContributionOut>,
+    inputs: Vec<InputOut>,
+    length_unit: &'static str,
+    angle_unit: &'static str,
+}
+
+fn finish(
+    r: &PoseErrorReport,
+    units: Units,
+    params: &[kinrel::propagation::inputs::InputParameter],
+) -> (Vec<ContributionOut>, Vec<InputOut>, [f64; 6], f64) {
+    let resp_dim = match r.response {
+        ErrorKind::Translation => Dimension::Length,
+        ErrorKind::Rotation => Dimension::Angle,
+    };
+    let contributions = r
+        .contributions
+        .iter()
+        .map(|c| ContributionOut { name: c.name.clone(), contribution: to_file_units(units, resp_dim, c.value) })
+        .collect();
+    let inputs = params
+        .iter()
+        .map(|p| InputOut {
+            name: p.name.clone(),
+            nominal: to_file_units(units, p.dimension, p.value.nominal()),
+            scale: to_file_units(units, p.dimension, p.value.scale()),
+        })
+        .collect();
+    let a = |v: f64| units.angle.from_rad(v);
+    let dp = [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]];
+    (contributions, inputs, dp, a(r.e_r))
+}
+
+/// Runs `kinrel error`.
+pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
+    let study = Study::load(&a.study)?;
+    let model: ModelKind = if a.exact { ModelKind::Exact } else { a.model.map_or(ModelKind::Linear, Into::into) };
+    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
+    let chain = &study.robot.chain;
+    let units = chain.units;
+    let out = if let Some(par) = &study.parallel {
+        let Some(p) = &a.at.position else {
+            bail!("a parallel study is evaluated at a platform --position x,y,z, not at --q")
+        };
+        if p.0.len() != 3 {
+            bail!("--position takes three numbers x,y,z, found {}", p.0.len());
+        }
+        let p = Vector3::new(p.0[0], p.0[1], p.0[2]);
+        let (r, m) = parallel_error(par, &p, model, response)?;
+        let (contributions, inputs, dp, e_r) = finish(&r, units, &par.parameters);
+        ErrorOut {
+            model,
+            q: None,
+            limbs: Some(m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect()),
+            readings: Some(par.readings),
+            position: [p.x, p.y, p.z],
+            ik_residual: None,
+            dp,
+            e_t: r.e_t,
+            e_r,
+            response,
+            contribution_basis: r.basis,
+            contributions,
+            inputs,
+            length_unit: units.length.symbol(),
+            angle_unit: units.angle.symbol(),
+        }
+    } else {
+        let (q, ik_residual) = match (&a.at.position, &a.at.q) {
+            (Some(p), _) => {
+                if p.0.len() != 3 {
+                    bail!("--position takes three numbers x,y,z, found {}", p.0.len());
+                }
+                let (q, res) = configuration_for(chain, &study.robot.home, &Vector3::new(p.0[0], p.0[1], p.0[2]))?;
+                (q, Some(res))
+            }
+            (None, Some(q)) => {
+                let q = chain.q_from_file(&q.0).context("--q")?;
+                chain.check_limits(&q).context("--q")?;
+                (q, None)
+            }
+            (None, None) => bail!("give --position x,y,z or --q"),
+        };
+        let r = serial_error(chain, &study.inputs, &q, model, response);
+        let (contributions, inputs, dp, e_r) = finish(&r, units, &study.inputs.parameters);
+        let pos = chain.pose(&q).translation.vector;
+        ErrorOut {
+            model,
+            q: Some(chain.q_to_file(&q)),
+            limbs: None,
+            readings: None,
+            position: [pos.x, pos.y, pos.z],
+            ik_residual,
+            dp,
+            e_t: r.e_t,
+            e_r,
+            response,
+            contribution_basis: r.basis,
+            contributions,
+            inputs,
+            length_unit: units.length.symbol(),
+            angle_unit: units.angle.symbol(),
+        }
+    };
+    if a.common.json {
+        return print_json(&out);
+    }
+    if let Some(q) = &out.q {
+        println!("q        = {}", fmt_list(q));
+    }
+    if let Some(limbs) = &out.limbs {
+        for (i, q) in limbs.iter().enumerate() {
+            println!("limb {} q = {}", i + 1, fmt_list(q));
+        }
+    }
+    println!("position = {} {}", fmt_list(&out.position), out.length_unit);
+    println!("model    = {:?}", out.model);
+    println!("dp       = {} ([δr] {}, [δt] {})", fmt_list(&out.dp), out.angle_unit, out.length_unit);
+    println!("e_t      = {} {}", fmt_num(out.e_t), out.length_unit);
+    println!("e_r      = {} {}", fmt_num(out.e_r), out.angle_unit);
+    if !out.contributions.is_empty() {
+        println!("contributions ({:?}):", out.contribution_basis);
+        for c in &out.contributions {
+            println!("  {:<28} {}", c.name, fmt_num(c.contribution));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,724 @@
+//! Inverse kinematics of serial chains: joint values that put the end effector at a position, or at
+//! a full pose, within the joint limits.
+//!
+//! # Method
+//! Damped least squares on the analytic geometric Jacobian ([`Chain::jacobian_into`]): the step is
+//! `Δq = Jᵀ (J Jᵀ + μ I)⁻¹ e` (Wampler 1986, "Manipulator inverse kinematic solutions based on
+//! vector formulations and damped least-squares methods"; Nakamura & Hanafusa 1986, "Inverse
+//! kinematic solutions with singularity robustness for robot manipulator control"), which is the
+//! Levenberg–Marquardt step `(JᵀJ + μ I)⁻¹ Jᵀ e`; the smaller of the two linear systems is solved
+//! (task space, 3×3 or 6×6, unless the chain has fewer joints than the task has rows). The damping
+//! `μ` adapts by the gain ratio as in Nielsen 1999 ("Damping parameter in Marquardt's method",
+//! IMM-REP-1999-05; Madsen, Nielsen & Tingleff 2004, Algorithm 3.16).
+//!
+//! - Position-only targets use the translational rows of the Jacobian; full poses add the rotation
+//!   error `log(R_target Rᵀ)` ([`crate::se3::log_rotation`]), multiplied by the chain's
+//!   [`reach`](Chain::reach) so that both parts are lengths and weigh alike.
+//! - Joint limits: every step is projected onto the limits (a revolute joint first turns by whole
+//!   turns, which leave the pose alone, if that brings it inside), and a joint at a limit whose
+//!   descent direction points outward is held there for that step (a simple active set).
+//!   Continuous joints (revolute without limits) are wrapped to (−π, π] in the results.
+//! - A few undamped Gauss–Newton steps polish each run, so that converged solutions meet
+//!   [`POSITION_TOLERANCE`] and [`ROTATION_TOLERANCE`].
+//! - Several starts: the warm start (if any), the zero configuration moved into the limits, then
+//!   deterministic pseudo-random configurations within the limits (ChaCha8 seeded by
+//!   [`IkOptions::seed`]); every distinct converged solution is returned.
+//!
+//! # Limits
+//! A local method: a multi-start search finds solutions with high probability, not certainty, and
+//! for redundant tasks (more joints than task rows) it returns a sample of the solution set.
+
+use nalgebra::{Matrix3, Matrix6xX, Rotation3, UnitQuaternion, Vector3, Vector6};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::{PI, TAU};
+use std::fmt::Write as _;
+
+use super::chain::{Chain, JointKind};
+use crate::error::{Error, Result, invalid};
+use crate::se3::{Iso3, log_rotation};
+
+/// Default number of starts of the multi-start search.
+pub const DEFAULT_STARTS: usize = 16;
+/// Default maximum number of damped iterations per start.
+pub const DEFAULT_MAX_ITERATIONS: usize = 100;
+/// Default seed of the pseudo-random starts.
+pub const DEFAULT_SEED: u64 = 0x6b69_6e72_656c; // "kinrel"
+/// Converged: position residual ≤ this × [`Chain::reach`] (length unit).
+pub const POSITION_TOLERANCE: f64 = 1e-10;
+/// Converged (full pose): rotation residual ≤ this, radians.
+pub const ROTATION_TOLERANCE: f64 = 1e-10;
+/// Two solutions are distinct when some joint differs by more than this (radians or length unit;
+/// continuous joints compared modulo 2π).
+pub const DISTINCT_TOLERANCE: f64 = 1e-6;
+/// Joint values are compared at this resolution when solutions are sorted lexicographically.
+pub const SORT_RESOLUTION: f64 = 1e-9;
+/// Initial damping `μ₀ = τ · max diag(JᵀJ)` (Nielsen's τ).
+pub const INITIAL_DAMPING: f64 = 1e-3;
+/// A run stops when the damping exceeds this × max diag(JᵀJ): no step decreases the error.
+pub const MAX_DAMPING: f64 = 1e12;
+/// A run stops when a step moves the joints by less than this (relative to ‖q‖ + this).
+pub const MIN_STEP: f64 = 1e-12;
+/// A run stops when the error has not fallen below this fraction of its value
+/// [`STALL_ITERATIONS`] iterations before: it crawls towards a local minimum.
+pub const STALL_RATIO: f64 = 0.9;
+/// The window of the stall test.
+pub const STALL_ITERATIONS: usize = 10;
+/// Number of undamped Gauss–Newton steps that polish a run.
+pub const POLISH_STEPS: usize = 4;
+/// How far a matrix given as an orientation may be from a rotation (`RᵀR = I`, `det R = +1`).
+pub const ROTATION_MATRIX_TOLERANCE: f64 = 1e-6;
+/// The tiny relative damping of the polishing steps (keeps the system definite at singularities).
+const POLISH_DAMPING: f64 = 1e-14;
+/// A Cholesky pivot below this × the largest diagonal entry means a singular system.
+const PIVOT_FLOOR: f64 = 1e-15;
+
+/// An orientation in the base frame (a unit quaternion).
+pub type Orientation = UnitQuaternion<f64>;
+
+/// What the end effector must reach, in internal units (the chain's length unit, radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkTarget {
+    /// End-effector position in the base (world) frame, length unit.
+    pub position: Vector3<f64>,
+    /// End-effector orientation in the base frame; `None` for a position-only target.
+    pub orientation: Option<Orientation>,
+}
+
+impl IkTarget {
+    /// A position-only target.
+    pub fn position(position: Vector3<f64>) -> Self {
+        Self { position, orientation: None }
+    }
+
+    /// A position-only target from coordinates `[x, y, z]`.
+    pub fn at(position: [f64; 3]) -> Self {
+        Self::position(Vector3::from(position))
+    }
+
+    /// The same position with an orientation.
+    pub fn with_orientation(self, orientation: Orientation) -> Self {
+        Self { orientation: Some(orientation), ..self }
+    }
+
+    /// A full-pose target: the position and orientation of `pose`.
+    pub fn pose(pose: &Iso3) -> Self {
+        Self { position: pose.translation.vector, orientation: Some(pose.rotation) }
+    }
+}
+
+/// Settings of [`solve`]; [`Default`] gives the named defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkOptions {
+    /// Number of starts, the warm start and the zero configuration included (≥ 1).
+    pub starts: usize,
+    /// Maximum number of damped iterations per start (≥ 1).
+    pub max_iterations: usize,
+    /// Seed of the pseudo-random starts; the same seed gives the same solutions.
+    pub seed: u64,
+    /// Warm start (internal units), tried first and moved into the limits; solutions are then
+    /// sorted by their distance to it.
+    pub from: Option<Vec<f64>>,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        Self { starts: DEFAULT_STARTS, max_iterations: DEFAULT_MAX_ITERATIONS, seed: DEFAULT_SEED, from: None }
+    }
+}
+
+/// One solution of the inverse kinematics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolution {
+    /// Joint values, internal units, within the limits; continuous joints in (−π, π].
+    pub q: Vec<f64>,
+    /// Distance between the reached and the target position, length unit.
+    pub residual: f64,
+    /// Angle of the rotation between the reached and the target orientation, radians (`None` for
+    /// a position-only target).
+    pub rotation_residual: Option<f64>,
+    /// Whether the residuals meet [`POSITION_TOLERANCE`] (× reach) and [`ROTATION_TOLERANCE`];
+    /// always true for the solutions [`solve`] returns.
+    pub converged: bool,
+    /// Damped iterations the run took (accepted and rejected steps, polishing excluded).
+    pub iterations: usize,
+    /// The start that found it (0-based, in the order described at [`solve`]).
+    pub start: usize,
+}
+
+/// Solves the inverse kinematics of `chain` for `target` by multi-start damped least squares (see
+/// the module documentation for the method and its references).
+///
+/// Starts, in order: `opts.from` (if given), the zero configuration moved into the limits, then
+/// pseudo-random configurations drawn uniformly within the limits (continuous joints in [−π, π],
+/// prismatic joints without limits in [−reach, reach]), `opts.starts` in all.
+///
+/// Returns every distinct converged solution within the limits, sorted by distance to
+/// `opts.from` when a warm start is given (Euclidean in internal units, continuous joints modulo
+/// 2π), otherwise lexicographically by joint values (compared at [`SORT_RESOLUTION`]).
+///
+/// # Errors
+/// [`Error::Invalid`] for a non-finite target or zero starts/iterations, [`Error::JointCount`] or
+/// [`Error::Invalid`] for a bad warm start, and [`Error::Unreachable`] when no start converges:
+/// the target lies outside the workspace reachable within the joint limits.
+pub fn solve(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<Vec<IkSolution>> {
+    validate(chain, target, opts)?;
+    let problem = Problem::new(chain, target);
+    if let Some(err) = problem.out_of_sphere() {
+        return Err(err);
+    }
+    let n = chain.dof();
+    let mut work = Work::new(n);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let mut found: Vec<IkSolution> = Vec::new();
+    let mut best: Option<Outcome> = None;
+    for start in 0..opts.starts {
+        match (start, &opts.from) {
+            (0, Some(from)) => work.q.copy_from_slice(from),
+            (0, None) | (1, Some(_)) => work.q.fill(0.0),
+            _ => {
+                for (v, j) in work.q.iter_mut().zip(&chain.joints) {
+                    let u: f64 = rng.random::<f64>();
+                    *v = match (j.limits, j.kind) {
+                        (Some((lo, hi)), _) => lo + u * (hi - lo),
+                        (None, JointKind::Revolute) => PI * (2.0 * u - 1.0),
+                        (None, JointKind::Prismatic) => problem.reach * (2.0 * u - 1.0),
+                    };
+                }
+            }
+        }
+        let outcome = problem.run(&mut work, opts.max_iterations);
+        if outcome.converged {
+            problem.wrap(&mut work.q);
+            if chain.check_limits(&work.q).is_ok() && found.iter().all(|s| !problem.same(&s.q, &work.q)) {
+                found.push(IkSolution {
+                    q: work.q.clone(),
+                    residual: outcome.position,
+                    rotation_residual: outcome.rotation,
+                    converged: true,
+                    iterations: outcome.iterations,
+                    start,
+                });
+            }
+        }
+        if best.as_ref().is_none_or(|b| outcome.cost < b.cost) {
+            best = Some(outcome);
+        }
+    }
+    if found.is_empty() {
+        return Err(problem.unreachable(opts.starts, best.as_ref()));
+    }
+    match &opts.from {
+        Some(from) => {
+            found.sort_by(|a, b| {
+                problem.distance(&a.q, from).total_cmp(&problem.distance(&b.q, from)).then_with(|| lex(&a.q, &b.q))
+            });
+        }
+        None => found.sort_by(|a, b| lex(&a.q, &b.q)),
+    }
+    Ok(found)
+}
+
+/// The solution reached from `from`, for following a path: a single run from the warm start,
+/// which for `from` near a solution lands on that nearby solution; if that run does not
+/// converge, the nearest solution of a full default multi-start search ([`solve`] with `from`).
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_nearest(chain: &Chain, target: &IkTarget, from: &[f64]) -> Result<IkSolution> {
+    let quick = IkOptions { starts: 1, from: Some(from.to_vec()), ..IkOptions::default() };
+    match solve(chain, target, &quick) {
+        Ok(mut s) => Ok(s.swap_remove(0)),
+        Err(Error::Unreachable { .. }) => {
+            let full = IkOptions { from: Some(from.to_vec()), ..IkOptions::default() };
+            solve(chain, target, &full).map(|mut s| s.swap_remove(0))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The rotation of a 3×3 matrix given by rows, checked: `RᵀR = I` and `det R = +1` within
+/// [`ROTATION_MATRIX_TOLERANCE`], then made exactly orthonormal.
+///
+/// # Errors
+/// [`Error::Invalid`] (field `orientation`) for non-finite entries or a matrix that is not a
+/// rotation, with the size of the defect.
+pub fn orientation_from_matrix(rows: [[f64; 3]; 3]) -> Result<Orientation> {
+    if rows.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(invalid("orientation", "the rotation matrix must be finite numbers"));
+    }
+    let m = Matrix3::from_fn(|r, c| rows[r][c]);
+    let orthogonality = (m.transpose() * m - Matrix3::identity()).abs().max();
+    let det = m.determinant();
+    if orthogonality > ROTATION_MATRIX_TOLERANCE || (det - 1.0).abs() > ROTATION_MATRIX_TOLERANCE {
+        return Err(invalid(
+            "orientation",
+            format!(
+                "the matrix is not a rotation: max |RᵀR − I| = {orthogonality:.3e}, det = {det:.6}; give an \
+                 orthonormal matrix with det +1 (within {ROTATION_MATRIX_TOLERANCE:e}), by rows"
+            ),
+        ));
+    }
+    Ok(UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&m)))
+}
+
+fn validate(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<()> {
+    if let Some(k) = target.position.iter().position(|v| !v.is_finite()) {
+        return Err(invalid(format!("target.position[{k}]"), "the target position must be finite numbers"));
+    }
+    if let Some(r) = &target.orientation
+        && r.coords.iter().any(|v| !v.is_finite())
+    {
+        return Err(invalid("target.orientation", "the target orientation must be finite numbers"));
+    }
+    if opts.starts == 0 {
+        return Err(invalid("starts", "the inverse kinematics needs at least one start"));
+    }
+    if opts.max_iterations == 0 {
+        return Err(invalid("max_iterations", "the inverse kinematics needs at least one iteration per start"));
+    }
+    if let Some(from) = &opts.from {
+        chain.check_q(from)?;
+    }
+    Ok(())
+}
+
+/// Lexicographic order of joint values rounded to [`SORT_RESOLUTION`], so that round-off does not
+/// decide the order of solutions that share a joint value.
+fn lex(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
+    let key = |v: f64| (v / SORT_RESOLUTION).round();
+    a.iter().zip(b).map(|(&x, &y)| key(x).total_cmp(&key(y))).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+}
+
+/// An angle wrapped to (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    let r = a.rem_euclid(TAU);
+    if r > PI { r - TAU } else { r }
+}
+
+/// Buffers of one solve, allocated once and reused by every start and iteration.
+struct Work {
+    jac: Matrix6xX<f64>,
+    q: Vec<f64>,
+    trial: Vec<f64>,
+    step: Vec<f64>,
+    gradient: Vec<f64>,
+    frozen: Vec<bool>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        Self {
+            jac: Matrix6xX::zeros(n),
+            q: vec![0.0; n],
+            trial: vec![0.0; n],
+            step: vec![0.0; n],
+            gradient: vec![0.0; n],
+            frozen: vec![false; n],
+        }
+    }
+}
+
+/// The result of one run (the configuration stays in [`Work::q`]).
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    cost: f64,
+    position: f64,
+    rotation: Option<f64>,
+    converged: bool,
+    iterations: usize,
+}
+
+/// A validated problem: the chain, the target and the scales derived from them.
+struct Problem<'a> {
+    chain: &'a Chain,
+    target: IkTarget,
+    /// The chain's reach: weight of the rotation rows, scale of the position tolerance.
+    reach: f64,
+    /// First task row used: 0 for a full pose (`[ω; v]`), 3 for a position (`v`).
+    row0: usize,
+}
+
+impl<'a> Problem<'a> {
+    fn new(chain: &'a Chain, target: &IkTarget) -> Self {
+        let row0 = if target.orientation.is_some() { 0 } else { 3 };
+        Self { chain, target: *target, reach: chain.reach(), row0 }
+    }
+
+    /// The error `e = [reach · log(R_target Rᵀ); p_target − p]` at `q` (rotation rows zero for a
+    /// position-only target).
+    fn error(&self, q: &[f64]) -> Vector6<f64> {
+        let t = self.chain.pose(q);
+        let dp = self.target.position - t.translation.vector;
+        let dr = match &self.target.orientation {
+            Some(r) => log_rotation(&(r * t.rotation.inverse())) * self.reach,
+            None => Vector3::zeros(),
+        };
+        Vector6::new(dr.x, dr.y, dr.z, dp.x, dp.y, dp.z)
+    }
+
+    fn residuals(&self, e: &Vector6<f64>) -> (f64, Option<f64>) {
+        let position = e.fixed_rows::<3>(3).norm();
+        let rotation = self.target.orientation.map(|_| e.fixed_rows::<3>(0).norm() / self.reach);
+        (position, rotation)
+    }
+
+    fn is_converged(&self, e: &Vector6<f64>) -> bool {
+        let (p, r) = self.residuals(e);
+        p <= POSITION_TOLERANCE * self.reach && r.is_none_or(|r| r <= ROTATION_TOLERANCE)
+    }
+
+    /// The geometric Jacobian at `q`, rotation rows scaled by the reach.
+    fn jacobian(&self, q: &[f64], jac: &mut Matrix6xX<f64>) {
+        self.chain.jacobian_into(q, jac);
+        if self.row0 == 0 {
+            jac.fixed_rows_mut::<3>(0).scale_mut(self.reach);
+        }
+    }
+
+    /// Moves `q` into the joint limits: a revolute joint outside them first turns by whole turns
+    /// (same pose) into them if it can, else goes to the nearer limit around the circle; a
+    /// prismatic joint is clamped.
+    fn clamp(&self, q: &mut [f64]) {
+        for (v, j) in q.iter_mut().zip(&self.chain.joints) {
+            if let Some((lo, hi)) = j.limits
+                && !(lo..=hi).contains(v)
+            {
+                *v = match j.kind {
+                    JointKind::Revolute => {
+                        let r = lo + (*v - lo).rem_euclid(TAU);
+                        if r <= hi {
+                            r
+                        } else if r - hi <= lo + TAU - r {
+                            hi
+                        } else {
+                            lo
+                        }
+                    }
+                    JointKind::Prismatic => v.clamp(lo, hi),
+                };
+            }
+        }
+    }
+
+    /// The step from `a` to `b`, joint by joint, revolute joints modulo 2π (the pose is periodic
+    /// in them, so this is the step the linear model sees).
+    fn step_between(&self, a: &[f64], b: &[f64], step: &mut [f64]) {
+        for (((h, &x), &y), j) in step.iter_mut().zip(a).zip(b).zip(&self.chain.joints) {
+            *h = if j.kind == JointKind::Revolute { wrap_angle(y - x) } else { y - x };
+        }
+    }
+
+    /// Wraps continuous joints to (−π, π].
+    fn wrap(&self, q: &mut [f64]) {
+        for (v, j) in q.iter_mut().zip(&self.chain.joints) {
+            if j.limits.is_none() && j.kind == JointKind::Revolute {
+                *v = wrap_angle(*v);
+            }
+        }
+    }
+
+    /// The difference of joint `i`'s values, modulo 2π for continuous joints.
+    fn joint_difference(&self, i: usize, a: f64, b: f64) -> f64 {
+        let j = &self.chain.joints[i];
+        if j.limits.is_none() && j.kind == JointKind::Revolute { wrap_angle(a - b) } else { a - b }
+    }
+
+    fn same(&self, a: &[f64], b: &[f64]) -> bool {
+        a.iter().zip(b).enumerate().all(|(i, (&x, &y))| self.joint_difference(i, x, y).abs() <= DISTINCT_TOLERANCE)
+    }
+
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).enumerate().map(|(i, (&x, &y))| self.joint_difference(i, x, y).powi(2)).sum::<f64>().sqrt()
+    }
+
+    /// Cheap refusal of a target farther from the base than the reach (valid only when every
+    /// prismatic joint has limits, since the reach bounds the distance only then).
+    fn out_of_sphere(&self) -> Option<Error> {
+        let bounded = self.chain.joints.iter().all(|j| j.kind == JointKind::Revolute || j.limits.is_some());
+        let distance = (self.target.position - self.chain.base.translation.vector).norm();
+        let unit = self.chain.units.length.symbol();
+        (bounded && distance > self.reach * (1.0 + 1e-9)).then(|| Error::Unreachable {
+            target: self.describe_target(),
+            message: format!(
+                "it is {} {unit} from the base, farther than the chain's reach of at most {} {unit}: the target \
+                 lies outside the reachable workspace; move it closer",
+                short(distance),
+                short(self.reach)
+            ),
+        })
+    }
+
+    fn describe_target(&self) -> String {
+        let p = self.target.position;
+        let unit = self.chain.units.length.symbol();
+        let mut s = format!("position [{}, {}, {}] {unit}", short(p.x), short(p.y), short(p.z));
+        if let Some(r) = &self.target.orientation {
+            let (roll, pitch, yaw) = r.euler_angles();
+            let a = self.chain.units.angle;
+            let _ = write!(
+                s,
+                " with orientation rpy [{}, {}, {}] {}",
+                short(a.from_rad(roll)),
+                short(a.from_rad(pitch)),
+                short(a.from_rad(yaw)),
+                a.symbol()
+            );
+        }
+        s
+    }
+
+    fn unreachable(&self, starts: usize, best: Option<&Outcome>) -> Error {
+        let unit = self.chain.units.length.symbol();
+        let best = best.map_or_else(String::new, |b| {
+            let rot = b.rotation.map_or_else(String::new, |r| format!(", rotation residual {r:.3e} rad"));
+            format!("best position residual {:.3e} {unit}{rot}; ", b.position)
+        });
+        Error::Unreachable {
+            target: self.describe_target(),
+            message: format!(
+                "none of {starts} starts converged within the joint limits ({best}the chain reaches at most {} {unit} \
+                 from its base): the target lies outside the workspace reachable within the joint limits; move it or \
+                 widen the limits",
+                short(self.reach)
+            ),
+        }
+    }
+
+    /// One damped least-squares run from `work.q` (moved into the limits first), then polishing.
+    /// Leaves the final configuration in `work.q`.
+    fn run(&self, work: &mut Work, max_iterations: usize) -> Outcome {
+        self.clamp(&mut work.q);
+        let mut e = self.error(&work.q);
+        let mut cost = 0.5 * e.norm_squared();
+        self.jacobian(&work.q, &mut work.jac);
+        let diag = self.max_diagonal(&work.jac);
+        let mut mu = (INITIAL_DAMPING * diag).max(f64::MIN_POSITIVE);
+        let mut nu = 2.0;
+        let mut iterations = 0;
+        let mut stall_cost = cost;
+        let mut converged = self.is_converged(&e);
+        while !converged && iterations < max_iterations {
+            iterations += 1;
+            self.freeze(work, &e);
+            if !self.step(work, &e, mu) {
+                mu *= nu;
+                nu *= 2.0;
+                continue;
+            }
+            for ((t, &q), &h) in work.trial.iter_mut().zip(&work.q).zip(&work.step) {
+                *t = q + h;
+            }
+            self.clamp(&mut work.trial);
+            self.step_between(&work.q, &work.trial, &mut work.step);
+            let moved = work.step.iter().map(|h| h * h).sum::<f64>().sqrt();
+            let size = work.q.iter().map(|q| q * q).sum::<f64>().sqrt();
+            if moved <= MIN_STEP * (size + MIN_STEP) {
+                break;
+            }
+            let e_new = self.error(&work.trial);
+            let cost_new = 0.5 * e_new.norm_squared();
+            let predicted = self.predicted_decrease(work, &e);
+            let rho = if predicted > 0.0 { (cost - cost_new) / predicted } else { -1.0 };
+            if rho > 0.0 && cost_new < cost {
+                std::mem::swap(&mut work.q, &mut work.trial);
+                e = e_new;
+                cost = cost_new;
+                self.jacobian(&work.q, &mut work.jac);
+                mu *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                nu = 2.0;
+                converged = self.is_converged(&e);
+            } else {
+                mu *= nu;
+                nu *= 2.0;
+                if mu > MAX_DAMPING * diag.max(f64::MIN_POSITIVE) {
+                    break;
+                }
+            }
+            if iterations.is_multiple_of(STALL_ITERATIONS) {
+                if cost > STALL_RATIO * stall_cost {
+                    break;
+                }
+                stall_cost = cost;
+            }
+        }
+        // Polish: undamped Gauss–Newton steps, each kept only if it lowers the error.
+        for _ in 0..POLISH_STEPS {
+            if cost == 0.0 {
+                break;
+            }
+            self.freeze(work, &e);
+            let mu = POLISH_DAMPING * self.max_diagonal(&work.jac);
+            if !self.step(work, &e, mu) {
+                break;
+            }
+            for ((t, &q), &h) in work.trial.iter_mut().zip(&work.q).zip(&work.step) {
+                *t = q + h;
+            }
+            self.clamp(&mut work.trial);
+            let e_new = self.error(&work.trial);
+            let cost_new = 0.5 * e_new.norm_squared();
+            if cost_new >= cost {
+                break;
+            }
+            std::mem::swap(&mut work.q, &mut work.trial);
+            e = e_new;
+            cost = cost_new;
+            self.jacobian(&work.q, &mut work.jac);
+        }
+        let (position, rotation) = self.residuals(&e);
+        Outcome { cost, position, rotation, converged: self.is_converged(&e), iterations }
+    }
+
+    /// The largest diagonal entry of `JᵀJ` over the task rows.
+    fn max_diagonal(&self, jac: &Matrix6xX<f64>) -> f64 {
+        jac.column_iter().map(|c| c.rows_range(self.row0..).norm_squared()).fold(0.0, f64::max)
+    }
+
+    /// The gradient `g = Jᵀe` and the joints held at a limit this step (at the limit, with the
+    /// descent direction `g` pointing out of it).
+    fn freeze(&self, work: &mut Work, e: &Vector6<f64>) {
+        let er = e.rows_range(self.row0..);
+        for (c, j) in self.chain.joints.iter().enumerate() {
+            let g = work.jac.column(c).rows_range(self.row0..).dot(&er);
+            work.gradient[c] = g;
+            let q = work.q[c];
+            // a revolute joint whose limits span a full turn never blocks: it turns over instead
+            work.frozen[c] = j.limits.is_some_and(|(lo, hi)| {
+                !(j.kind == JointKind::Revolute && hi - lo >= TAU) && ((q <= lo && g < 0.0) || (q >= hi && g > 0.0))
+            });
+        }
+    }
+
+    /// The damped step `Δq = Jᵀ (J Jᵀ + μ I)⁻¹ e = (JᵀJ + μ I)⁻¹ Jᵀ e` over the free joints, into
+    /// `work.step`, solving the smaller system. False if the system is singular.
+    fn step(&self, work: &mut Work, e: &Vector6<f64>, mu: f64) -> bool {
+        let r0 = self.row0;
+        let m = 6 - r0;
+        let n = self.chain.dof();
+        let jac = &work.jac;
+        let mut a = [[0.0f64; 6]; 6];
+        let mut b = [0.0f64; 6];
+        if m <= n {
+            // task space: (J Jᵀ + μ I) y = e, Δq = Jᵀ y
+            for c in (0..n).filter(|&c| !work.frozen[c]) {
+                let col = jac.column(c);
+                for i in 0..m {
+                    let ji = col[r0 + i];
+                    for (k, aik) in a[i].iter_mut().enumerate().take(i + 1) {
+                        *aik += ji * col[r0 + k];
+                    }
+                }
+            }
+            for i in 0..m {
+                a[i][i] += mu;
+                b[i] = e[r0 + i];
+            }
+            if !cholesky_solve(&mut a, &mut b, m) {
+                return false;
+            }
+            for (c, h) in work.step.iter_mut().enumerate() {
+                *h = if work.frozen[c] {
+                    0.0
+                } else {
+                    let col = jac.column(c);
+                    (0..m).map(|i| col[r0 + i] * b[i]).sum()
+                };
+            }
+        } else {
+            // joint space (fewer joints than task rows): (JᵀJ + μ I) Δq = Jᵀ e
+            for p in 0..n {
+                if work.frozen[p] {
+                    a[p][p] = 1.0;
+                    continue;
+                }
+                let cp = jac.column(p);
+                for k in (0..=p).filter(|&k| !work.frozen[k]) {
+                    a[p][k] = cp.rows_range(r0..).dot(&jac.column(k).rows_range(r0..));
+                }
+                a[p][p] += mu;
+                b[p] = work.gradient[p];
+            }
+            if !cholesky_solve(&mut a, &mut b, n) {
+                return false;
+            }
+            work.step.copy_from_slice(&b[..n]);
+        }
+        work.step.iter().all(|h| h.is_finite())
+    }
+
+    /// The decrease `L(0) − L(h) = eᵀ(J h) − ½‖J h‖²` the linear model predicts for `work.step`.
+    fn predicted_decrease(&self, work: &Work, e: &Vector6<f64>) -> f64 {
+        let mut jh = Vector6::zeros();
+        for (c, &h) in work.step.iter().enumerate() {
+            jh.axpy(h, &work.jac.column(c), 1.0);
+        }
+        let (jh, er) = (jh.rows_range(self.row0..), e.rows_range(self.row0..));
+        er.dot(&jh) - 0.5 * jh.norm_squared()
+    }
+}
+
+/// Solves the symmetric positive definite `k×k` system `A x = b` (lower triangle of `a` read) in
+/// place by Cholesky; false if a pivot is not clearly positive.
+fn cholesky_solve(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], k: usize) -> bool {
+    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>();
+    let scale = (0..k).map(|i| a[i][i]).fold(0.0, f64::max);
+    for j in 0..k {
+        let row = a[j];
+        let d = row[j] - dot(&row[..j], &row[..j]);
+        if d.is_nan() || d <= PIVOT_FLOOR * scale {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j][j] = d;
+        for ai in &mut a[j + 1..k] {
+            ai[j] = (ai[j] - dot(&ai[..j], &row[..j])) / d;
+        }
+    }
+    for i in 0..k {
+        b[i] = (b[i] - dot(&a[i][..i], &b[..i])) / a[i][i];
+    }
+    for i in (0..k).rev() {
+        let s: f64 = (i + 1..k).map(|p| a[p][i] * b[p]).sum();
+        b[i] = (b[i] - s) / a[i][i];
+    }
+    true
+}
+
+/// A number with 6 significant digits for messages.
+fn short(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
+    if s == "-0" { "0".to_owned() } else { s.to_owned() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_is_half_open() {
+        let pi = std::f64::consts::PI;
+        assert_eq!(wrap_angle(pi), pi);
+        assert!((wrap_angle(-pi) - pi).abs() < 1e-15);
+        assert!((wrap_angle(3.0 * pi + 0.1) - (-pi + 0.1)).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.0), 0.0);
+    }
+
+    #[test]
+    fn cholesky_solves_spd_and_refuses_singular() {
+        let mut a = [[0.0; 6]; 6];
+        a[0][0] = 4.0;
+        a[1][0] = 2.0;
+        a[1][1] = 3.0;
+        let mut b = [2.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(cholesky_solve(&mut a, &mut b, 2));
+        // [[4,2],[2,3]] x = [2,1] → x = [0.5, 0]
+        assert!((b[0] - 0.5).abs() < 1e-15 && b[1].abs() < 1e-15);
+        let mut s = [[0.0; 6]; 6];
+        s[0][0] = 1.0;
+        s[1][0] = 1.0;
+        s[1][1] = 1.0;
+        assert!(!cholesky_solve(&mut s, &mut [1.0; 6], 2));
+    }
+}

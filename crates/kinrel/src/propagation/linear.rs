@@ -1,0 +1,112 @@
+//! First-order pose-error propagation by adjoint maps (fuzzy paper §3.2.1, Eqs. 6–9).
+//!
+//! A screw `δe` acting in a frame F (pose `(R_F, p_F)` in the base) moves the end-effector origin
+//! `p_e` by, to first order, `δr = R_F δr_F` and `δt = R_F δt_F + (R_F δr_F) × (p_e − p_F)`: the
+//! 6×6 map `A_F = [[R_F, 0], [−[p_e − p_F]× R_F, R_F]]`, which equals
+//! `blockdiag(R_0n, R_0n) · Π adj(S_k)⁻¹` of Eqs. 6–8 with the screw placed right after `S_j`
+//! (see CONVENTIONS, "Where the screw lives").
+
+use nalgebra::{Matrix6, Matrix6xX};
+
+use super::PoseErrorModel;
+use super::inputs::{Inputs, JointClearance, Slot};
+use crate::mechanism::chain::{Chain, Frames};
+use crate::se3::{Iso3, Twist, skew};
+
+/// The map `A_F` of a screw in frame `f` to the end-effector pose error at `p_e`, base frame.
+pub fn screw_map(f: &Iso3, p_e: &nalgebra::Vector3<f64>) -> Matrix6<f64> {
+    let r = f.rotation.to_rotation_matrix().into_inner();
+    let d = p_e - f.translation.vector;
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&d) * r));
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&r);
+    m
+}
+
+/// One joint's clearance with its precomputed map.
+#[derive(Debug, Clone)]
+struct ClearanceMap {
+    map: Matrix6<f64>,
+    clearance: JointClearance,
+}
+
+/// The linear pose-error model of a serial chain at one configuration.
+#[derive(Debug, Clone)]
+pub struct LinearModel {
+    dim: usize,
+    constant: Twist,
+    columns: Vec<(usize, Twist)>,
+    clearances: Vec<ClearanceMap>,
+}
+
+impl LinearModel {
+    /// Precomputes the model of `chain` with `inputs` at configuration `q` (internal units).
+    pub fn new(chain: &Chain, inputs: &Inputs, q: &[f64]) -> Self {
+        let frames = chain.frames(q);
+        Self::from_frames(&frames, inputs, &Iso3::identity())
+    }
+
+    /// Precomputes the model from the chain's frames; `outer` maps the chain's base frame into
+    /// the frame results are given in (identity for a serial robot, a limb's base for a limb).
+    pub fn from_frames(frames: &Frames, inputs: &Inputs, outer: &Iso3) -> Self {
+        let p_e = (outer * frames.end_effector).translation.vector;
+        let mut constant = Twist::zeros();
+        let mut columns = Vec::new();
+        for t in &inputs.terms {
+            let col = screw_map(&(outer * frames.site(t.site)), &p_e) * t.twist;
+            match t.slot {
+                Slot::Param(i) => columns.push((i, col)),
+                Slot::Const(v) => constant += col * v,
+            }
+        }
+        let mut clearances = Vec::new();
+        for c in &inputs.clearances {
+            let map = screw_map(&(outer * frames.joints[c.joint]), &p_e);
+            if c.slots.iter().all(|s| matches!(s, Slot::Const(_))) {
+                constant += map * c.screw(&[]);
+            } else {
+                clearances.push(ClearanceMap { map, clearance: *c });
+            }
+        }
+        Self { dim: inputs.dim(), constant, columns, clearances }
+    }
+
+    /// The derivatives `∂δp/∂x` (6 × dim) at `x`.
+    pub fn jacobian_x(&self, x: &[f64]) -> Matrix6xX<f64> {
+        let mut j = Matrix6xX::zeros(self.dim);
+        for (i, col) in &self.columns {
+            let mut dst = j.column_mut(*i);
+            dst += col;
+        }
+        for c in &self.clearances {
+            let d = c.clearance.screw_derivatives(x);
+            for (k, s) in c.clearance.slots.iter().enumerate() {
+                if let Slot::Param(i) = s {
+                    let col = c.map * d[k];
+                    let mut dst = j.column_mut(*i);
+                    dst += col;
+                }
+            }
+        }
+        j
+    }
+}
+
+impl PoseErrorModel for LinearModel {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    #[inline]
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        let mut dp = self.constant;
+        for (i, col) in &self.columns {
+            dp += col * x[*i];
+        }
+        for c in &self.clearances {
+            dp += c.map * c.clearance.screw(x);
+        }
+        dp
+    }
+}

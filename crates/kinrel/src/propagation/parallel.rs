@@ -1,0 +1,516 @@
+//! Identical-limb parallel manipulators (fuzzy paper §3.2.2, Eqs. 10–11).
+//!
+//! Every limb is the study's `[robot]` chain, placed in the base by its own fixed transform
+//! `(R_i, o_i)`. At a platform position each limb's configuration comes from the limb inverse
+//! kinematics; its clearance screws are propagated to the platform point like a serial chain's
+//! (Eqs. 6–9), the actuator errors are added through `W J⁻¹ Δq` (Eq. 10), and the limbs' errors
+//! are combined componentwise by a minimum (Eq. 11).
+//!
+//! The paper leaves three readings open (CONVENTIONS, "Parallel manipulators"); each is an
+//! explicit option, echoed in results:
+//! - `rotate`: `after` (default; `δp_i = blockdiag(R_i, R_i) · M_i δe_i`, frame-consistent) or
+//!   `before` (the literal text: `δp_i = M_i · (Q_i δe_i)`, the screws rotated before propagation);
+//! - `combine`: `signed-min` (default; the literal componentwise minimum) or `abs-min` (the
+//!   component of least magnitude, sign kept);
+//! - `clearances`: `shared` (default; one set of passive clearances for every limb) or
+//!   `independent` (one set per limb).
+//!
+//! The limb inverse kinematics is in closed form for limbs made of a prismatic actuator along
+//! the limb's z axis followed by a planar 3R whose axes are parallel to it (the Cartesian
+//! parallel manipulator of the paper, Kim & Tsai 3-PRRR type): the platform keeps its
+//! orientation, so `θ1 + θ2 + θ3 = φ_i` is constant per limb.
+
+use nalgebra::{Matrix3, Matrix6, Translation3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::exact::ExactModel;
+use super::inputs::{InputParameter, Inputs, JointClearance, Role, Slot};
+use super::linear::screw_map;
+use super::{ModelKind, PoseErrorModel};
+use crate::error::{Error, Result, invalid};
+use crate::mechanism::chain::{Chain, Dimension, JointKind};
+use crate::se3::{Iso3, Twist};
+use crate::study::inputs::{ClearanceSpec, clearance_values};
+use crate::uncertainty::{Uncertain, UncertainSpec};
+
+/// Where limb errors are turned into the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Rotate {
+    /// Propagate in the limb frame, then rotate the result by `R_i` (frame-consistent).
+    #[default]
+    After,
+    /// Rotate the joint screws by `Q_i = blockdiag(R_i, R_i)` first (the paper's literal text).
+    Before,
+}
+
+/// How the limbs' errors are combined (Eq. 11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Combine {
+    /// Componentwise signed minimum (literal).
+    #[default]
+    SignedMin,
+    /// Componentwise value of least magnitude.
+    AbsMin,
+}
+
+/// Whether the limbs share one set of passive clearances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sharing {
+    /// One set of clearance parameters for every limb ("correlated").
+    #[default]
+    Shared,
+    /// One set per limb.
+    Independent,
+}
+
+/// The actuator Jacobian `J` of Eq. 10 (`q̇ = J ṗ`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActuatorJacobian {
+    /// `J = I` as the paper prints for the CPM: `Δq_i` adds along base axis i.
+    #[default]
+    Identity,
+    /// From the limbs: row i is limb i's actuation axis in the base frame.
+    Limbs,
+}
+
+/// The elbow branch of a limb's planar 3R.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Elbow {
+    /// θ2 > 0.
+    #[default]
+    Positive,
+    /// θ2 < 0.
+    Negative,
+}
+
+/// One limb as written: its frame in the base, and optionally its platform angle and elbow.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LimbSpec {
+    /// Roll, pitch, yaw of the limb frame (angle unit, URDF order).
+    #[serde(default, deserialize_with = "crate::study::exact_array::<_, 3>")]
+    pub rotation: [f64; 3],
+    /// Origin of the limb frame (length unit).
+    #[serde(default, deserialize_with = "crate::study::exact_array::<_, 3>")]
+    pub origin: [f64; 3],
+    /// φ_i = θ1 + θ2 + θ3 (angle unit); from `reference` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi: Option<f64>,
+    /// Elbow branch.
+    #[serde(default)]
+    pub elbow: Elbow,
+}
+
+/// The `[parallel]` section.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ParallelSpec {
+    /// The actuated joint of the limb chain (from 1).
+    #[serde(default = "one")]
+    pub active_joint: usize,
+    /// The limbs.
+    pub limbs: Vec<LimbSpec>,
+    /// A platform position (length unit) that fixes each limb's φ_i as the direction of the
+    /// platform point in the limb's xy plane.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::study::exact_array_opt::<_, 3>"
+    )]
+    pub reference: Option<[f64; 3]>,
+    /// The error of every actuator Δq (length unit for prismatic actuators).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator_error: Option<UncertainSpec>,
+    /// Where limb errors are rotated into the base.
+    #[serde(default)]
+    pub rotate: Rotate,
+    /// How limb errors combine.
+    #[serde(default)]
+    pub combine: Combine,
+    /// Shared or independent passive clearances.
+    #[serde(default)]
+    pub clearances: Sharing,
+    /// The actuator Jacobian of Eq. 10.
+    #[serde(default)]
+    pub actuator_jacobian: ActuatorJacobian,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// The echo of a parallel model's readings, for results.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Readings {
+    /// Where limb errors are rotated.
+    pub rotate: Rotate,
+    /// How they combine.
+    pub combine: Combine,
+    /// Shared or independent clearances.
+    pub clearances: Sharing,
+    /// The actuator Jacobian.
+    pub actuator_jacobian: ActuatorJacobian,
+}
+
+/// A validated limb.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limb {
+    /// The limb frame in the base.
+    pub frame: Iso3,
+    /// φ_i, radians.
+    pub phi: f64,
+    /// Elbow branch.
+    pub elbow: Elbow,
+}
+
+/// The planar geometry of a prismatic + planar-3R limb, read off its chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PlanarLimb {
+    l1: f64,
+    l2: f64,
+    lp: f64,
+    z_offset: f64,
+}
+
+/// A validated identical-limb parallel manipulator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parallel {
+    /// The limb chain (in its own frame).
+    pub limb: Chain,
+    /// The limbs.
+    pub limbs: Vec<Limb>,
+    /// The actuated joint (0-based).
+    pub active: usize,
+    /// The readings of the model.
+    pub readings: Readings,
+    /// The uncertain parameters, in `x` order.
+    pub parameters: Vec<InputParameter>,
+    /// Each limb's clearances (slots into `x`).
+    limb_clearances: Vec<Vec<JointClearance>>,
+    /// Each limb's actuator error.
+    actuators: Vec<Slot>,
+    planar: PlanarLimb,
+}
+
+fn planar_geometry(chain: &Chain, active: usize) -> Result<PlanarLimb> {
+    let msg = "the limb inverse kinematics is in closed form for a prismatic actuator (joint 1) along the limb's z \
+               axis followed by three revolute joints with parallel axes and links along x (modified DH rows with \
+               alpha = 0, theta = 0); describe the limb that way";
+    let kinds: Vec<JointKind> = chain.joints.iter().map(|j| j.kind).collect();
+    if active != 0 || kinds != [JointKind::Prismatic, JointKind::Revolute, JointKind::Revolute, JointKind::Revolute] {
+        return Err(invalid("parallel", msg));
+    }
+    let flat = |t: &Iso3| t.rotation.angle() < 1e-12;
+    let along_x = |t: &Iso3| t.translation.y.abs() < 1e-12 && t.translation.z.abs() < 1e-12;
+    let j = &chain.joints;
+    let xy0 = |t: &Iso3| t.translation.x.abs() < 1e-12 && t.translation.y.abs() < 1e-12;
+    if !(j.iter().all(|j| flat(&j.fixed)) && flat(&chain.tool) && xy0(&j[0].fixed) && xy0(&j[1].fixed))
+        || !(along_x(&j[2].fixed) && along_x(&j[3].fixed) && along_x(&chain.tool))
+    {
+        return Err(invalid("parallel", msg));
+    }
+    Ok(PlanarLimb {
+        l1: j[2].fixed.translation.x,
+        l2: j[3].fixed.translation.x,
+        lp: chain.tool.translation.x,
+        z_offset: j[0].fixed.translation.z + j[1].fixed.translation.z,
+    })
+}
+
+/// Validates `[parallel]` with the limb chain and the `[clearance]` section.
+pub fn validate(spec: &ParallelSpec, limb: &Chain, clearance: Option<&ClearanceSpec>) -> Result<Parallel> {
+    let units = limb.units;
+    if spec.limbs.is_empty() {
+        return Err(invalid("parallel.limbs", "give at least one limb"));
+    }
+    if spec.active_joint == 0 || spec.active_joint > limb.dof() {
+        return Err(invalid("parallel.active_joint", format!("the limb has joints 1 to {}", limb.dof())));
+    }
+    let active = spec.active_joint - 1;
+    let planar = planar_geometry(limb, active)?;
+    let readings = Readings {
+        rotate: spec.rotate,
+        combine: spec.combine,
+        clearances: spec.clearances,
+        actuator_jacobian: spec.actuator_jacobian,
+    };
+    let mut limbs = Vec::new();
+    for (i, l) in spec.limbs.iter().enumerate() {
+        let field = format!("parallel.limbs[{i}]");
+        let t = crate::study::TransformSpec { xyz: l.origin, rpy: l.rotation };
+        let frame = crate::study::transform_from_spec(&field, &t, units.angle)?;
+        let phi = match (l.phi, spec.reference) {
+            (Some(phi), _) if phi.is_finite() => units.angle.to_rad(phi),
+            (Some(phi), _) => return Err(invalid(format!("{field}.phi"), format!("{phi} is not a finite number"))),
+            (None, Some(r)) => {
+                let local = frame.inverse_transform_point(&nalgebra::Point3::new(r[0], r[1], r[2]));
+                if local.x.hypot(local.y) < 1e-12 {
+                    return Err(invalid(
+                        "parallel.reference",
+                        format!("the reference lies on limb {}'s axis: give its `phi`", i + 1),
+                    ));
+                }
+                local.y.atan2(local.x)
+            }
+            (None, None) => {
+                return Err(invalid(
+                    format!("{field}.phi"),
+                    "give each limb's `phi` or a platform `reference` position",
+                ));
+            }
+        };
+        limbs.push(Limb { frame, phi, elbow: l.elbow });
+    }
+    if spec.actuator_jacobian == ActuatorJacobian::Identity && limbs.len() != 3 && spec.actuator_error.is_some() {
+        return Err(invalid("parallel.actuator_jacobian", "J = I needs three limbs (one actuator per base axis)"));
+    }
+    // Parameters: clearances (shared: once; independent: per limb), then one actuator error per limb.
+    let mut acc = Inputs::default();
+    let mut limb_clearances: Vec<Vec<JointClearance>> = Vec::new();
+    for i in 0..limbs.len() {
+        if spec.clearances == Sharing::Shared && i > 0 {
+            limb_clearances.push(limb_clearances[0].clone());
+            continue;
+        }
+        let start = acc.clearances.len();
+        let prefix = if spec.clearances == Sharing::Shared { String::new() } else { format!("limb {} ", i + 1) };
+        if let Some(c) = clearance {
+            for key in c.joint.keys() {
+                crate::study::inputs::joint_key("clearance.joint", key, limb.dof())?;
+            }
+            for j in 0..limb.dof() {
+                if let Some(values) = clearance_values(c, j, units)? {
+                    acc.add_clearance(&prefix, j, values);
+                }
+            }
+        }
+        limb_clearances.push(acc.clearances[start..].to_vec());
+    }
+    let mut actuators = Vec::new();
+    for i in 0..limbs.len() {
+        let slot = match spec.actuator_error {
+            None => Slot::Const(0.0),
+            Some(v) => {
+                let v = v.0.validate("parallel.actuator_error")?;
+                let (v, dimension) = match limb.joints[active].kind {
+                    JointKind::Prismatic => (v, Dimension::Length),
+                    JointKind::Revolute => (v.scaled(units.angle.to_rad(1.0)), Dimension::Angle),
+                };
+                if let Uncertain::Crisp(c) = v {
+                    Slot::Const(c)
+                } else {
+                    acc.parameters.push(InputParameter {
+                        name: format!("limb {} actuator error", i + 1),
+                        value: v,
+                        dimension,
+                        role: Role::JointError { joint: active },
+                    });
+                    Slot::Param(acc.parameters.len() - 1)
+                }
+            }
+        };
+        actuators.push(slot);
+    }
+    Ok(Parallel {
+        limb: limb.clone(),
+        limbs,
+        active,
+        readings,
+        parameters: acc.parameters,
+        limb_clearances,
+        actuators,
+        planar,
+    })
+}
+
+impl Parallel {
+    /// Number of uncertain parameters.
+    pub fn dim(&self) -> usize {
+        self.parameters.len()
+    }
+
+    /// The nominal parameter vector.
+    pub fn nominal(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.value.nominal()).collect()
+    }
+
+    /// The limb configurations (internal units) that put the platform point at `p` (base frame).
+    pub fn limb_configurations(&self, p: &Vector3<f64>) -> Result<Vec<Vec<f64>>> {
+        let PlanarLimb { l1, l2, lp, z_offset } = self.planar;
+        let tool_z = self.limb.tool.translation.z
+            + self.limb.joints[2].fixed.translation.z
+            + self.limb.joints[3].fixed.translation.z;
+        let mut out = Vec::with_capacity(self.limbs.len());
+        for (i, limb) in self.limbs.iter().enumerate() {
+            let local = limb.frame.inverse_transform_point(&nalgebra::Point3::from(*p));
+            let q_act = local.z - z_offset - tool_z;
+            let (sp, cp) = limb.phi.sin_cos();
+            let (wx, wy) = (local.x - lp * cp, local.y - lp * sp);
+            let c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+            let unreachable = |why: String| Error::Unreachable {
+                target: format!("platform position [{}, {}, {}]", p.x, p.y, p.z),
+                message: format!("limb {}: {why}", i + 1),
+            };
+            if !c2.is_finite() || c2.abs() > 1.0 {
+                return Err(unreachable(format!(
+                    "its wrist point is {:.6} from the first passive joint, outside [{:.6}, {:.6}]",
+                    wx.hypot(wy),
+                    (l1 - l2).abs(),
+                    l1 + l2
+                )));
+            }
+            if 1.0 - c2.abs() < 1e-9 {
+                return Err(Error::Singular {
+                    message: format!(
+                        "limb {} is stretched or folded (cos θ2 = {c2:.9}) at platform position [{}, {}, {}]: its clearance map is singular; move the platform",
+                        i + 1,
+                        p.x,
+                        p.y,
+                        p.z
+                    ),
+                });
+            }
+            let s2 = match limb.elbow {
+                Elbow::Positive => (1.0 - c2 * c2).sqrt(),
+                Elbow::Negative => -(1.0 - c2 * c2).sqrt(),
+            };
+            let t2 = s2.atan2(c2);
+            let t1 = wy.atan2(wx) - (l2 * s2).atan2(l1 + l2 * c2);
+            let t3 = limb.phi - t1 - t2;
+            let q = vec![q_act, t1, t2, t3];
+            if let Err(e) = self.limb.check_limits(&q) {
+                return Err(unreachable(e.to_string()));
+            }
+            out.push(q);
+        }
+        Ok(out)
+    }
+
+    /// The platform-error model at platform position `p`.
+    pub fn model(&self, p: &Vector3<f64>, kind: ModelKind) -> Result<ParallelModel> {
+        let qs = self.limb_configurations(p)?;
+        let w_jinv = match self.readings.actuator_jacobian {
+            ActuatorJacobian::Identity => Matrix3::identity(),
+            ActuatorJacobian::Limbs => {
+                let mut j = Matrix3::zeros();
+                for (i, l) in self.limbs.iter().take(3).enumerate() {
+                    let z = l.frame.rotation * Vector3::z();
+                    j.set_row(i, &z.transpose());
+                }
+                j.try_inverse().ok_or_else(|| Error::Singular {
+                    message: "the actuation axes of the limbs are not independent: J is singular".to_owned(),
+                })?
+            }
+        };
+        let mut limbs = Vec::with_capacity(self.limbs.len());
+        for (i, (limb, q)) in self.limbs.iter().zip(&qs).enumerate() {
+            let clearances = &self.limb_clearances[i];
+            let m = match kind {
+                ModelKind::Linear => {
+                    let frames = self.limb.frames(q);
+                    let (outer, pre) = match self.readings.rotate {
+                        Rotate::After => (limb.frame, Matrix6::identity()),
+                        Rotate::Before => {
+                            let r = limb.frame.rotation.to_rotation_matrix().into_inner();
+                            let mut qm = Matrix6::zeros();
+                            qm.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+                            qm.fixed_view_mut::<3, 3>(3, 3).copy_from(&r);
+                            (
+                                Iso3::from_parts(
+                                    Translation3::from(limb.frame.translation.vector),
+                                    nalgebra::UnitQuaternion::identity(),
+                                ),
+                                qm,
+                            )
+                        }
+                    };
+                    let p_e = (outer * frames.end_effector).translation.vector;
+                    let maps = clearances
+                        .iter()
+                        .map(|c| (screw_map(&(outer * frames.joints[c.joint]), &p_e) * pre, *c))
+                        .collect();
+                    LimbModel::Linear(maps)
+                }
+                ModelKind::Exact => {
+                    if self.readings.rotate == Rotate::Before {
+                        return Err(invalid(
+                            "parallel.rotate",
+                            "the exact model propagates in the real limb frames (rotate = \"after\"); \"before\" is a linear-model reading",
+                        ));
+                    }
+                    let inputs = Inputs { parameters: Vec::new(), clearances: clearances.clone(), terms: Vec::new() };
+                    LimbModel::Exact(ExactModel::with_outer(&self.limb, &inputs, q, &limb.frame))
+                }
+            };
+            limbs.push(m);
+        }
+        Ok(ParallelModel {
+            dim: self.dim(),
+            limbs,
+            w_jinv,
+            actuators: self.actuators.clone(),
+            combine: self.readings.combine,
+            configurations: qs,
+        })
+    }
+}
+
+#[derive(Debug, Clone)]
+enum LimbModel {
+    Linear(Vec<(Matrix6<f64>, JointClearance)>),
+    Exact(ExactModel),
+}
+
+/// The pose-error model of a parallel manipulator at one platform position (Eqs. 10–11).
+#[derive(Debug, Clone)]
+pub struct ParallelModel {
+    dim: usize,
+    limbs: Vec<LimbModel>,
+    w_jinv: Matrix3<f64>,
+    actuators: Vec<Slot>,
+    combine: Combine,
+    /// The limb configurations used (internal units).
+    pub configurations: Vec<Vec<f64>>,
+}
+
+impl ParallelModel {
+    /// The error of limb `i` alone, `δp_i` of Eq. 10.
+    pub fn limb_error(&self, i: usize, x: &[f64]) -> Twist {
+        let mut dp = match &self.limbs[i] {
+            LimbModel::Linear(maps) => maps.iter().fold(Twist::zeros(), |acc, (m, c)| acc + m * c.screw(x)),
+            LimbModel::Exact(e) => e.pose_error(x),
+        };
+        let dq = Vector3::from_fn(|k, _| self.actuators.get(k).map_or(0.0, |s| s.get(x)));
+        let dt = self.w_jinv * dq;
+        dp[3] += dt.x;
+        dp[4] += dt.y;
+        dp[5] += dt.z;
+        dp
+    }
+}
+
+impl PoseErrorModel for ParallelModel {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        let mut out = self.limb_error(0, x);
+        for i in 1..self.limbs.len() {
+            let d = self.limb_error(i, x);
+            for k in 0..6 {
+                out[k] = match self.combine {
+                    Combine::SignedMin => out[k].min(d[k]),
+                    Combine::AbsMin if d[k].abs() < out[k].abs() => d[k],
+                    Combine::AbsMin => out[k],
+                };
+            }
+        }
+        out
+    }
+}

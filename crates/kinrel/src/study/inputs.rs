@@ -1,0 +1,237 @@
+//! The uncertainty sections of a study: `[clearance]`, `[joint_error]`, `[link_error]`,
+//! `[limit]`, and their validation into [`Inputs`] and a [`Limit`].
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, invalid};
+use crate::mechanism::chain::{Chain, Dimension, JointKind};
+use crate::propagation::ErrorKind;
+use crate::propagation::inputs::{CLEARANCE_DIMENSIONS, CLEARANCE_NAMES, Inputs};
+use crate::uncertainty::{Uncertain, UncertainSpec};
+use crate::units::Units;
+
+/// The five clearance parameters as written (any may be absent).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ClearanceOverride {
+    /// `none = true`: this joint has no clearance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub none: Option<bool>,
+    /// Tilt of the axis, angle unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_xy: Option<UncertainSpec>,
+    /// Rotation about the axis, angle unit (0 for passive joints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_z: Option<UncertainSpec>,
+    /// Direction of the radial clearance in the joint's xy plane, angle unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<UncertainSpec>,
+    /// Radial clearance, length unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_xy: Option<UncertainSpec>,
+    /// Axial clearance, length unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_z: Option<UncertainSpec>,
+}
+
+impl ClearanceOverride {
+    fn get(&self, k: usize) -> Option<Uncertain> {
+        [self.beta_z, self.beta_xy, self.gamma, self.b_xy, self.b_z][k].map(|s| s.0)
+    }
+}
+
+/// The `[clearance]` section: the axisymmetric clearance of every joint (fuzzy paper §3.1),
+/// overridable per joint in `[clearance.joint.N]` (N from 1).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ClearanceSpec {
+    /// Tilt of the axis, angle unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_xy: Option<UncertainSpec>,
+    /// Rotation about the axis, angle unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_z: Option<UncertainSpec>,
+    /// Direction of the radial clearance, angle unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<UncertainSpec>,
+    /// Radial clearance, length unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_xy: Option<UncertainSpec>,
+    /// Axial clearance, length unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_z: Option<UncertainSpec>,
+    /// Per-joint overrides, keyed by the joint number from 1.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub joint: BTreeMap<String, ClearanceOverride>,
+}
+
+/// The `[joint_error]` section: errors added to joint values (actuator errors, the SOFM paper's
+/// `θ = θ̄ + χ`), for every joint (`all`) and per joint (`[joint_error.joint]`, keys from 1).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JointErrorSpec {
+    /// The error of every joint (angle unit for revolute, length unit for prismatic joints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub all: Option<UncertainSpec>,
+    /// Per-joint errors, keyed by the joint number from 1.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub joint: BTreeMap<String, UncertainSpec>,
+}
+
+/// The `[limit]` section: which error fails and where.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LimitSpec {
+    /// `translation` (e_t = ‖δp_t‖) or `rotation` (e_r = ‖δp_r‖).
+    #[serde(default)]
+    pub error: ErrorKind,
+    /// The admissible error: length unit, or angle unit for rotation.
+    pub e_max: f64,
+}
+
+/// A validated limit: the response and the admissible error (internal units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limit {
+    /// Which error.
+    pub error: ErrorKind,
+    /// Admissible error, internal units (> 0).
+    pub e_max: f64,
+}
+
+/// Parses a 1-based joint key of a per-joint table.
+pub(crate) fn joint_key(section: &str, key: &str, n: usize) -> Result<usize> {
+    match key.parse::<usize>() {
+        Ok(j) if (1..=n).contains(&j) => Ok(j - 1),
+        _ => Err(invalid(
+            format!("{section}.{key}"),
+            format!("there is no joint `{key}`: the robot has {n} joints, numbered 1 to {n}"),
+        )),
+    }
+}
+
+/// Converts a file value of the given dimension to internal units, after validating it.
+fn to_internal(field: &str, v: Uncertain, dim: Dimension, units: Units) -> Result<Uncertain> {
+    let v = v.validate(field)?;
+    Ok(match dim {
+        Dimension::Angle => v.scaled(units.angle.to_rad(1.0)),
+        Dimension::Length => v,
+    })
+}
+
+/// The values of one joint's clearance, validated, internal units, or `None` for no clearance.
+pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units) -> Result<Option<[Uncertain; 5]>> {
+    let over = spec.joint.iter().find(|(k, _)| k.parse::<usize>().ok() == Some(joint + 1)).map(|(_, o)| o);
+    if over.is_some_and(|o| o.none == Some(true)) {
+        return Ok(None);
+    }
+    let top = ClearanceOverride {
+        none: None,
+        beta_xy: spec.beta_xy,
+        beta_z: spec.beta_z,
+        gamma: spec.gamma,
+        b_xy: spec.b_xy,
+        b_z: spec.b_z,
+    };
+    let mut out = [Uncertain::Crisp(0.0); 5];
+    for (k, name) in CLEARANCE_NAMES.iter().enumerate() {
+        let (v, field) = match over.and_then(|o| o.get(k)) {
+            Some(v) => (v, format!("clearance.joint.{}.{name}", joint + 1)),
+            None => (top.get(k).unwrap_or(Uncertain::Crisp(0.0)), format!("clearance.{name}")),
+        };
+        let v = to_internal(&field, v, CLEARANCE_DIMENSIONS[k], units)?;
+        if *name != "gamma" && (v.support().0 < 0.0 || v.nominal() < 0.0) {
+            return Err(invalid(
+                field,
+                format!(
+                    "{name} is a magnitude and cannot be negative (support starts at {}); write e.g. {{ triangular = [0, m, r] }}",
+                    v.support().0
+                ),
+            ));
+        }
+        out[k] = v;
+    }
+    Ok(Some(out))
+}
+
+/// Validates the uncertainty sections of a serial study into [`Inputs`].
+pub fn validate_inputs(
+    chain: &Chain,
+    clearance: Option<&ClearanceSpec>,
+    joint_error: Option<&JointErrorSpec>,
+    link_error: Option<&BTreeMap<String, UncertainSpec>>,
+) -> Result<Inputs> {
+    let n = chain.dof();
+    let units = chain.units;
+    let mut inputs = Inputs::default();
+    if let Some(c) = clearance {
+        for key in c.joint.keys() {
+            joint_key("clearance.joint", key, n)?;
+        }
+        for j in 0..n {
+            if let Some(values) = clearance_values(c, j, units)? {
+                inputs.add_clearance("", j, values);
+            }
+        }
+    }
+    if let Some(je) = joint_error {
+        let mut per: Vec<Option<(Uncertain, String)>> = vec![None; n];
+        if let Some(all) = je.all {
+            for p in &mut per {
+                *p = Some((all.0, "joint_error.all".to_owned()));
+            }
+        }
+        for (key, v) in &je.joint {
+            let j = joint_key("joint_error.joint", key, n)?;
+            per[j] = Some((v.0, format!("joint_error.joint.{key}")));
+        }
+        for (j, p) in per.into_iter().enumerate() {
+            if let Some((v, field)) = p {
+                let dim = match chain.joints[j].kind {
+                    JointKind::Revolute => Dimension::Angle,
+                    JointKind::Prismatic => Dimension::Length,
+                };
+                let v = to_internal(&field, v, dim, units)?;
+                inputs.add_joint_error("", chain, j, v);
+            }
+        }
+    }
+    if let Some(le) = link_error {
+        if chain.link_parameters.is_empty() && !le.is_empty() {
+            return Err(invalid(
+                "link_error",
+                "link errors are deviations of DH parameters: the robot must be given by DH rows",
+            ));
+        }
+        for key in le.keys() {
+            if !chain.link_parameters.iter().any(|p| &p.name == key) {
+                let names: Vec<&str> = chain.link_parameters.iter().map(|p| p.name.as_str()).collect();
+                return Err(invalid(
+                    format!("link_error.{key}"),
+                    format!("the robot has no DH parameter `{key}`; it has {names:?}"),
+                ));
+            }
+        }
+        // x order follows the chain's parameter order, not the file's.
+        for (k, p) in chain.link_parameters.iter().enumerate() {
+            if let Some(v) = le.get(&p.name) {
+                let v = to_internal(&format!("link_error.{}", p.name), v.0, p.dimension, units)?;
+                inputs.add_link_error("", chain, k, v);
+            }
+        }
+    }
+    Ok(inputs)
+}
+
+/// Validates `[limit]` (or an `--e-max` override, file units) into a [`Limit`].
+pub fn validate_limit(spec: &LimitSpec, units: Units) -> Result<Limit> {
+    if !spec.e_max.is_finite() || spec.e_max <= 0.0 {
+        return Err(invalid("limit.e_max", format!("e_max = {} must be a positive number", spec.e_max)));
+    }
+    let e_max = match spec.error {
+        ErrorKind::Translation => spec.e_max,
+        ErrorKind::Rotation => units.angle.to_rad(spec.e_max),
+    };
+    Ok(Limit { error: spec.error, e_max })
+}
