@@ -3,7 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use kinrel::analysis::pose::{parallel_error, serial_error};
 use kinrel::mechanism::JacobianKind;
+use kinrel::mechanism::ik::{self, IkOptions, IkTarget};
+use kinrel::propagation::{ErrorKind, ModelKind};
 use kinrel::study::{Study, Target};
 use serde::Serialize;
 
@@ -61,6 +64,59 @@ fn dexterity_report(chain: &kinrel::mechanism::Chain, q: &[f64]) -> DexterityRep
     }
 }
 
+/// What `run` reports for one `[[analysis]]`: the configuration (IK of a position: every solution
+/// within the limits, the one nearest the home configuration used), its pose and dexterity, and
+/// the pose error at the nominal inputs when the study has uncertain inputs.
+fn analysis_report(study: &Study, an: &kinrel::study::Analysis) -> anyhow::Result<serde_json::Value> {
+    let chain = &study.robot.chain;
+    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
+    let units = chain.units;
+    let err_json = |r: &kinrel::analysis::pose::PoseErrorReport| {
+        let a = |v: f64| units.angle.from_rad(v);
+        serde_json::json!({
+            "model": r.model,
+            "dp": [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]],
+            "e_t": r.e_t,
+            "e_r": a(r.e_r),
+        })
+    };
+    if let Some(par) = &study.parallel {
+        let Target::Position(p) = &an.target else {
+            anyhow::bail!("a parallel study's analyses give a platform `position`, not `q`")
+        };
+        let (r, m) = parallel_error(par, p, ModelKind::Linear, response)?;
+        let limbs: Vec<Vec<f64>> = m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect();
+        return Ok(
+            serde_json::json!({ "name": an.name, "position": [p.x, p.y, p.z], "limbs": limbs, "error": err_json(&r) }),
+        );
+    }
+    let (q, ik) = match &an.target {
+        Target::Configuration(q) => (q.clone(), None),
+        Target::Position(p) => {
+            let opts = IkOptions { from: Some(study.robot.home.clone()), ..IkOptions::default() };
+            let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;
+            let list: Vec<serde_json::Value> = sols
+                .iter()
+                .map(|s| serde_json::json!({ "q": chain.q_to_file(&s.q), "residual": s.residual, "converged": s.converged }))
+                .collect();
+            (sols[0].q.clone(), Some(list))
+        }
+    };
+    let mut v = serde_json::json!({
+        "name": an.name,
+        "q": chain.q_to_file(&q),
+        "pose": pose_report(chain, &q),
+        "dexterity": dexterity_report(chain, &q),
+    });
+    if let Some(list) = ik {
+        v["solutions"] = serde_json::Value::Array(list);
+    }
+    if study.inputs.dim() > 0 || !study.inputs.clearances.is_empty() {
+        v["error"] = err_json(&serial_error(chain, &study.inputs, &q, ModelKind::Linear, response));
+    }
+    Ok(v)
+}
+
 /// The default output folder of a study: `out/<file stem>/`.
 fn default_dir(study: &Path) -> PathBuf {
     let stem = study.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
@@ -93,13 +149,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     };
     let mut analyses = Vec::new();
     for an in &study.analyses {
-        let value = match &an.target {
-            Target::Configuration(q) => {
-                serde_json::json!({ "name": an.name, "pose": pose_report(chain, q), "dexterity": dexterity_report(chain, q) })
-            }
-            Target::Position(p) => serde_json::json!({ "name": an.name, "position": [p.x, p.y, p.z] }),
-        };
-        analyses.push(value);
+        analyses.push(analysis_report(&study, an).with_context(|| format!("[[analysis]] `{}`", an.name))?);
     }
     let results = Results { study: study.path.display().to_string(), robot, home, analyses };
     let dir = a.output.clone().unwrap_or_else(|| default_dir(&a.study));
@@ -117,6 +167,22 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     println!("home q = {}", fmt_list(&results.home.pose.q));
     println!("  position = {} {}", fmt_list(&results.home.pose.position), results.robot.length_unit);
     println!("  dexterity 1/κ(J_t) = {}", fmt_num(results.home.dexterity.dexterity));
+    for an in &results.analyses {
+        println!("{}:", an["name"].as_str().unwrap_or("analysis"));
+        if let Some(q) = an["q"].as_array() {
+            let q: Vec<f64> = q.iter().filter_map(serde_json::Value::as_f64).collect();
+            println!("  q = {}", fmt_list(&q));
+        }
+        if let Some(e) = an.get("error") {
+            println!(
+                "  e_t = {} {}, e_r = {} {} (nominal inputs, linear model)",
+                fmt_num(e["e_t"].as_f64().unwrap_or(f64::NAN)),
+                results.robot.length_unit,
+                fmt_num(e["e_r"].as_f64().unwrap_or(f64::NAN)),
+                results.robot.angle_unit
+            );
+        }
+    }
     println!("wrote {}", file.display());
     Ok(())
 }
