@@ -45,6 +45,23 @@ impl Joint {
         }
     }
 
+    /// `F · M(q)`, the joint's fixed transform followed by its motion, composed without a full
+    /// isometry product (the motion is about or along the local z axis).
+    #[inline]
+    pub fn transform(&self, q: f64) -> Iso3 {
+        match self.kind {
+            JointKind::Revolute => {
+                let (s, c) = (0.5 * q).sin_cos();
+                let rz = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, 0.0, 0.0, s));
+                Iso3::from_parts(self.fixed.translation, self.fixed.rotation * rz)
+            }
+            JointKind::Prismatic => {
+                let t = self.fixed.translation.vector + self.fixed.rotation * Vector3::new(0.0, 0.0, q);
+                Iso3::from_parts(nalgebra::Translation3::from(t), self.fixed.rotation)
+            }
+        }
+    }
+
     /// The unit twist of the joint's motion in its own frame: `[e_z; 0]` or `[0; e_z]`.
     pub fn unit_twist(&self) -> Twist {
         match self.kind {
@@ -198,7 +215,7 @@ impl Chain {
         assert_eq!(q.len(), self.joints.len(), "one joint value per joint");
         let mut t = self.base;
         for (j, &v) in self.joints.iter().zip(q) {
-            t *= j.fixed * j.motion(v);
+            t *= j.transform(v);
         }
         t * self.tool
     }
@@ -235,7 +252,7 @@ impl Chain {
         // First pass: joint axes and origins; store them in the columns, finish once p_e is known.
         let mut t = self.base;
         for (c, (j, &v)) in self.joints.iter().zip(q).enumerate() {
-            t *= j.fixed * j.motion(v);
+            t *= j.transform(v);
             let z = t.rotation * Vector3::z();
             let p = t.translation.vector;
             let mut col = jac.column_mut(c);
