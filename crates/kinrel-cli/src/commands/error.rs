@@ -57,10 +57,12 @@ struct ErrorOut {
 }
 
 fn finish(
+    model: ModelKind,
     r: &PoseErrorReport,
     units: Units,
     params: &[kinrel::propagation::inputs::InputParameter],
-) -> (Vec<ContributionOut>, Vec<InputOut>, [f64; 6], f64) {
+    position: [f64; 3],
+) -> ErrorOut {
     let resp_dim = match r.response {
         ErrorKind::Translation => Dimension::Length,
         ErrorKind::Rotation => Dimension::Angle,
@@ -79,8 +81,23 @@ fn finish(
         })
         .collect();
     let a = |v: f64| units.angle.from_rad(v);
-    let dp = [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]];
-    (contributions, inputs, dp, a(r.e_r))
+    ErrorOut {
+        model,
+        q: None,
+        limbs: None,
+        readings: None,
+        position,
+        ik_residual: None,
+        dp: [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]],
+        e_t: r.e_t,
+        e_r: a(r.e_r),
+        response: r.response,
+        contribution_basis: r.basis,
+        contributions,
+        inputs,
+        length_unit: units.length.symbol(),
+        angle_unit: units.angle.symbol(),
+    }
 }
 
 /// Runs `kinrel error`.
@@ -99,24 +116,10 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         }
         let p = Vector3::new(p.0[0], p.0[1], p.0[2]);
         let (r, m) = parallel_error(par, &p, model, response)?;
-        let (contributions, inputs, dp, e_r) = finish(&r, units, &par.parameters);
-        ErrorOut {
-            model,
-            q: None,
-            limbs: Some(m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect()),
-            readings: Some(par.readings),
-            position: [p.x, p.y, p.z],
-            ik_residual: None,
-            dp,
-            e_t: r.e_t,
-            e_r,
-            response,
-            contribution_basis: r.basis,
-            contributions,
-            inputs,
-            length_unit: units.length.symbol(),
-            angle_unit: units.angle.symbol(),
-        }
+        let mut out = finish(model, &r, units, &par.parameters, [p.x, p.y, p.z]);
+        out.limbs = Some(m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect());
+        out.readings = Some(par.readings);
+        out
     } else {
         let (q, ik_residual) = match (&a.at.position, &a.at.q) {
             (Some(p), _) => {
@@ -134,25 +137,11 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
             (None, None) => bail!("give --position x,y,z or --q"),
         };
         let r = serial_error(chain, &study.inputs, &q, model, response);
-        let (contributions, inputs, dp, e_r) = finish(&r, units, &study.inputs.parameters);
         let pos = chain.pose(&q).translation.vector;
-        ErrorOut {
-            model,
-            q: Some(chain.q_to_file(&q)),
-            limbs: None,
-            readings: None,
-            position: [pos.x, pos.y, pos.z],
-            ik_residual,
-            dp,
-            e_t: r.e_t,
-            e_r,
-            response,
-            contribution_basis: r.basis,
-            contributions,
-            inputs,
-            length_unit: units.length.symbol(),
-            angle_unit: units.angle.symbol(),
-        }
+        let mut out = finish(model, &r, units, &study.inputs.parameters, [pos.x, pos.y, pos.z]);
+        out.q = Some(chain.q_to_file(&q));
+        out.ik_residual = ik_residual;
+        out
     };
     if a.common.json {
         return print_json(&out);

@@ -121,7 +121,18 @@ pub fn serial_error(
         ModelKind::Exact => ExactModel::new(chain, inputs, q).pose_error(&x),
     };
     let jac = linear.jacobian_x(&x);
-    let (basis, contributions) = contributions(&inputs.parameters, &dp, response, |k| jac.column(k).into_owned());
+    report(model, dp, response, &inputs.parameters, |k| jac.column(k).into_owned())
+}
+
+/// Assembles a report: the errors of `dp` and the contributions from the derivative columns.
+fn report(
+    model: ModelKind,
+    dp: Twist,
+    response: ErrorKind,
+    parameters: &[InputParameter],
+    column: impl Fn(usize) -> Twist,
+) -> PoseErrorReport {
+    let (basis, contributions) = contributions(parameters, &dp, response, column);
     PoseErrorReport {
         model,
         dp,
@@ -153,17 +164,7 @@ pub fn parallel_error(
         xm[k] -= h;
         (m.pose_error(&xp) - m.pose_error(&xm)) / (2.0 * h)
     };
-    let (basis, contributions) = contributions(&par.parameters, &dp, response, column);
-    let report = PoseErrorReport {
-        model,
-        dp,
-        e_t: ErrorKind::Translation.of(&dp),
-        e_r: ErrorKind::Rotation.of(&dp),
-        response,
-        basis,
-        contributions,
-    };
-    Ok((report, m))
+    Ok((report(model, dp, response, &par.parameters, column), m))
 }
 
 /// Converts a value of the given dimension from internal units to the study's file units.
