@@ -18,8 +18,11 @@
 pub mod analysis;
 pub mod error;
 pub mod mechanism;
+pub mod optimize;
 pub mod propagation;
+pub mod reliability;
 pub mod se3;
+pub mod special;
 pub mod study;
 pub mod uncertainty;
 pub mod units;

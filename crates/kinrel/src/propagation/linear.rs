@@ -26,9 +26,11 @@ pub fn screw_map(f: &Iso3, p_e: &nalgebra::Vector3<f64>) -> Matrix6<f64> {
 
 /// One joint's clearance with its precomputed map.
 #[derive(Debug, Clone)]
-struct ClearanceMap {
-    map: Matrix6<f64>,
-    clearance: JointClearance,
+pub struct ClearanceMap {
+    /// The 6×6 map of the joint's error screw (joint frame) to δp (base frame, end effector).
+    pub map: Matrix6<f64>,
+    /// The joint's clearance slots.
+    pub clearance: JointClearance,
 }
 
 /// The linear pose-error model of a serial chain at one configuration.
@@ -70,6 +72,22 @@ impl LinearModel {
             }
         }
         Self { dim: inputs.dim(), constant, columns, clearances }
+    }
+
+    /// The constant part of δp: every crisp input's contribution.
+    pub fn constant(&self) -> &Twist {
+        &self.constant
+    }
+
+    /// The linear columns `(index into x, ∂δp/∂x_i)` of joint and link errors (one per input;
+    /// an index may repeat if two terms share a parameter).
+    pub fn columns(&self) -> &[(usize, Twist)] {
+        &self.columns
+    }
+
+    /// The joints with an uncertain clearance, each with its map; δp adds `map · screw(x)`.
+    pub fn clearance_maps(&self) -> &[ClearanceMap] {
+        &self.clearances
     }
 
     /// The derivatives `∂δp/∂x` (6 × dim) at `x`.

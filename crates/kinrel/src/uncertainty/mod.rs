@@ -1,5 +1,10 @@
-//! Uncertain inputs: values as written in studies, and (later) distributions and fuzzy numbers.
+//! Uncertain inputs: values as written in studies, probability distributions (with four-moment
+//! fits by the Johnson system and by maximum entropy) and fuzzy numbers.
 
+pub mod distribution;
+pub mod fuzzy;
+pub mod johnson;
+pub mod maxent;
 pub mod value;
 
 pub use value::{Nature, Uncertain, UncertainSpec};

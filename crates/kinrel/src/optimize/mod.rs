@@ -1,0 +1,1 @@
+//! Optimisers: differential evolution and local searches, each counting evaluated points.

@@ -1,0 +1,6 @@
+//! Reliability methods: probabilistic (MCS, FOSM, FORM, SOFM) and possibilistic (fuzzy α-cuts).
+
+pub mod form;
+pub mod fuzzy;
+pub mod gchisq;
+pub mod quadratic;

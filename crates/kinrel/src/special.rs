@@ -1,0 +1,1 @@
+//! Special functions: the standard normal cdf, survival function and quantile.
