@@ -73,6 +73,22 @@ pub enum Error {
         /// Which matrix is singular and what to do.
         message: String,
     },
+    /// A method cannot give an answer for this problem (e.g. a gradient method at a cusp).
+    #[error("method `{method}` cannot be used here: {message}")]
+    NotApplicable {
+        /// The method's name as on the command line.
+        method: String,
+        /// Why, and what to use instead.
+        message: String,
+    },
+    /// An iterative solver did not converge.
+    #[error("{what} did not converge: {message}")]
+    NotConverged {
+        /// The solver.
+        what: String,
+        /// What was reached and which setting to change.
+        message: String,
+    },
 }
 
 /// The library's result type.

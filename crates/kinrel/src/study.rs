@@ -3,7 +3,9 @@
 //! Parse, then validate once: the numerics only ever see validated objects (a [`Chain`] in
 //! internal units, checked uncertain inputs, …). Unknown keys are errors everywhere.
 
+pub mod expr;
 pub mod inputs;
+pub mod path;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -148,6 +150,9 @@ pub struct StudySpec {
     /// An identical-limb parallel manipulator whose limb is `[robot]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parallel: Option<crate::propagation::parallel::ParallelSpec>,
+    /// A tool path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<path::PathSpec>,
 }
 
 /// A validated robot: its chain and reference configuration (internal units).
@@ -192,6 +197,8 @@ pub struct Study {
     pub limit: Option<Limit>,
     /// The parallel manipulator, if the study describes one.
     pub parallel: Option<crate::propagation::parallel::Parallel>,
+    /// The tool path, if the study has one.
+    pub tool_path: Option<path::Path>,
     /// The file as parsed, for echoing.
     pub spec: StudySpec,
 }
@@ -297,7 +304,14 @@ impl Study {
                 spec.link_error.as_ref(),
             )?
         };
-        Ok(Self { path: path.to_owned(), robot, analyses, inputs, limit, parallel, spec })
+        let tool_path = spec.path.as_ref().map(|p| path::validate_path(p, &robot.chain, &robot.home)).transpose()?;
+        if tool_path.is_some() && parallel.is_some() {
+            return Err(invalid(
+                "path",
+                "paths are supported for serial robots; give the platform positions as [[analysis]] entries",
+            ));
+        }
+        Ok(Self { path: path.to_owned(), robot, analyses, inputs, limit, parallel, tool_path, spec })
     }
 }
 

@@ -1,3 +1,4 @@
-//! Analyses: one pose (this module's [`pose`]); paths and workspace maps build on it.
+//! Analyses: one pose ([`pose`]), a tool path ([`path`]); workspace maps build on them.
 
+pub mod path;
 pub mod pose;

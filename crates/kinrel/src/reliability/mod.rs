@@ -3,4 +3,5 @@
 pub mod form;
 pub mod fuzzy;
 pub mod gchisq;
+pub mod mcs;
 pub mod quadratic;

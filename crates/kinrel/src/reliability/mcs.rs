@@ -1,0 +1,244 @@
+//! Crude Monte Carlo simulation (SOFM paper Eq. 10: `P_f = N_f / N`), parallel and deterministic.
+//!
+//! Samples are drawn in chunks of [`CHUNK`]; chunk `k` uses its own stream
+//! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(k)`, so the same seed gives the same bits
+//! whatever the number of threads: chunks are independent and their counts (integers) and
+//! exported samples (in chunk order) are combined in order. Chunks run in waves so that running
+//! estimates, a target coefficient of variation and progress reporting are possible. The failure
+//! counter starts at 0 (the fuzzy paper's counter starts at 1, a `+1/N` bias; CONVENTIONS.md).
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Result, invalid};
+
+/// Samples per chunk (one random stream each).
+pub const CHUNK: usize = 4096;
+
+/// Chunks per wave: running estimates are updated and the stopping rule checked once a wave.
+pub const WAVE: usize = 64;
+
+/// The 97.5 % standard normal quantile, for 95 % intervals.
+pub const Z975: f64 = 1.959_963_984_540_054;
+
+/// Monte Carlo settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct McsOptions {
+    /// Number of samples (exactly, unless `target_cov` is set).
+    pub samples: u64,
+    /// Seed of the random streams.
+    pub seed: u64,
+    /// With a target: stop after the first wave whose CoV of `P_f` is ≤ this (needs failures),
+    /// or at `samples`, whichever comes first.
+    pub target_cov: Option<f64>,
+    /// Keep the response of every sample (for histograms).
+    pub keep_samples: bool,
+}
+
+impl Default for McsOptions {
+    fn default() -> Self {
+        Self { samples: 100_000, seed: 1, target_cov: None, keep_samples: false }
+    }
+}
+
+/// A Monte Carlo estimate of a failure probability.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct McsResult {
+    /// `N_f / N`.
+    pub pf: f64,
+    /// Wilson score 95 % interval of `P_f`.
+    pub pf_ci95: [f64; 2],
+    /// Coefficient of variation of the estimate, `√((1 − p)/(N p))` (infinite when no failure).
+    pub cov: f64,
+    /// Samples drawn, N.
+    pub samples: u64,
+    /// Failed samples, N_f.
+    pub failures: u64,
+    /// `(N, P_f)` after each wave: the running estimate.
+    pub running: Vec<(u64, f64)>,
+    /// The response of every sample, in sample order, when asked for.
+    #[serde(skip)]
+    pub values: Option<Vec<f64>>,
+}
+
+/// The Wilson score interval of a binomial proportion (Wilson 1927), at `z` standard deviations.
+pub fn wilson_interval(failures: u64, n: u64, z: f64) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let n = n as f64;
+    let p = failures as f64 / n;
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    let lo = if failures == 0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if p == 1.0 { 1.0 } else { (centre + half).min(1.0) };
+    [lo, hi]
+}
+
+/// The random stream of chunk `k`.
+pub fn chunk_rng(seed: u64, k: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(k);
+    rng
+}
+
+/// Runs a Monte Carlo simulation of `fails`.
+///
+/// `init` makes one scratch state per chunk (e.g. a buffer for x); `sample(rng, state)` draws one
+/// sample and returns its response `e`; a sample fails when `e > e_max`. `progress(done, total)` is
+/// called after each wave.
+pub fn run<S, I, F>(
+    opts: &McsOptions,
+    e_max: f64,
+    init: I,
+    sample: F,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<McsResult>
+where
+    I: Fn() -> S + Sync,
+    F: Fn(&mut ChaCha8Rng, &mut S) -> f64 + Sync,
+{
+    if opts.samples == 0 {
+        return Err(invalid("samples", "the number of Monte Carlo samples must be at least 1"));
+    }
+    if let Some(c) = opts.target_cov
+        && !(c > 0.0 && c.is_finite())
+    {
+        return Err(invalid("target_cov", format!("{c} must be a positive number, e.g. 0.05")));
+    }
+    let total = opts.samples;
+    let chunks = total.div_ceil(CHUNK as u64);
+    let (mut failures, mut done, mut next) = (0u64, 0u64, 0u64);
+    let mut running = Vec::new();
+    let mut values = opts.keep_samples.then(Vec::new);
+    let mut non_finite = 0u64;
+    while next < chunks {
+        let end = (next + WAVE as u64).min(chunks);
+        let wave: Vec<(u64, u64, u64, Vec<f64>)> = (next..end)
+            .into_par_iter()
+            .map(|k| {
+                let n = (total - k * CHUNK as u64).min(CHUNK as u64);
+                let mut rng = chunk_rng(opts.seed, k);
+                let mut state = init();
+                let (mut nf, mut bad) = (0u64, 0u64);
+                let mut kept = Vec::with_capacity(if opts.keep_samples { n as usize } else { 0 });
+                for _ in 0..n {
+                    let e = sample(&mut rng, &mut state);
+                    if e > e_max {
+                        nf += 1;
+                    } else if e.is_nan() {
+                        bad += 1;
+                    }
+                    if opts.keep_samples {
+                        kept.push(e);
+                    }
+                }
+                (n, nf, bad, kept)
+            })
+            .collect();
+        for (n, nf, bad, kept) in wave {
+            done += n;
+            failures += nf;
+            non_finite += bad;
+            if let Some(v) = values.as_mut() {
+                v.extend_from_slice(&kept);
+            }
+        }
+        next = end;
+        running.push((done, failures as f64 / done as f64));
+        progress(done, total);
+        if let Some(target) = opts.target_cov
+            && failures > 0
+            && cov(failures, done) <= target
+        {
+            break;
+        }
+    }
+    if non_finite > 0 {
+        return Err(crate::error::Error::NotApplicable {
+            method: "mcs".into(),
+            message: format!(
+                "{non_finite} of {done} samples gave a non-finite error: the inputs reach a singular or \
+                 undefined pose; narrow the input distributions"
+            ),
+        });
+    }
+    Ok(McsResult {
+        pf: failures as f64 / done as f64,
+        pf_ci95: wilson_interval(failures, done, Z975),
+        cov: cov(failures, done),
+        samples: done,
+        failures,
+        running,
+        values,
+    })
+}
+
+/// The coefficient of variation of a crude Monte Carlo estimate.
+pub fn cov(failures: u64, n: u64) -> f64 {
+    if failures == 0 {
+        return f64::INFINITY;
+    }
+    let p = failures as f64 / n as f64;
+    ((1.0 - p) / (n as f64 * p)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+
+    fn uniform_run(samples: u64, seed: u64, target_cov: Option<f64>) -> McsResult {
+        let opts = McsOptions { samples, seed, target_cov, keep_samples: false };
+        run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &|_, _| {}).unwrap()
+    }
+
+    #[test]
+    fn exact_sample_count_and_binomial_estimate() {
+        // P(U > 0.9) = 0.1 for U ~ U(0, 1); 4σ binomial tolerance.
+        let r = uniform_run(100_003, 7, None);
+        assert_eq!(r.samples, 100_003);
+        let sd = (0.1f64 * 0.9 / 100_003.0).sqrt();
+        assert!((r.pf - 0.1).abs() < 4.0 * sd, "{}", r.pf);
+        assert!(r.pf_ci95[0] < 0.1 && 0.1 < r.pf_ci95[1]);
+    }
+
+    #[test]
+    fn same_seed_same_bits_whatever_the_threads() {
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let a = one.install(|| uniform_run(300_000, 3, None));
+        let b = two.install(|| uniform_run(300_000, 3, None));
+        assert_eq!(a, b);
+        assert_ne!(a.failures, uniform_run(300_000, 4, None).failures);
+    }
+
+    #[test]
+    fn target_cov_stops_early() {
+        let r = uniform_run(10_000_000, 1, Some(0.05));
+        assert!(r.samples < 10_000_000 && r.cov <= 0.05);
+        assert_eq!(r.samples % (CHUNK * WAVE) as u64, 0);
+    }
+
+    #[test]
+    fn wilson_closed_form() {
+        // Wilson interval for 0 of 100 at z = 1.96: [0, z²/(n + z²)] = [0, 0.036994].
+        let [lo, hi] = wilson_interval(0, 100, Z975);
+        assert_eq!(lo, 0.0);
+        assert!((hi - Z975 * Z975 / (100.0 + Z975 * Z975)).abs() < 1e-15);
+        // 50 of 100: centre 0.5, half-width z·√(0.25/100 + z²/40000)/(1 + z²/100).
+        let [lo, hi] = wilson_interval(50, 100, Z975);
+        assert!((0.5 * (lo + hi) - 0.5).abs() < 1e-15 && (hi - 0.596_168_469_634).abs() < 1e-11, "{hi}");
+    }
+
+    #[test]
+    fn refuses_nan_and_zero_samples() {
+        let opts = McsOptions { samples: 10, ..McsOptions::default() };
+        assert!(run(&opts, 1.0, || (), |_, ()| f64::NAN, &|_, _| {}).is_err());
+        let opts = McsOptions { samples: 0, ..McsOptions::default() };
+        assert!(run(&opts, 1.0, || (), |_, ()| 0.0, &|_, _| {}).is_err());
+    }
+}
