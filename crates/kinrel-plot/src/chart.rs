@@ -22,6 +22,12 @@ pub(crate) enum Marker {
 pub(crate) type LegendSample<DB> =
     ComposedElement<(i32, i32), DB, DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32>, Polygon<(i32, i32)>>;
 
+/// A marker: filled outline polygon plus its edge, in pixel offsets around a data point `C`.
+pub(crate) type MarkerElement<C, DB> = ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i32, i32)>>;
+
+/// A legend sample for filled regions: fill and edge rectangles.
+pub(crate) type LegendBox<DB> = ComposedElement<(i32, i32), DB, Rectangle<(i32, i32)>, Rectangle<(i32, i32)>>;
+
 impl Marker {
     /// The `i`-th marker of the cycle.
     pub fn nth(i: usize) -> Self {
@@ -69,12 +75,7 @@ impl Marker {
     }
 
     /// The filled marker at `at`, radius `r` px, with a thin outline of the same colour.
-    pub fn element<DB: DrawingBackend, C>(
-        self,
-        at: C,
-        r: i32,
-        color: RGBColor,
-    ) -> ComposedElement<C, DB, Polygon<(i32, i32)>, PathElement<(i32, i32)>> {
+    pub fn element<DB: DrawingBackend, C>(self, at: C, r: i32, color: RGBColor) -> MarkerElement<C, DB> {
         let v = self.vertices(r);
         let mut outline = v.clone();
         outline.push(v[0]);
@@ -90,12 +91,12 @@ pub(crate) fn legend_line<DB: DrawingBackend>(
     style: Style,
     dashed: bool,
 ) -> LegendSample<DB> {
-    let len = style.ipx(28) as i32;
+    let len = style.ipx_i(28);
     let width = style.line_width();
     let (dash, gap) = if dashed { (style.ipx(6), style.ipx(4)) } else { (style.ipx(28), 0) };
     let shape = marker.map_or_else(
         || vec![(len / 2, 0)],
-        |m| m.vertices(style.ipx(5) as i32).into_iter().map(|(a, b)| (a + len / 2, b)).collect(),
+        |m| m.vertices(style.ipx_i(5)).into_iter().map(|(a, b)| (a + len / 2, b)).collect(),
     );
     EmptyElement::at((x, y))
         + DashedPathElement::new(vec![(0, 0), (len, 0)], dash, gap, color.stroke_width(width))
@@ -108,9 +109,9 @@ pub(crate) fn legend_box<DB: DrawingBackend>(
     fill: RGBAColor,
     edge: RGBColor,
     style: Style,
-) -> ComposedElement<(i32, i32), DB, Rectangle<(i32, i32)>, Rectangle<(i32, i32)>> {
-    let len = style.ipx(28) as i32;
-    let h = style.ipx(7) as i32;
+) -> LegendBox<DB> {
+    let len = style.ipx_i(28);
+    let h = style.ipx_i(7);
     EmptyElement::at((x, y))
         + Rectangle::new([(0, -h), (len, h)], fill.filled())
         + Rectangle::new([(0, -h), (len, h)], edge.stroke_width(1))
@@ -120,7 +121,7 @@ pub(crate) fn legend_box<DB: DrawingBackend>(
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
-    style: &Style,
+    style: Style,
 ) -> Result<()> {
     chart
         .configure_series_labels()
@@ -138,7 +139,7 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::Coor
 pub(crate) fn below_title<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    style: &Style,
+    style: Style,
 ) -> Result<DrawingArea<DB, Shift>> {
     if title.is_empty() { Ok(root.clone()) } else { root.titled(title, style.title()).rendered() }
 }

@@ -299,7 +299,7 @@ impl Figure for Heatmap {
         color_range(self).map(|_| ())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &Style) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: Style) -> Result<()> {
         let range = color_range(self)?;
         let cells = heatmap_cells(self)?;
         let area =
@@ -365,7 +365,7 @@ fn draw_color_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     range: &ColorRange,
     label: &str,
-    style: &Style,
+    style: Style,
     top: u32,
     bottom: u32,
 ) -> Result<()> {
@@ -427,6 +427,6 @@ fn draw_color_bar<DB: DrawingBackend>(
         plotters::style::text_anchor::VPos::Bottom,
     ));
     let (ox, oy) = area.get_base_pixel();
-    area.draw_text(label, &font, ((px0 + px1) / 2 - ox, py0 - oy - style.ipx(10) as i32)).rendered()?;
+    area.draw_text(label, &font, (i32::midpoint(px0, px1) - ox, py0 - oy - style.ipx_i(10))).rendered()?;
     Ok(())
 }

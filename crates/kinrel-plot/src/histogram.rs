@@ -166,9 +166,9 @@ impl Figure for HistogramDensity {
         self.check().map(|_| ())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &Style) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: Style) -> Result<()> {
         let bins = self.check()?;
-        let st = *style;
+        let st = style;
         let area = below_title(root, &self.title, style)?;
         let mut lo = bins[0].lo;
         let mut hi = bins[bins.len() - 1].hi;

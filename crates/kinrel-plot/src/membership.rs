@@ -145,10 +145,10 @@ impl Figure for Membership {
         membership_crossings(self).map(|_| ())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &Style) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: Style) -> Result<()> {
         let cuts = self.sorted_cuts()?;
         let cross = membership_crossings(self)?;
-        let st = *style;
+        let st = style;
         let area = below_title(root, &self.title, style)?;
         let e_lo = cuts[0][1].min(0.0);
         let e_hi = cross.e_alpha0.max(self.e_max);
@@ -206,7 +206,7 @@ impl Figure for Membership {
             .label(format!("e_max = {}", short(self.e_max)))
             .legend(move |p| legend_line(p, e_color, None, st, false));
 
-        let r = style.ipx(6) as i32;
+        let r = style.ipx_i(6);
         for (alpha, color, marker, name) in [
             (cross.alpha_f, series_color(2), Marker::Circle, "α_f"),
             (cross.alpha_f_linear, line_color, Marker::Square, "α_f (Eq. 17)"),

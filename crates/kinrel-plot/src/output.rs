@@ -50,7 +50,7 @@ pub(crate) trait Figure {
     /// Checks the data once, before any file is touched.
     fn validate(&self) -> Result<()>;
     /// Draws on `root` (already white); `scale` is the text scale factor of [`Style`].
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &crate::style::Style) -> Result<()>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: crate::style::Style) -> Result<()>;
 }
 
 /// Converts plotters' drawing errors into [`PlotError::Render`].
@@ -88,7 +88,7 @@ pub(crate) fn render(figure: &impl Figure, path: &Path, size: (u32, u32)) -> Res
     font::ensure_registered()?;
     let style = crate::style::Style::for_size(size);
     let tmp = temporary_sibling(path, format);
-    let written = write_to(figure, &tmp, format, size, &style);
+    let written = write_to(figure, &tmp, format, size, style);
     let result = written
         .and_then(|()| fs::rename(&tmp, path).map_err(|source| PlotError::Io { path: path.to_path_buf(), source }));
     if result.is_err() {
@@ -103,7 +103,7 @@ fn write_to(
     tmp: &Path,
     format: Format,
     size: (u32, u32),
-    style: &crate::style::Style,
+    style: crate::style::Style,
 ) -> Result<()> {
     let io_err = |source| PlotError::Io { path: tmp.to_path_buf(), source };
     // Reserve the temporary name first: a missing or read-only directory becomes an I/O error

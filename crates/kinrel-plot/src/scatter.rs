@@ -76,7 +76,7 @@ impl Figure for ScatterPlanes {
         self.check()
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &Style) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: Style) -> Result<()> {
         self.check()?;
         let area = below_title(root, &self.title, style)?;
         let ext = self.extents();
@@ -103,14 +103,14 @@ impl ScatterPlanes {
         panels: &[DrawingArea<DB, Shift>],
         ext: &[(f64, f64); 3],
         equal: Option<(f64, f64)>,
-        style: &Style,
+        style: Style,
     ) -> Result<()> {
         let (margin, x_area, y_area) = (style.ipx(12), style.ipx(60), style.ipx(85));
         let names = ["x", "y", "z"];
-        let st = *style;
+        let st = style;
         let color = series_color(0);
         let nominal_color = series_color(1);
-        let r = style.ipx(2) as i32;
+        let r = style.ipx_i(2);
         for (k, ((a, b), panel)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().zip(panels).enumerate() {
             let (ha, hb) = equal.unwrap_or((ext[a].1, ext[b].1));
             let (xa, xb) = (ext[a].0 - ha, ext[a].0 + ha);
@@ -144,11 +144,7 @@ impl ScatterPlanes {
                 .legend(move |p| legend_line(p, color, Some(Marker::Circle), st, false));
             if let Some(p) = self.nominal {
                 chart
-                    .draw_series(std::iter::once(Marker::Cross.element(
-                        (p[a], p[b]),
-                        style.ipx(8) as i32,
-                        nominal_color,
-                    )))
+                    .draw_series(std::iter::once(Marker::Cross.element((p[a], p[b]), style.ipx_i(8), nominal_color)))
                     .rendered()?
                     .label("nominal")
                     .legend(move |p| legend_line(p, nominal_color, Some(Marker::Cross), st, false));

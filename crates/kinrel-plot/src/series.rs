@@ -121,7 +121,7 @@ impl Figure for PathSeries {
         self.positions().map(|_| ())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: &Style) -> Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, style: Style) -> Result<()> {
         let xs = self.positions()?;
         let area = below_title(root, &self.title, style)?;
         let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
@@ -173,14 +173,14 @@ impl PathSeries {
         y_format: &dyn Fn(&f64) -> String,
         xs: &[f64],
         (y0, y1): (f64, f64),
-        style: &Style,
+        style: Style,
         area: &DrawingArea<DB, Shift>,
     ) -> Result<()>
     where
         Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
         let grid = BLACK.mix(0.12);
-        let st = *style;
+        let st = style;
         let by_index = !matches!(self.x, SeriesX::Values(_));
         let x_span = xs.iter().fold(0.0f64, |m, &v| m.max(v.abs())).max(1e-300);
         let x_format = |v: &f64| linear_tick(*v, x_span);
@@ -205,7 +205,7 @@ impl PathSeries {
             let n = xs.len();
             let every = n.div_ceil(12).max(1);
             let (bx, by) = area.get_base_pixel();
-            let tick = style.ipx(5) as i32;
+            let tick = style.ipx_i(5);
             let font = style.tick().into_text_style(area).pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,
                 plotters::style::text_anchor::VPos::Top,
@@ -223,7 +223,7 @@ impl PathSeries {
             }
         }
         let w = style.line_width();
-        let r = style.ipx(5) as i32;
+        let r = style.ipx_i(5);
         for (k, line) in self.lines.iter().enumerate() {
             let color = series_color(k);
             let marker = Marker::nth(k);

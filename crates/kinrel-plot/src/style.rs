@@ -23,37 +23,42 @@ impl Style {
     }
 
     /// `px` at 800×600, scaled.
-    pub fn px(&self, px: f64) -> f64 {
+    pub fn px(self, px: f64) -> f64 {
         px * self.scale
     }
 
     /// `px` at 800×600, scaled and rounded to whole pixels (for layout sizes).
-    pub fn ipx(&self, px: u32) -> u32 {
+    pub fn ipx(self, px: u32) -> u32 {
         self.px(f64::from(px)).round() as u32
     }
 
+    /// `px` at 800×600, scaled and rounded, as a signed pixel offset.
+    pub fn ipx_i(self, px: u32) -> i32 {
+        i32::try_from(self.ipx(px)).unwrap_or(i32::MAX)
+    }
+
     /// Figure title font (bold).
-    pub fn title(&self) -> FontDesc<'static> {
+    pub fn title(self) -> FontDesc<'static> {
         (FAMILY, self.px(24.0)).into_font().style(FontStyle::Bold)
     }
 
     /// Axis description font.
-    pub fn label(&self) -> FontDesc<'static> {
+    pub fn label(self) -> FontDesc<'static> {
         (FAMILY, self.px(20.0)).into_font()
     }
 
     /// Tick label font.
-    pub fn tick(&self) -> FontDesc<'static> {
+    pub fn tick(self) -> FontDesc<'static> {
         (FAMILY, self.px(18.0)).into_font()
     }
 
     /// Legend font.
-    pub fn legend(&self) -> FontDesc<'static> {
+    pub fn legend(self) -> FontDesc<'static> {
         (FAMILY, self.px(17.0)).into_font()
     }
 
     /// Width of data lines in pixels.
-    pub fn line_width(&self) -> u32 {
+    pub fn line_width(self) -> u32 {
         self.ipx(2).max(1)
     }
 }
