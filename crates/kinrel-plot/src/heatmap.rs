@@ -70,6 +70,9 @@ pub struct ColorRange {
 
 impl ColorRange {
     /// Position of `value` along the colour bar, in [0, 1] (clamped; ≤ 0 under a log scale → 0).
+    ///
+    /// Linear: `(v − min)/(max − min)`; log: `log(v/min)/log(max/min)` — the usual linear and
+    /// logarithmic colour normalisations (as matplotlib's `Normalize` and `LogNorm`).
     pub fn position(&self, value: f64) -> f64 {
         let t = match self.scale {
             ColorScale::Linear => (value - self.min) / (self.max - self.min),
@@ -79,7 +82,8 @@ impl ColorRange {
         t.clamp(0.0, 1.0)
     }
 
-    /// The value at position `t` ∈ [0, 1] of the colour bar (inverse of [`Self::position`]).
+    /// The value at position `t` ∈ [0, 1] of the colour bar (inverse of [`Self::position`]):
+    /// `min + t·(max − min)`, or `min·(max/min)^t` on a log scale.
     pub fn value_at(&self, t: f64) -> f64 {
         match self.scale {
             ColorScale::Linear => self.min + t * (self.max - self.min),
@@ -87,7 +91,7 @@ impl ColorRange {
         }
     }
 
-    /// The colour of `value`: viridis at [`Self::position`].
+    /// The colour of `value`: viridis (van der Walt & Smith, 2015) at [`Self::position`].
     pub fn color(&self, value: f64) -> Rgb {
         viridis(self.position(value))
     }
