@@ -1,4 +1,4 @@
-//! Drawing helpers shared by the line figures: legends, markers, dashed guide lines.
+//! Shared drawing pieces of the line figures: legends, markers, dashed guide lines.
 
 use plotters::coord::Shift;
 use plotters::element::{ComposedElement, DashedPathElement};
