@@ -37,7 +37,8 @@ pub struct FormOptions {
     pub start_radius: f64,
     /// Seed of the start directions (ChaCha8; default 2024).
     pub seed: u64,
-    /// Iterations per start before it counts as not converged (default 100).
+    /// Iterations per start before it counts as not converged (default 200; iHLRF converges
+    /// linearly on strongly curved limit states such as `δ² − ‖J u‖²`, ~60 iterations at 1e-6).
     pub max_iterations: usize,
     /// Convergence tolerance `tol` (default 1e-6): a point is a design point when
     /// `‖u − (α·u)α‖ ≤ tol·max(1, ‖u‖)` and `|G(u)| ≤ tol·‖∇G(u)‖` (a distance in u-space).
@@ -48,7 +49,7 @@ pub struct FormOptions {
 
 impl Default for FormOptions {
     fn default() -> Self {
-        Self { starts: 7, start_radius: 1.0, seed: 2024, max_iterations: 100, tolerance: 1e-6, max_halvings: 40 }
+        Self { starts: 7, start_radius: 1.0, seed: 2024, max_iterations: 200, tolerance: 1e-6, max_halvings: 40 }
     }
 }
 
@@ -231,7 +232,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormResult> {
         return Err(invalid("form.tolerance", "must be in (0, 1) (default 1e-6)"));
     }
     if opts.max_iterations == 0 {
-        return Err(invalid("form.max_iterations", "must be at least 1 (default 100)"));
+        return Err(invalid("form.max_iterations", "must be at least 1 (default 200)"));
     }
     let mut s =
         Scratch { u: vec![0.0; n], grad: vec![0.0; n], d: vec![0.0; n], trial: vec![0.0; n], grad_trial: vec![0.0; n] };

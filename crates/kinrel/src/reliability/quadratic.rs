@@ -16,8 +16,8 @@
 //! `s` cross terms: none; a doubled edge; a tripled edge or a triangle; a quadrupled edge, two
 //! doubled edges (sharing a vertex or not), a triangle with one doubled edge, or a 4-cycle — each
 //! with its number of orderings. The per-variable expectations `E[a_i^p y_i^q]` come from the input
-//! moments up to order 8. The work is `O(n⁴)` with a small constant (the 4-cycles): about 20 µs for
-//! `n = 12`.
+//! moments up to order 8. The work is `O(n⁴)` with a small constant (the 4-cycles): about 0.2 ms for
+//! a dense `n = 12` Hessian (release build).
 
 // The sums below run over index patterns (i, j, k, l) of several arrays at once.
 #![allow(clippy::needless_range_loop)]
