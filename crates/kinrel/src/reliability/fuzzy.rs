@@ -1,1 +1,566 @@
-//! (to be written)
+//! The fuzzy kinematic reliability method (fuzzy paper §3.3): the membership function of the
+//! pose error by α-cuts, and the failure possibility α_f.
+//!
+//! For every α level the inputs' α-cuts form a box; the error's cut is
+//! `[e_left(α), e_right(α)] = [min e(x), max e(x)]` over that box (Eqs. 13–15, 18). The failure
+//! possibility is reported two ways (CONVENTIONS, "Fuzzy numbers and the failure possibility"):
+//! - `alpha_f_linear` by Eq. 17: `(e_α0 − e_max)/e_α0` if `e_α0 > e_max`, else 0;
+//! - `alpha_f`, the exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16), by bisection on α to
+//!   1e-6 (`e_right` is non-increasing because the cuts are nested).
+//!
+//! Optimisers ([`OptimizerKind`]): `auto` (default) certifies the maximum where the structure
+//! allows it (the linear serial model: [`crate::optimize::support`]) and otherwise runs the
+//! robust global search ([`crate::optimize::global`]); `de` always runs the robust search;
+//! `de-paper` runs DE/rand/1/bin with the paper's settings (5 per variable, 40 generations,
+//! F = CR = 0.8; no seeds, polish or restart), which finds maxima 20–50 % too low.
+//!
+//! Levels are solved from α = 1 down to α = 0. The seeded searches start from the previous
+//! level's maximiser and minimiser (feasible in the larger box), so the branches are nested by
+//! construction; for `de-paper`, whose runs take no seeds, nesting is restored afterwards by
+//! carrying each level's realised extreme point into the larger boxes (which can only raise a
+//! maximum or lower a minimum, never past the true one).
+
+use std::fmt;
+use std::str::FromStr;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, invalid};
+use crate::optimize::de::{DeSettings, differential_evolution};
+use crate::optimize::global::{RobustSettings, robust_search};
+use crate::optimize::local::{CompassSettings, compass_search};
+use crate::optimize::support::{CertifiedSettings, SupportSet};
+use crate::optimize::{Goal, Optimum};
+use crate::propagation::inputs::{InputParameter, Inputs, Role};
+use crate::propagation::linear::LinearModel;
+use crate::propagation::{ErrorKind, PoseErrorModel};
+use crate::uncertainty::fuzzy::{CutReading, FuzzyNumber, check_alpha};
+
+/// Which optimiser finds the extremes of each α-cut.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum OptimizerKind {
+    /// Certified where the structure allows (linear serial model), else the robust search.
+    #[default]
+    Auto,
+    /// DE/rand/1/bin with the fuzzy paper's settings, exactly (a heuristic; no bound).
+    DePaper,
+    /// The robust global search (seeded DE, restarts, polish; no certificate).
+    De,
+}
+
+impl OptimizerKind {
+    /// The name used on the command line and in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::DePaper => "de-paper",
+            Self::De => "de",
+        }
+    }
+}
+
+impl fmt::Display for OptimizerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for OptimizerKind {
+    type Err = crate::Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "de-paper" => Ok(Self::DePaper),
+            "de" => Ok(Self::De),
+            other => Err(invalid(
+                "optimizer",
+                format!(
+                    "unknown optimizer `{other}`: choose `auto` (certified where possible), `de` (robust global \
+                     search) or `de-paper` (the paper's DE settings)"
+                ),
+            )),
+        }
+    }
+}
+
+/// The α levels 0, 0.1, …, 1.
+pub fn default_alpha_levels() -> Vec<f64> {
+    (0..=10).map(|k| f64::from(k) / 10.0).collect()
+}
+
+/// Options of the fuzzy method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FuzzyOptions {
+    /// α levels of the membership function, each in [0, 1]; 0 and 1 are always added.
+    pub alpha_levels: Vec<f64>,
+    /// How input α-cuts are read.
+    pub cut: CutReading,
+    /// Which optimiser finds the extremes.
+    pub optimizer: OptimizerKind,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// The admissible error (internal units: the length unit, or radians for rotation).
+    pub e_max: f64,
+    /// Which error.
+    pub response: ErrorKind,
+}
+
+impl FuzzyOptions {
+    /// The defaults (levels 0, 0.1, …, 1, literal cuts, `auto`, seed 0) with a limit.
+    pub fn new(e_max: f64, response: ErrorKind) -> Self {
+        Self {
+            alpha_levels: default_alpha_levels(),
+            cut: CutReading::Literal,
+            optimizer: OptimizerKind::Auto,
+            seed: 0,
+            e_max,
+            response,
+        }
+    }
+
+    /// Checks the options and returns the sorted, deduplicated levels with 0 and 1.
+    fn levels(&self) -> Result<Vec<f64>> {
+        if !(self.e_max.is_finite() && self.e_max > 0.0) {
+            return Err(invalid("limit.e_max", format!("e_max = {} must be a finite number > 0", self.e_max)));
+        }
+        let mut levels = self.alpha_levels.clone();
+        for &a in &levels {
+            check_alpha(a, "alpha_levels")?;
+        }
+        levels.extend([0.0, 1.0]);
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        Ok(levels)
+    }
+}
+
+/// The result of the fuzzy method at one pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FuzzyResult {
+    /// `e_α0 = e_right(0)`, the largest error over the supports (Eq. 18).
+    pub e_alpha0: f64,
+    /// The exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16).
+    pub alpha_f: f64,
+    /// The linear estimate of Eq. 17.
+    pub alpha_f_linear: f64,
+    /// `[α, e_left, e_right]` for each level, α ascending.
+    pub membership: Vec<[f64; 3]>,
+    /// Points evaluated by the α = 0 search of the maximum.
+    pub evaluations: usize,
+    /// Points evaluated for the whole result (every level, both branches, the bisection).
+    pub evaluations_total: usize,
+    /// The optimiser that ran: `certified`, `de` or `de-paper`.
+    pub optimizer: String,
+    /// The certified upper bound of `e_α0` (certified route only).
+    pub upper_bound: Option<f64>,
+    /// `upper_bound − e_alpha0` (certified route only).
+    pub gap: Option<f64>,
+    /// The parameter vector at which `e_alpha0` is attained (internal units).
+    pub argmax: Vec<f64>,
+    /// The α-cut reading used.
+    pub cut: CutReading,
+}
+
+/// Eq. 17: `(e_α0 − e_max)/e_α0` if `e_α0 > e_max`, else 0.
+pub fn alpha_f_linear(e_alpha0: f64, e_max: f64) -> f64 {
+    if e_alpha0 > e_max { (e_alpha0 - e_max) / e_alpha0 } else { 0.0 }
+}
+
+/// The exact crossing `sup{α : e_right(α) > e_max}` of a non-increasing `e_right`, given its
+/// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), by
+/// bisection to `1e-6` in α between the bracketing levels: 0 when `e_right(0) ≤ e_max`, 1 when
+/// `e_right(1) > e_max`. `e_right` is called at the bisection points.
+pub fn alpha_f_crossing(
+    membership: &[[f64; 3]],
+    e_max: f64,
+    e_right: &mut dyn FnMut(f64) -> Result<f64>,
+) -> Result<f64> {
+    let (Some(first), Some(last)) = (membership.first(), membership.last()) else {
+        return Err(invalid("membership", "needs at least the levels 0 and 1"));
+    };
+    if first[0] != 0.0 || last[0] != 1.0 {
+        return Err(invalid("membership", "needs the levels 0 and 1"));
+    }
+    if first[2] <= e_max {
+        return Ok(0.0);
+    }
+    if last[2] > e_max {
+        return Ok(1.0);
+    }
+    let k = membership.iter().rposition(|m| m[2] > e_max).unwrap_or(0);
+    let (mut lo, mut hi) = (membership[k][0], membership[k + 1][0]);
+    while hi - lo > 1e-6 {
+        let mid = 0.5 * (lo + hi);
+        if e_right(mid)? > e_max {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
+
+/// The fuzzy numbers of a model's parameters and whether each is a magnitude (everything but
+/// the clearance angle γ, which keeps the literal cut in the null-core reading).
+pub fn fuzzy_inputs(parameters: &[InputParameter]) -> Result<(Vec<FuzzyNumber>, Vec<bool>)> {
+    let mut numbers = Vec::with_capacity(parameters.len());
+    let mut magnitude = Vec::with_capacity(parameters.len());
+    for p in parameters {
+        numbers.push(FuzzyNumber::from_uncertain(&p.value, &p.name)?);
+        magnitude.push(!matches!(p.role, Role::Clearance { component: 2, .. }));
+    }
+    Ok((numbers, magnitude))
+}
+
+/// The α-cut box `[lo, hi]` of the inputs.
+pub fn alpha_box(
+    numbers: &[FuzzyNumber],
+    magnitude: &[bool],
+    alpha: f64,
+    cut: CutReading,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    if numbers.len() != magnitude.len() {
+        return Err(invalid("magnitude", format!("{} numbers but {} magnitude flags", numbers.len(), magnitude.len())));
+    }
+    let mut lo = Vec::with_capacity(numbers.len());
+    let mut hi = Vec::with_capacity(numbers.len());
+    for (n, &m) in numbers.iter().zip(magnitude) {
+        let [l, h] = n.alpha_cut(alpha, cut, m)?;
+        lo.push(l);
+        hi.push(h);
+    }
+    Ok((lo, hi))
+}
+
+/// The extremes found at one α level.
+struct Level {
+    max: Optimum,
+    min: Option<Optimum>,
+    upper_bound: Option<f64>,
+}
+
+/// How the extremes of one box are found.
+trait LevelSolver {
+    fn name(&self) -> &'static str;
+    fn solve(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        prev_max: Option<&[f64]>,
+        prev_min: Option<&[f64]>,
+        need_min: bool,
+    ) -> Result<Level>;
+}
+
+/// Seeds of the robust search: box vertices (magnitudes at a bound) with a grid of directions.
+fn seeds(lo: &[f64], hi: &[f64], magnitude: &[bool], goal: Goal, seed: u64) -> Vec<Vec<f64>> {
+    const GRID: usize = 12;
+    let dim = lo.len();
+    let far = |k: usize| if hi[k].abs() >= lo[k].abs() { hi[k] } else { lo[k] };
+    let near = |k: usize| {
+        if lo[k] <= 0.0 && hi[k] >= 0.0 {
+            0.0
+        } else if lo[k] > 0.0 {
+            lo[k]
+        } else {
+            hi[k]
+        }
+    };
+    let angle = |k: usize, t: f64| lo[k] + (hi[k] - lo[k]) * t;
+    let mut out = Vec::new();
+    for g in 0..GRID {
+        let t = g as f64 / GRID as f64;
+        out.push((0..dim).map(|k| if magnitude[k] { hi[k] } else { angle(k, t) }).collect());
+        out.push((0..dim).map(|k| if magnitude[k] { far(k) } else { angle(k, t) }).collect());
+        if goal == Goal::Minimize {
+            out.push((0..dim).map(|k| if magnitude[k] { near(k) } else { angle(k, t) }).collect());
+            out.push((0..dim).map(|k| if magnitude[k] { lo[k] } else { angle(k, t) }).collect());
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5EED);
+    for _ in 0..4 * dim {
+        out.push(
+            (0..dim)
+                .map(|k| {
+                    if magnitude[k] {
+                        if rng.random::<bool>() { hi[k] } else { lo[k] }
+                    } else {
+                        angle(k, rng.random_range(0..GRID) as f64 / GRID as f64)
+                    }
+                })
+                .collect(),
+        );
+    }
+    out
+}
+
+/// The robust search for both extremes.
+struct Robust<'a> {
+    f: &'a (dyn Fn(&[f64]) -> f64 + Sync),
+    magnitude: Vec<bool>,
+    settings: RobustSettings,
+    seed: u64,
+    calls: u64,
+}
+
+impl Robust<'_> {
+    fn extreme(&mut self, lo: &[f64], hi: &[f64], goal: Goal, prev: Option<&[f64]>) -> Result<Optimum> {
+        let mut s = seeds(lo, hi, &self.magnitude, goal, self.seed.wrapping_add(self.calls));
+        if let Some(p) = prev {
+            s.insert(0, p.to_vec());
+        }
+        self.calls += 1;
+        let seed = self.seed.wrapping_add(self.calls.wrapping_mul(0xA076_1D64_78BD_642F));
+        Ok(robust_search(self.f, lo, hi, goal, &s, &self.settings, seed)?.optimum)
+    }
+}
+
+impl LevelSolver for Robust<'_> {
+    fn name(&self) -> &'static str {
+        "de"
+    }
+
+    fn solve(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        pmax: Option<&[f64]>,
+        pmin: Option<&[f64]>,
+        need_min: bool,
+    ) -> Result<Level> {
+        let max = self.extreme(lo, hi, Goal::Maximize, pmax)?;
+        let min = if need_min { Some(self.extreme(lo, hi, Goal::Minimize, pmin)?) } else { None };
+        Ok(Level { max, min, upper_bound: None })
+    }
+}
+
+/// DE with the paper's settings, no seeds.
+struct Paper<'a> {
+    f: &'a (dyn Fn(&[f64]) -> f64 + Sync),
+    seed: u64,
+    calls: u64,
+}
+
+impl LevelSolver for Paper<'_> {
+    fn name(&self) -> &'static str {
+        "de-paper"
+    }
+
+    fn solve(&mut self, lo: &[f64], hi: &[f64], _: Option<&[f64]>, _: Option<&[f64]>, need_min: bool) -> Result<Level> {
+        let settings = DeSettings::paper(lo.len());
+        // The α = 0 maximum of a run with seed s uses exactly seed s (reproducible on its own).
+        let seed = self.seed.wrapping_add(self.calls);
+        self.calls += 1;
+        let max = differential_evolution(self.f, lo, hi, Goal::Maximize, &settings, &[], seed)?;
+        let min = if need_min {
+            let seed = self.seed.wrapping_add(self.calls).wrapping_add(0x1000_0000);
+            Some(differential_evolution(self.f, lo, hi, Goal::Minimize, &settings, &[], seed)?)
+        } else {
+            None
+        };
+        Ok(Level { max, min, upper_bound: None })
+    }
+}
+
+/// The certified maximum of the linear serial model (falls back to the robust search for the
+/// minimum where no zero is certified).
+struct Certified<'a> {
+    model: &'a LinearModel,
+    response: ErrorKind,
+    robust: Robust<'a>,
+}
+
+impl LevelSolver for Certified<'_> {
+    fn name(&self) -> &'static str {
+        "certified"
+    }
+
+    fn solve(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        pmax: Option<&[f64]>,
+        pmin: Option<&[f64]>,
+        need_min: bool,
+    ) -> Result<Level> {
+        let Some(set) = SupportSet::from_linear(self.model, self.response, lo, hi)? else {
+            return Err(invalid("optimizer", "the linear model's parameters are not separable; no certificate"));
+        };
+        let c = set.maximum_norm(&CertifiedSettings::default());
+        let value = self.response.of(&self.model.pose_error(&c.x));
+        let max = Optimum { x: c.x, value, evaluations: c.evaluations + 1 };
+        let upper_bound = Some(c.upper_bound.max(value));
+        let min = if need_min {
+            let b = set.minimum_norm_bound(200);
+            let mut evaluations = b.evaluations + 1;
+            let v0 = self.response.of(&self.model.pose_error(&b.x));
+            if b.exact {
+                Some(Optimum { x: b.x, value: v0, evaluations })
+            } else {
+                // Polish the dual start (and the previous level's minimiser); accept when it
+                // meets the convex-hull lower bound, else run the robust search as well.
+                let f = self.robust.f;
+                let polish = CompassSettings::default();
+                let mut best = compass_search(f, lo, hi, Goal::Minimize, &b.x, v0, &polish)?;
+                evaluations += best.evaluations;
+                if let Some(p) = pmin {
+                    let mut x = p.to_vec();
+                    crate::optimize::clip(&mut x, lo, hi);
+                    let v = f(&x);
+                    let q = compass_search(f, lo, hi, Goal::Minimize, &x, v, &polish)?;
+                    evaluations += q.evaluations + 1;
+                    if q.value < best.value {
+                        best = q;
+                    }
+                }
+                if best.value > b.lower_bound * (1.0 + 1e-6) + 1e-9 * set.radius_bound() {
+                    let r = self.robust.extreme(lo, hi, Goal::Minimize, Some(&best.x))?;
+                    evaluations += r.evaluations;
+                    if r.value < best.value {
+                        best = r;
+                    }
+                }
+                best.evaluations = evaluations;
+                Some(best)
+            }
+        } else {
+            None
+        };
+        let _ = pmax;
+        Ok(Level { max, min, upper_bound })
+    }
+}
+
+/// Runs the levels (α descending), the nesting pass and the bisection for α_f.
+fn drive(
+    solver: &mut dyn LevelSolver,
+    numbers: &[FuzzyNumber],
+    magnitude: &[bool],
+    opts: &FuzzyOptions,
+) -> Result<FuzzyResult> {
+    let levels = opts.levels()?;
+    let n = levels.len();
+    let mut results: Vec<Option<Level>> = (0..n).map(|_| None).collect();
+    let mut total = 0;
+    for k in (0..n).rev() {
+        let (lo, hi) = alpha_box(numbers, magnitude, levels[k], opts.cut)?;
+        let (pmax, pmin) = match results.get(k + 1).and_then(Option::as_ref) {
+            Some(l) => (Some(l.max.x.as_slice()), l.min.as_ref().map(|m| m.x.as_slice())),
+            None => (None, None),
+        };
+        let l = solver.solve(&lo, &hi, pmax, pmin, true)?;
+        total += l.max.evaluations + l.min.as_ref().map_or(0, |m| m.evaluations);
+        results[k] = Some(l);
+    }
+    let mut results: Vec<Level> = results.into_iter().map(|l| l.expect("every level solved")).collect();
+    // Nesting: a point of a smaller box (higher α) lies in every larger one.
+    for k in (0..n - 1).rev() {
+        let (upper, lower) = results.split_at_mut(k + 1);
+        let (here, above) = (&mut upper[k], &lower[0]);
+        if above.max.value > here.max.value {
+            here.max.x.clone_from(&above.max.x);
+            here.max.value = above.max.value;
+        }
+        if let (Some(m), Some(a)) = (here.min.as_mut(), above.min.as_ref())
+            && a.value < m.value
+        {
+            m.x.clone_from(&a.x);
+            m.value = a.value;
+        }
+    }
+    let membership: Vec<[f64; 3]> =
+        levels.iter().zip(&results).map(|(&a, l)| [a, l.min.as_ref().map_or(0.0, |m| m.value), l.max.value]).collect();
+    let e_alpha0 = results[0].max.value;
+    let mut bisect_evals = 0;
+    let mut seed_x: Vec<f64> = Vec::new();
+    let alpha_f = alpha_f_crossing(&membership, opts.e_max, &mut |alpha| {
+        let (lo, hi) = alpha_box(numbers, magnitude, alpha, opts.cut)?;
+        // The upper end of the bracket's maximiser is feasible at every α below it.
+        let k = levels.iter().position(|&l| l > alpha).unwrap_or(n - 1);
+        let prev = if seed_x.is_empty() { results[k].max.x.clone() } else { seed_x.clone() };
+        let l = solver.solve(&lo, &hi, Some(&prev), None, false)?;
+        bisect_evals += l.max.evaluations;
+        let v = l.max.value;
+        if v <= opts.e_max {
+            seed_x = l.max.x;
+        }
+        Ok(v)
+    })?;
+    let r0 = &results[0];
+    Ok(FuzzyResult {
+        e_alpha0,
+        alpha_f,
+        alpha_f_linear: alpha_f_linear(e_alpha0, opts.e_max),
+        membership,
+        evaluations: r0.max.evaluations,
+        evaluations_total: total + bisect_evals,
+        optimizer: solver.name().to_owned(),
+        upper_bound: r0.upper_bound.map(|u| u.max(e_alpha0)),
+        gap: r0.upper_bound.map(|u| u.max(e_alpha0) - e_alpha0),
+        argmax: r0.max.x.clone(),
+        cut: opts.cut,
+    })
+}
+
+/// The fuzzy method for any model given as a function `x ↦ e` (serial or parallel, linear or
+/// exact; fuzzy paper §3.3, Eqs. 13–18): `numbers` are the inputs in `x` order, `magnitude`
+/// flags which of them shrink to zero in the null-core reading (all but clearance angles).
+/// `auto` and `de` run the robust global search, `de-paper` the paper's DE.
+pub fn fuzzy_general(
+    f: &(dyn Fn(&[f64]) -> f64 + Sync),
+    numbers: &[FuzzyNumber],
+    magnitude: &[bool],
+    opts: &FuzzyOptions,
+) -> Result<FuzzyResult> {
+    if numbers.len() != magnitude.len() {
+        return Err(invalid("magnitude", format!("{} numbers but {} magnitude flags", numbers.len(), magnitude.len())));
+    }
+    match opts.optimizer {
+        OptimizerKind::DePaper => drive(&mut Paper { f, seed: opts.seed, calls: 0 }, numbers, magnitude, opts),
+        OptimizerKind::Auto | OptimizerKind::De => {
+            let mut r = Robust {
+                f,
+                magnitude: magnitude.to_vec(),
+                settings: RobustSettings::default(),
+                seed: opts.seed,
+                calls: 0,
+            };
+            drive(&mut r, numbers, magnitude, opts)
+        }
+    }
+}
+
+/// The fuzzy method on the linear serial model (fuzzy paper §3.3 with Eqs. 6–9): `auto`
+/// certifies every level's maximum by support functions ([`crate::optimize::support`]) and
+/// reports the bound beside the attained value; `de` and `de-paper` run those searches
+/// instead. Inputs must be fuzzy (triangular, trapezoidal, interval) or uniform.
+pub fn fuzzy_serial_linear(model: &LinearModel, inputs: &Inputs, opts: &FuzzyOptions) -> Result<FuzzyResult> {
+    let (numbers, magnitude) = fuzzy_inputs(&inputs.parameters)?;
+    if model.dim() != numbers.len() {
+        return Err(invalid(
+            "inputs",
+            format!("the model has {} parameters, the inputs {}", model.dim(), numbers.len()),
+        ));
+    }
+    let response = opts.response;
+    let f = move |x: &[f64]| response.of(&model.pose_error(x));
+    let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, opts.cut)?;
+    let separable = SupportSet::from_linear(model, response, &lo, &hi)?.is_some();
+    match opts.optimizer {
+        OptimizerKind::Auto if separable => {
+            let robust = Robust {
+                f: &f,
+                magnitude: magnitude.clone(),
+                settings: RobustSettings::default(),
+                seed: opts.seed,
+                calls: 0,
+            };
+            drive(&mut Certified { model, response, robust }, &numbers, &magnitude, opts)
+        }
+        _ => fuzzy_general(&f, &numbers, &magnitude, opts),
+    }
+}

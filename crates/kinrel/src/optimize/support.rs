@@ -1,0 +1,571 @@
+//! Certified extrema of `‖δp‖` for the linear serial pose-error model, by support functions.
+//!
+//! In the linear model (fuzzy paper Eqs. 6–9) the part of δp a response measures (`δp_t` or
+//! `δp_r`) is `s(x) = c + Σ_i x_i·col_i + Σ_j A_j·δe_j(λ_j)`, where `A_j` is the 3×6 block of
+//! joint j's clearance map and `δe_j` its screw (Eq. 1). When every parameter enters one term
+//! only, the set `S = {s(x) : x ∈ box}` is a Minkowski sum: the point `c`, a segment per error
+//! column and one set per joint. Then
+//!
+//! `max_{x} ‖s(x)‖ = max_{‖d‖=1} h_S(d)`, `h_S(d) = dᵀc + Σ_i max(lo_i·dᵀcol_i, hi_i·dᵀcol_i) + Σ_j h_j(d)`,
+//!
+//! and each joint's support function `h_j(d) = max over its box of dᵀA_j δe_j` is in closed form:
+//! β_z and b_z enter linearly (their best bound), and for β_xy, b_xy and γ the function
+//! `φ(γ) = max_{β_xy} β_xy·u(γ) + max_{b_xy} b_xy·v(γ)` (u, v sinusoids in γ) is one sinusoid on
+//! each arc between zeros of u and v, maximised exactly on every arc.
+//!
+//! The outer 2-D problem is solved by branch and bound over spherical triangles (a subdivided
+//! octahedron). `h_S` is convex and positively homogeneous, so on the triangle with vertices
+//! `v_1, v_2, v_3` it is at most `max_k h_S(v_k) / ρ` (ρ: distance of the origin to the flat
+//! triangle's plane; a spherical triangle is the radial projection of the flat one) — a bound
+//! whose gap falls with the square of the triangle's size. Lower bounds are realised points:
+//! the support points `s(x(d))` of every direction tried, improved by the ascent
+//! `d ← s/‖s‖` (which never decreases `‖s‖`). The search ends when the best bound is within the
+//! relative tolerance of the best realised value, or on a budget of directions; the bound holds
+//! up to floating-point rounding (a slack of 1e-12 × the set's radius bound is added).
+//!
+//! The minimum: `min ‖s‖ ≥ dist(0, conv S) ≥ max_{‖u‖=1} −h_S(−u)`; Gilbert's algorithm
+//! (E. G. Gilbert, "An iterative procedure for computing the minimum of a quadratic form on a
+//! convex set", SIAM J. Control 4, 1966) gives that lower bound and a start for a search; a zero
+//! is certified directly when the box contains a zero of every term.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use nalgebra::Vector3;
+
+use crate::error::{Result, invalid};
+use crate::propagation::ErrorKind;
+use crate::propagation::inputs::Slot;
+use crate::propagation::linear::LinearModel;
+
+/// A term's value range: a parameter of `x` with its bounds, or a constant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Range {
+    Param { index: usize, lo: f64, hi: f64 },
+    Const(f64),
+}
+
+impl Range {
+    fn bounds(self) -> (f64, f64) {
+        match self {
+            Self::Param { lo, hi, .. } => (lo, hi),
+            Self::Const(v) => (v, v),
+        }
+    }
+
+    /// `max_{v ∈ range} v·c` and the maximiser.
+    #[inline]
+    fn best(self, c: f64) -> (f64, f64) {
+        let (lo, hi) = self.bounds();
+        if c >= 0.0 { (hi * c, hi) } else { (lo * c, lo) }
+    }
+
+    fn set(self, x: &mut [f64], v: f64) {
+        if let Self::Param { index, .. } = self {
+            x[index] = v;
+        }
+    }
+
+    fn contains_zero(self) -> bool {
+        let (lo, hi) = self.bounds();
+        lo <= 0.0 && 0.0 <= hi
+    }
+
+    fn magnitude(self) -> f64 {
+        let (lo, hi) = self.bounds();
+        lo.abs().max(hi.abs())
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Segment {
+    column: Vector3<f64>,
+    range: Range,
+}
+
+#[derive(Debug, Clone)]
+struct JointSet {
+    /// The response rows of the clearance map's six columns.
+    a: [Vector3<f64>; 6],
+    /// `[β_z, β_xy, γ, b_xy, b_z]`.
+    slots: [Range; 5],
+}
+
+/// The best choice of one joint's parameters for a direction.
+#[derive(Debug, Clone, Copy)]
+struct JointChoice {
+    value: f64,
+    beta_z: f64,
+    beta_xy: f64,
+    gamma: f64,
+    b_xy: f64,
+    b_z: f64,
+}
+
+impl JointSet {
+    /// `h_j(d)` and its maximiser, in closed form (see the module documentation).
+    fn support(&self, d: &Vector3<f64>) -> JointChoice {
+        let c: [f64; 6] = std::array::from_fn(|k| d.dot(&self.a[k]));
+        let (vz, beta_z) = self.slots[0].best(c[2]);
+        let (vbz, b_z) = self.slots[4].best(c[5]);
+        let (vg, gamma, beta_xy, b_xy) = self.gamma_part(c[0], c[1], c[3], c[4]);
+        JointChoice { value: vz + vbz + vg, beta_z, beta_xy, gamma, b_xy, b_z }
+    }
+
+    /// `max_γ [max_B B·(p0 cos γ + p1 sin γ) + max_b b·(q0 cos γ + q1 sin γ)]` over γ's range.
+    fn gamma_part(&self, p0: f64, p1: f64, q0: f64, q1: f64) -> (f64, f64, f64, f64) {
+        let (bl, bh) = self.slots[1].bounds();
+        let (tl, th) = self.slots[3].bounds();
+        let (gl, gh) = self.slots[2].bounds();
+        let phi = |g: f64| {
+            let (s, c) = g.sin_cos();
+            let u = p0 * c + p1 * s;
+            let v = q0 * c + q1 * s;
+            let kb = if u >= 0.0 { bh } else { bl };
+            let kt = if v >= 0.0 { th } else { tl };
+            (kb * u + kt * v, kb, kt)
+        };
+        if gh <= gl {
+            let (v, kb, kt) = phi(gl);
+            return (v, gl, kb, kt);
+        }
+        let gh = gh.min(gl + TAU);
+        // Arc ends: the range ends and the zeros of u and v inside it.
+        let mut cuts = [0.0; 10];
+        let mut n = 0;
+        cuts[n] = gl;
+        n += 1;
+        for (a, b) in [(p0, p1), (q0, q1)] {
+            if a == 0.0 && b == 0.0 {
+                continue;
+            }
+            let z0 = b.atan2(a) + FRAC_PI_2;
+            let mut z = z0 + ((gl - z0) / PI).ceil() * PI;
+            while z < gh && n < 9 {
+                if z > gl {
+                    cuts[n] = z;
+                    n += 1;
+                }
+                z += PI;
+            }
+        }
+        cuts[n] = gh;
+        n += 1;
+        let cuts = &mut cuts[..n];
+        cuts.sort_by(f64::total_cmp);
+        let mut best = (f64::NEG_INFINITY, gl, bl, tl);
+        let mut consider = |g: f64| {
+            let (v, kb, kt) = phi(g);
+            if v > best.0 {
+                best = (v, g, kb, kt);
+            }
+        };
+        for w in cuts.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            consider(t0);
+            if t1 <= t0 {
+                continue;
+            }
+            // On the open arc u and v keep their signs: one sinusoid A cos γ + B sin γ.
+            let (s, c) = (0.5 * (t0 + t1)).sin_cos();
+            let kb = if p0 * c + p1 * s >= 0.0 { bh } else { bl };
+            let kt = if q0 * c + q1 * s >= 0.0 { th } else { tl };
+            let (a, b) = (kb * p0 + kt * q0, kb * p1 + kt * q1);
+            if a != 0.0 || b != 0.0 {
+                let peak = b.atan2(a);
+                let peak = peak + ((t0 - peak) / TAU).ceil() * TAU;
+                if peak <= t1 {
+                    consider(peak);
+                }
+            }
+        }
+        consider(gh);
+        best
+    }
+
+    fn radius(&self) -> f64 {
+        let m = self.slots.map(Range::magnitude);
+        let n = self.a.map(|v| v.norm());
+        m[0] * n[2]
+            + m[1] * (n[0] * n[0] + n[1] * n[1]).sqrt()
+            + m[3] * (n[3] * n[3] + n[4] * n[4]).sqrt()
+            + m[4] * n[5]
+    }
+}
+
+/// Settings of the certified maximum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifiedSettings {
+    /// Stop when `upper bound ≤ attained · (1 + rel_tol)`.
+    pub rel_tol: f64,
+    /// The most directions evaluated.
+    pub max_directions: usize,
+}
+
+impl Default for CertifiedSettings {
+    fn default() -> Self {
+        Self { rel_tol: 1e-9, max_directions: 500_000 }
+    }
+}
+
+/// A certified maximum of `‖s(x)‖` over the box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifiedMax {
+    /// `‖s(x)‖` at the returned point (a realised value, not a bound).
+    pub value: f64,
+    /// A rigorous upper bound of the maximum (≥ `value`).
+    pub upper_bound: f64,
+    /// The point of the box that attains `value`.
+    pub x: Vec<f64>,
+    /// Support-function evaluations (directions tried).
+    pub evaluations: usize,
+    /// Whether the relative tolerance was met (else the direction budget ended the search).
+    pub converged: bool,
+}
+
+/// A certified lower bound of the minimum of `‖s(x)‖` and a start for a search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MinimumBound {
+    /// `min ‖s(x)‖ ≥ lower_bound`.
+    pub lower_bound: f64,
+    /// A point of the box: the minimiser if `exact`, else the support point of the best dual
+    /// direction (a start for a search).
+    pub x: Vec<f64>,
+    /// `‖s(x)‖` at `x`.
+    pub value: f64,
+    /// Whether `x` attains the lower bound (the box contains a zero of every term).
+    pub exact: bool,
+    /// Support-function evaluations.
+    pub evaluations: usize,
+}
+
+/// The set `S = {s(x)}` of the linear serial model's translation or rotation error over a box,
+/// as a Minkowski sum of a point, segments and per-joint sets.
+#[derive(Debug, Clone)]
+pub struct SupportSet {
+    dim: usize,
+    lo: Vec<f64>,
+    constant: Vector3<f64>,
+    segments: Vec<Segment>,
+    joints: Vec<JointSet>,
+    radius: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Tri {
+    bound: f64,
+    v: [usize; 3],
+}
+
+impl PartialEq for Tri {
+    fn eq(&self, o: &Self) -> bool {
+        self.bound.total_cmp(&o.bound) == Ordering::Equal
+    }
+}
+impl Eq for Tri {}
+impl PartialOrd for Tri {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Tri {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.bound.total_cmp(&o.bound)
+    }
+}
+
+impl SupportSet {
+    /// The set of the `response` part of `model`'s δp over the box `[lo, hi]` (internal units).
+    /// Returns `None` when a parameter enters two terms (the sum is then not a Minkowski sum
+    /// of independent sets and no certificate is offered).
+    pub fn from_linear(model: &LinearModel, response: ErrorKind, lo: &[f64], hi: &[f64]) -> Result<Option<Self>> {
+        super::check_box(lo, hi)?;
+        let dim = lo.len();
+        let rows = match response {
+            ErrorKind::Translation => 3,
+            ErrorKind::Rotation => 0,
+        };
+        let part = |v: &nalgebra::Vector6<f64>| Vector3::new(v[rows], v[rows + 1], v[rows + 2]);
+        let mut uses = vec![0usize; dim];
+        let mut cols: Vec<Option<Vector3<f64>>> = vec![None; dim];
+        for (i, col) in model.columns() {
+            if *i >= dim {
+                return Err(invalid("bounds", format!("the model has parameter {i}, the box only {dim}")));
+            }
+            *cols[*i].get_or_insert_with(Vector3::zeros) += part(col);
+        }
+        for (i, c) in cols.iter().enumerate() {
+            if c.is_some() {
+                uses[i] += 1;
+            }
+        }
+        let range = |s: Slot, uses: &mut Vec<usize>| -> Result<Range> {
+            Ok(match s {
+                Slot::Const(v) => Range::Const(v),
+                Slot::Param(i) if i < dim => {
+                    uses[i] += 1;
+                    Range::Param { index: i, lo: lo[i], hi: hi[i] }
+                }
+                Slot::Param(i) => {
+                    return Err(invalid("bounds", format!("the model has parameter {i}, the box only {dim}")));
+                }
+            })
+        };
+        let mut joints = Vec::new();
+        for c in model.clearance_maps() {
+            let a = std::array::from_fn(|k| part(&c.map.column(k).into_owned()));
+            let mut slots = [Range::Const(0.0); 5];
+            for (k, s) in c.clearance.slots.iter().enumerate() {
+                slots[k] = range(*s, &mut uses)?;
+            }
+            joints.push(JointSet { a, slots });
+        }
+        if uses.iter().any(|&u| u > 1) {
+            return Ok(None);
+        }
+        let segments: Vec<Segment> = cols
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| {
+                c.map(|column| Segment { column, range: Range::Param { index: i, lo: lo[i], hi: hi[i] } })
+            })
+            .collect();
+        let constant = part(model.constant());
+        let radius = constant.norm()
+            + segments.iter().map(|s| s.column.norm() * s.range.magnitude()).sum::<f64>()
+            + joints.iter().map(JointSet::radius).sum::<f64>();
+        Ok(Some(Self { dim, lo: lo.to_vec(), constant, segments, joints, radius }))
+    }
+
+    /// A bound of `max ‖s‖` from the triangle inequality (the Lipschitz constant of `h_S`).
+    pub fn radius_bound(&self) -> f64 {
+        self.radius
+    }
+
+    /// The support function `h_S(d)` and the support point `s(x(d))`.
+    pub fn support(&self, d: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let mut h = d.dot(&self.constant);
+        let mut s = self.constant;
+        for seg in &self.segments {
+            let (v, t) = seg.range.best(d.dot(&seg.column));
+            h += v;
+            s += seg.column * t;
+        }
+        for j in &self.joints {
+            let ch = j.support(d);
+            h += ch.value;
+            let (sg, cg) = ch.gamma.sin_cos();
+            s += j.a[0] * (ch.beta_xy * cg)
+                + j.a[1] * (ch.beta_xy * sg)
+                + j.a[2] * ch.beta_z
+                + j.a[3] * (ch.b_xy * cg)
+                + j.a[4] * (ch.b_xy * sg)
+                + j.a[5] * ch.b_z;
+        }
+        (h, s)
+    }
+
+    /// The parameter vector that attains the support point in direction `d`.
+    pub fn support_x(&self, d: &Vector3<f64>) -> Vec<f64> {
+        let mut x = self.lo.clone();
+        for seg in &self.segments {
+            let (_, t) = seg.range.best(d.dot(&seg.column));
+            seg.range.set(&mut x, t);
+        }
+        for j in &self.joints {
+            let ch = j.support(d);
+            for (slot, v) in j.slots.iter().zip([ch.beta_z, ch.beta_xy, ch.gamma, ch.b_xy, ch.b_z]) {
+                slot.set(&mut x, v);
+            }
+        }
+        x
+    }
+
+    /// The point `s(x)` for a parameter vector (the model's response part, for checks).
+    pub fn point(&self, x: &[f64]) -> Vector3<f64> {
+        let get = |r: Range| match r {
+            Range::Param { index, .. } => x[index],
+            Range::Const(v) => v,
+        };
+        let mut s = self.constant;
+        for seg in &self.segments {
+            s += seg.column * get(seg.range);
+        }
+        for j in &self.joints {
+            let [bz, bxy, g, txy, tz] = j.slots.map(get);
+            let (sg, cg) = g.sin_cos();
+            s += j.a[0] * (bxy * cg)
+                + j.a[1] * (bxy * sg)
+                + j.a[2] * bz
+                + j.a[3] * (txy * cg)
+                + j.a[4] * (txy * sg)
+                + j.a[5] * tz;
+        }
+        s
+    }
+
+    /// The certified maximum of `‖s(x)‖` over the box, by branch and bound over the sphere
+    /// (see the module documentation).
+    pub fn maximum_norm(&self, settings: &CertifiedSettings) -> CertifiedMax {
+        let slack = 1e-12 * self.radius;
+        let mut evaluations = 0;
+        let mut best_value = f64::NEG_INFINITY;
+        let mut best_d = Vector3::x();
+        let mut verts: Vec<Vector3<f64>> = Vec::new();
+        let mut hv: Vec<f64> = Vec::new();
+        let add = |d: Vector3<f64>,
+                   verts: &mut Vec<Vector3<f64>>,
+                   hv: &mut Vec<f64>,
+                   best_value: &mut f64,
+                   best_d: &mut Vector3<f64>,
+                   evaluations: &mut usize| {
+            let (h, s) = self.support(&d);
+            *evaluations += 1;
+            let n = s.norm();
+            if n > *best_value {
+                *best_value = n;
+                *best_d = d;
+                // Ascent d ← s/‖s‖: ‖s(d')‖ ≥ d'ᵀs = ‖s‖.
+                let mut cur = s;
+                for _ in 0..20 {
+                    let m = cur.norm();
+                    if m == 0.0 {
+                        break;
+                    }
+                    let d2 = cur / m;
+                    let (_, s2) = self.support(&d2);
+                    *evaluations += 1;
+                    let n2 = s2.norm();
+                    if n2 > *best_value * (1.0 + 1e-15) {
+                        *best_value = n2;
+                        *best_d = d2;
+                        cur = s2;
+                    } else {
+                        break;
+                    }
+                }
+            }
+            verts.push(d);
+            hv.push(h);
+            verts.len() - 1
+        };
+        for d in [Vector3::x(), -Vector3::x(), Vector3::y(), -Vector3::y(), Vector3::z(), -Vector3::z()] {
+            add(d, &mut verts, &mut hv, &mut best_value, &mut best_d, &mut evaluations);
+        }
+        let bound = |v: [usize; 3], verts: &[Vector3<f64>], hv: &[f64]| {
+            let m = v.iter().map(|&k| hv[k]).fold(f64::NEG_INFINITY, f64::max);
+            let n = (verts[v[1]] - verts[v[0]]).cross(&(verts[v[2]] - verts[v[0]]));
+            let nn = n.norm();
+            let rho = if nn > 0.0 { (n.dot(&verts[v[0]]) / nn).abs() } else { 1.0 };
+            if m > 0.0 { m / rho.min(1.0) + slack } else { m + slack }
+        };
+        let mut heap = BinaryHeap::new();
+        for v in [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]] {
+            heap.push(Tri { bound: bound(v, &verts, &hv), v });
+        }
+        let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut discarded = f64::NEG_INFINITY;
+        let tol = |best: f64| settings.rel_tol * best.abs() + slack;
+        let mut converged = false;
+        let mut top = f64::NEG_INFINITY;
+        while let Some(t) = heap.pop() {
+            top = t.bound;
+            if t.bound <= best_value + tol(best_value) {
+                converged = true;
+                break;
+            }
+            if evaluations >= settings.max_directions {
+                break;
+            }
+            let [a, b, c] = t.v;
+            let mut mid = |i: usize, j: usize, verts: &mut Vec<Vector3<f64>>, hv: &mut Vec<f64>| {
+                let key = (i.min(j), i.max(j));
+                if let Some(&m) = mids.get(&key) {
+                    return m;
+                }
+                let d = (verts[i] + verts[j]).normalize();
+                let m = add(d, verts, hv, &mut best_value, &mut best_d, &mut evaluations);
+                mids.insert(key, m);
+                m
+            };
+            let ab = mid(a, b, &mut verts, &mut hv);
+            let bc = mid(b, c, &mut verts, &mut hv);
+            let ca = mid(c, a, &mut verts, &mut hv);
+            for v in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
+                let bd = bound(v, &verts, &hv);
+                if bd <= best_value + tol(best_value) {
+                    discarded = discarded.max(bd);
+                } else {
+                    heap.push(Tri { bound: bd, v });
+                }
+            }
+        }
+        if converged {
+            top = top.max(discarded);
+        } else {
+            top = heap.iter().map(|t| t.bound).fold(top, f64::max).max(discarded);
+        }
+        let x = self.support_x(&best_d);
+        let value = self.point(&x).norm();
+        CertifiedMax { value, upper_bound: top.max(value).max(best_value), x, evaluations, converged }
+    }
+
+    /// A certified lower bound of `min ‖s(x)‖` (exact 0 when every term can vanish), by Gilbert's
+    /// algorithm on the convex hull (Gilbert 1966).
+    pub fn minimum_norm_bound(&self, iterations: usize) -> MinimumBound {
+        let zero = self.constant == Vector3::zeros()
+            && self.segments.iter().all(|s| s.range.contains_zero())
+            && self.joints.iter().all(|j| [0, 1, 3, 4].iter().all(|&k| j.slots[k].contains_zero()));
+        if zero {
+            let mut x = self.lo.clone();
+            for s in &self.segments {
+                s.range.set(&mut x, 0.0);
+            }
+            for j in &self.joints {
+                for k in [0, 1, 3, 4] {
+                    j.slots[k].set(&mut x, 0.0);
+                }
+            }
+            let value = self.point(&x).norm();
+            return MinimumBound { lower_bound: 0.0, value, x, exact: value == 0.0, evaluations: 0 };
+        }
+        let mut evaluations = 1;
+        let (_, mut w) = self.support(&-self.constant.try_normalize(0.0).unwrap_or_else(Vector3::x));
+        let mut lower = 0.0_f64;
+        let mut best_u = w.try_normalize(0.0).unwrap_or_else(Vector3::x);
+        for _ in 0..iterations {
+            let n = w.norm();
+            if n == 0.0 {
+                lower = 0.0;
+                break;
+            }
+            let u = w / n;
+            let (h, s) = self.support(&-u);
+            evaluations += 1;
+            // min_{s∈S} uᵀs = −h_S(−u) ≤ dist(0, conv S).
+            if -h > lower {
+                lower = -h;
+                best_u = u;
+            }
+            if lower >= n * (1.0 - 1e-12) {
+                break;
+            }
+            let dw = s - w;
+            let dd = dw.norm_squared();
+            if dd == 0.0 {
+                break;
+            }
+            let t = (-w.dot(&dw) / dd).clamp(0.0, 1.0);
+            w += dw * t;
+        }
+        let x = self.support_x(&-best_u);
+        let value = self.point(&x).norm();
+        MinimumBound { lower_bound: lower.max(0.0).min(value), x, value, exact: false, evaluations }
+    }
+
+    /// The number of parameters of the box.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+}
