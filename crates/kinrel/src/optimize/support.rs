@@ -197,7 +197,9 @@ impl JointSet {
 /// Settings of the certified maximum.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CertifiedSettings {
-    /// Stop when `upper bound ≤ attained · (1 + rel_tol)`.
+    /// Stop when `upper bound ≤ attained · (1 + rel_tol)` (default 1e-7: a maximum attained on a
+    /// whole curve of directions, e.g. a rotation error symmetric about parallel joint axes,
+    /// needs ~1/√rel_tol triangles along it).
     pub rel_tol: f64,
     /// The most directions evaluated.
     pub max_directions: usize,
@@ -205,7 +207,7 @@ pub struct CertifiedSettings {
 
 impl Default for CertifiedSettings {
     fn default() -> Self {
-        Self { rel_tol: 1e-9, max_directions: 500_000 }
+        Self { rel_tol: 1e-7, max_directions: 200_000 }
     }
 }
 
@@ -467,15 +469,17 @@ impl SupportSet {
         let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
         let mut discarded = f64::NEG_INFINITY;
         let tol = |best: f64| settings.rel_tol * best.abs() + slack;
-        let mut converged = false;
+        // An emptied queue means every triangle was discarded: converged.
+        let mut converged = true;
         let mut top = f64::NEG_INFINITY;
         while let Some(t) = heap.pop() {
-            top = t.bound;
             if t.bound <= best_value + tol(best_value) {
-                converged = true;
+                top = t.bound;
                 break;
             }
             if evaluations >= settings.max_directions {
+                converged = false;
+                heap.push(t);
                 break;
             }
             let [a, b, c] = t.v;
@@ -501,10 +505,23 @@ impl SupportSet {
                 }
             }
         }
-        if converged {
-            top = top.max(discarded);
-        } else {
-            top = heap.iter().map(|t| t.bound).fold(top, f64::max).max(discarded);
+        top = heap.iter().map(|t| t.bound).fold(top, f64::max).max(discarded);
+        // Final ascent d ← s/‖s‖ from the best direction (monotone; improves the realised value).
+        for _ in 0..200 {
+            let (_, s) = self.support(&best_d);
+            let n = s.norm();
+            if n == 0.0 {
+                break;
+            }
+            let d2 = s / n;
+            let (_, s2) = self.support(&d2);
+            evaluations += 2;
+            if s2.norm() > best_value * (1.0 + 1e-16) {
+                best_value = s2.norm();
+                best_d = d2;
+            } else {
+                break;
+            }
         }
         let x = self.support_x(&best_d);
         let value = self.point(&x).norm();
