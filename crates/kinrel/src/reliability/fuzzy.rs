@@ -383,7 +383,7 @@ impl LevelSolver for Certified<'_> {
         &mut self,
         lo: &[f64],
         hi: &[f64],
-        pmax: Option<&[f64]>,
+        _: Option<&[f64]>,
         pmin: Option<&[f64]>,
         need_min: bool,
     ) -> Result<Level> {
@@ -430,7 +430,6 @@ impl LevelSolver for Certified<'_> {
         } else {
             None
         };
-        let _ = pmax;
         Ok(Level { max, min, upper_bound })
     }
 }
