@@ -1,1 +1,418 @@
-//! (to be written)
+//! The maximum-entropy density with four moment constraints (SOFM paper §3.2.2, Eqs. 22–25):
+//! `f(w) = exp(−Σ_{k=0..4} λ_k w^k)` on the real line, matching E[w^k] = ν_k, k = 1..4.
+//!
+//! The fit works on the standardized variable w = (x − mean)/σ (ν = (0, 1, skewness, kurtosis))
+//! and minimises the convex dual `D(λ) = ln ∫ exp(−Σ_{k≥1} λ_k w^k) dw + Σ_{k≥1} λ_k ν_k`
+//! (Mead & Papanicolaou 1984, J. Math. Phys. 25; Jaynes 1957) by damped Newton with backtracking:
+//! the gradient is ν_k − E[w^k], the Hessian the covariance of the powers w^j, w^k under f. The
+//! integrals use composite 8-point Gauss–Legendre on panels of width 1/16 over the range where the
+//! exponent, with its minimum subtracted before `exp`, stays below 750 (beyond it f underflows).
+//! The paper's route (MATLAB `fsolve` on Eq. 25) diverges from a normal start; the dual is convex,
+//! so this one converges wherever a solution exists.
+//!
+//! Not every (skewness, kurtosis) has such a density: the moment space reachable by a quartic
+//! exponent is bounded by λ₄ → 0 (for zero skewness: kurtosis < 3; Junk 2000, "Maximum entropy for
+//! reduced moment problems", M3AS 10). There the fit fails with a message suggesting the Johnson
+//! family.
+
+use crate::error::{Result, invalid};
+use crate::special::gauss_legendre;
+use crate::uncertainty::distribution::{check_moments, unit_f64};
+
+/// Panel width of the integration grid (standardized units).
+const PANEL: f64 = 1.0 / 16.0;
+/// Exponent above its minimum beyond which the density is treated as zero (e^−750 underflows).
+const EXPONENT_SPAN: f64 = 750.0;
+/// Largest half-range of the integration grid (standardized units).
+const MAX_RANGE: f64 = 60.0;
+/// Gradient tolerance of the Newton iteration (moment mismatch).
+const GRADIENT_TOLERANCE: f64 = 1e-13;
+
+/// A maximum-entropy density on four moments, with its cumulative tables.
+#[derive(Debug, Clone)]
+pub struct MaxEntropy {
+    mean: f64,
+    std: f64,
+    lambdas: [f64; 5],
+    /// Panel edges (standardized), ascending, equally spaced by `PANEL`.
+    edges: Vec<f64>,
+    /// ∫ f from the first edge to edge i.
+    lower: Vec<f64>,
+    /// ∫ f from edge i to the last edge.
+    upper: Vec<f64>,
+    /// Central moments of the standardized density, orders 0..8.
+    central: [f64; 9],
+    /// Mean of the standardized density (0 to the fit's tolerance).
+    w_mean: f64,
+    gl_x: Vec<f64>,
+    gl_w: Vec<f64>,
+}
+
+/// p(w) = Σ_{k=1..4} λ_k w^k (without λ0).
+#[inline]
+fn exponent(l: &[f64; 5], w: f64) -> f64 {
+    w * (l[1] + w * (l[2] + w * (l[3] + w * l[4])))
+}
+
+/// The integration range [lo, hi] for the multipliers, or None if exp(−p) is not integrable or
+/// holds mass beyond ±MAX_RANGE. Beyond ±MAX_RANGE the exponent is certified increasing outward
+/// by the signs of p′, p″, p‴ there (p⁗ = 24λ₄ ≥ 0).
+fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
+    let (l1, l2, l3, l4) = (l[1], l[2], l[3], l[4]);
+    if !(l4 > 0.0 || (l4 == 0.0 && l3 == 0.0 && l2 > 0.0)) {
+        return None;
+    }
+    let d1 = |w: f64| l1 + w * (2.0 * l2 + w * (3.0 * l3 + w * 4.0 * l4));
+    let d2 = |w: f64| 2.0 * l2 + w * (6.0 * l3 + w * 12.0 * l4);
+    let d3 = |w: f64| 6.0 * l3 + 24.0 * l4 * w;
+    let r = MAX_RANGE;
+    if !(d1(r) > 0.0 && d2(r) > 0.0 && d3(r) >= 0.0 && d1(-r) < 0.0 && d2(-r) > 0.0 && d3(-r) <= 0.0) {
+        return None;
+    }
+    let step = 0.25;
+    let n = (2.0 * r / step) as usize;
+    let mut pmin = f64::INFINITY;
+    for i in 0..=n {
+        pmin = pmin.min(exponent(l, -r + step * i as f64));
+    }
+    let mut lo = f64::NAN;
+    let mut hi = f64::NAN;
+    for i in 0..=n {
+        let w = -r + step * i as f64;
+        if exponent(l, w) - pmin <= EXPONENT_SPAN {
+            if lo.is_nan() {
+                lo = w;
+            }
+            hi = w;
+        }
+    }
+    if lo.is_nan() || lo <= -r || hi >= r {
+        return None;
+    }
+    // One coarse step of margin, then snap to the panel grid.
+    let lo = ((lo - step) / PANEL).floor() * PANEL;
+    let hi = ((hi + step) / PANEL).ceil() * PANEL;
+    Some((lo, hi, pmin))
+}
+
+/// Integrals I_j = ∫ w^j exp(−(p(w) − pmin)) dw, j = 0..8, on [lo, hi], and the shift pmin.
+fn power_integrals(l: &[f64; 5], gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 9], f64)> {
+    let (lo, hi, pmin) = range(l)?;
+    let n = ((hi - lo) / PANEL).round() as usize;
+    let mut acc = [0.0; 9];
+    let h = 0.5 * PANEL;
+    for i in 0..n {
+        let c = lo + PANEL * (i as f64 + 0.5);
+        for (x, wt) in gl_x.iter().zip(gl_w) {
+            let w = c + h * x;
+            let f = wt * h * (pmin - exponent(l, w)).exp();
+            let mut p = f;
+            for a in &mut acc {
+                *a += p;
+                p *= w;
+            }
+        }
+    }
+    if acc.iter().all(|v| v.is_finite()) && acc[0] > 0.0 { Some((acc, pmin)) } else { None }
+}
+
+/// The dual D(λ), its gradient g_k = ν_k − E[w^k] and Hessian Cov(w^j, w^k), k = 1..4.
+fn dual(l: &[f64; 5], nu: &[f64; 5], gl_x: &[f64], gl_w: &[f64]) -> Option<(f64, [f64; 4], nalgebra::Matrix4<f64>)> {
+    let (ints, pmin) = power_integrals(l, gl_x, gl_w)?;
+    let e: [f64; 9] = std::array::from_fn(|j| ints[j] / ints[0]);
+    let d = ints[0].ln() - pmin + (1..5).map(|k| l[k] * nu[k]).sum::<f64>();
+    let g: [f64; 4] = std::array::from_fn(|k| nu[k + 1] - e[k + 1]);
+    let h = nalgebra::Matrix4::from_fn(|j, k| e[j + k + 2] - e[j + 1] * e[k + 1]);
+    Some((d, g, h))
+}
+
+impl MaxEntropy {
+    /// Fit the maximum-entropy density to (mean, σ, skewness, kurtosis) (kurtosis the 4th
+    /// standardized moment, 3 for a normal).
+    ///
+    /// Reference: SOFM paper Eqs. 22–25 (the density and its constraints); the convex dual and
+    /// its Newton iteration of Mead & Papanicolaou 1984; moments met to 1e-11.
+    ///
+    /// # Errors
+    /// Invalid moments (see [`check_moments`]), or moments outside the space reachable by a
+    /// quartic exponent (the message suggests the Johnson family).
+    pub fn fit(mean: f64, std: f64, skewness: f64, kurtosis: f64) -> Result<Self> {
+        check_moments(mean, std, skewness, kurtosis)?;
+        let (gl_x, gl_w) = gauss_legendre(8);
+        let nu = [1.0, 0.0, 1.0, skewness, kurtosis];
+        let unreachable = |detail: &str| {
+            invalid(
+                "moments",
+                format!(
+                    "no maximum-entropy density exp(−λ0 − λ1 w − … − λ4 w⁴) has skewness {skewness} and kurtosis \
+                     {kurtosis} ({detail}: these moments lie beyond the edge λ4 → 0 of the moment space a quartic \
+                     exponent reaches, e.g. kurtosis ≥ 3 at zero skewness); use the Johnson family \
+                     (family = \"johnson\") for them"
+                ),
+            )
+        };
+        // Start from the normal if it already matches, otherwise from an interior point (λ4 > 0):
+        // the normal lies on the boundary λ4 = 0 of the dual's domain.
+        let normal = [0.0, 0.0, 0.5, 0.0, 0.0];
+        let mut l = normal;
+        let (mut d, mut g, mut h) = dual(&l, &nu, &gl_x, &gl_w).ok_or_else(|| unreachable("normal start"))?;
+        if g.iter().map(|v| v.abs()).fold(0.0, f64::max) > GRADIENT_TOLERANCE {
+            l = [0.0, 0.0, 0.4, 0.0, 0.02];
+            (d, g, h) = dual(&l, &nu, &gl_x, &gl_w).ok_or_else(|| unreachable("interior start"))?;
+        }
+        let mut converged = false;
+        for _ in 0..500 {
+            let gnorm = g.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            if gnorm <= GRADIENT_TOLERANCE {
+                converged = true;
+                break;
+            }
+            let gv = nalgebra::Vector4::from(g);
+            let Some(step) = h.cholesky().map(|c| -c.solve(&gv)) else {
+                return Err(unreachable("singular Hessian"));
+            };
+            let slope = gv.dot(&step);
+            let mut t = 1.0;
+            let mut accepted = false;
+            while t > 1e-14 {
+                let mut trial = l;
+                for k in 0..4 {
+                    trial[k + 1] += t * step[k];
+                }
+                if let Some((d2, g2, h2)) = dual(&trial, &nu, &gl_x, &gl_w) {
+                    let g2norm = g2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    let armijo = d2 <= d + 1e-4 * t * slope;
+                    let flat = (d2 - d).abs() <= 1e-13 * (1.0 + d.abs()) && g2norm < gnorm;
+                    if armijo || flat {
+                        l = trial;
+                        (d, g, h) = (d2, g2, h2);
+                        accepted = true;
+                        break;
+                    }
+                }
+                t *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        if !converged {
+            let gnorm = g.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            return Err(unreachable(&format!(
+                "the dual's minimum is not attained: λ4 = {:.3e}, moment mismatch {gnorm:.1e}",
+                l[4]
+            )));
+        }
+        let (ints, pmin) = power_integrals(&l, &gl_x, &gl_w).ok_or_else(|| unreachable("final range"))?;
+        l[0] = ints[0].ln() - pmin;
+        Ok(Self::from_multipliers(mean, std, l, gl_x, gl_w))
+    }
+
+    /// Tables for given multipliers (λ0 normalizing).
+    fn from_multipliers(mean: f64, std: f64, l: [f64; 5], gl_x: Vec<f64>, gl_w: Vec<f64>) -> Self {
+        let (lo, hi, _) = range(&l).unwrap_or((-40.0, 40.0, 0.0));
+        let n = ((hi - lo) / PANEL).round() as usize;
+        let edges: Vec<f64> = (0..=n).map(|i| lo + PANEL * i as f64).collect();
+        let mut me = Self {
+            mean,
+            std,
+            lambdas: l,
+            edges,
+            lower: Vec::new(),
+            upper: Vec::new(),
+            central: [0.0; 9],
+            w_mean: 0.0,
+            gl_x,
+            gl_w,
+        };
+        let panels: Vec<f64> = (0..n).map(|i| me.panel_integral(me.edges[i], me.edges[i + 1])).collect();
+        let mut lower = vec![0.0; n + 1];
+        for i in 0..n {
+            lower[i + 1] = lower[i] + panels[i];
+        }
+        let mut upper = vec![0.0; n + 1];
+        for i in (0..n).rev() {
+            upper[i] = upper[i + 1] + panels[i];
+        }
+        me.lower = lower;
+        me.upper = upper;
+        // Moments about the density's own mean, by the same composite rule.
+        let moment = |m: f64, k: i32| -> f64 {
+            let h = 0.5 * PANEL;
+            let mut s = 0.0;
+            for i in 0..n {
+                let c = lo + PANEL * (i as f64 + 0.5);
+                for (x, wt) in me.gl_x.iter().zip(&me.gl_w) {
+                    let w = c + h * x;
+                    s += wt * h * me.density(w) * (w - m).powi(k);
+                }
+            }
+            s
+        };
+        let w_mean = moment(0.0, 1) / moment(0.0, 0);
+        let norm = moment(w_mean, 0);
+        let mut central = [0.0; 9];
+        for (k, c) in central.iter_mut().enumerate() {
+            *c = moment(w_mean, k as i32) / norm;
+        }
+        me.w_mean = w_mean;
+        me.central = central;
+        me
+    }
+
+    /// The multipliers λ0..λ4 (ascending powers) of the standardized variable w = (x − mean)/σ.
+    /// The SOFM paper prints them in descending order (λ4 … λ0).
+    pub fn lambdas(&self) -> [f64; 5] {
+        self.lambdas
+    }
+
+    /// f(w) of the standardized variable.
+    #[inline]
+    fn density(&self, w: f64) -> f64 {
+        (-self.lambdas[0] - exponent(&self.lambdas, w)).exp()
+    }
+
+    /// ∫_a^b f(w) dw on one short interval by 8-point Gauss–Legendre.
+    fn panel_integral(&self, a: f64, b: f64) -> f64 {
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        h * self.gl_x.iter().zip(&self.gl_w).map(|(x, wt)| wt * self.density(c + h * x)).sum::<f64>()
+    }
+
+    /// Panel index i with edges[i] ≤ w < edges[i+1] (clamped).
+    fn panel_of(&self, w: f64) -> usize {
+        let i = ((w - self.edges[0]) / PANEL).floor();
+        (i.max(0.0) as usize).min(self.edges.len() - 2)
+    }
+
+    /// P(W ≤ w) of the standardized variable, relative-accurate in the lower tail.
+    fn cdf_w(&self, w: f64) -> f64 {
+        if w <= self.edges[0] {
+            return 0.0;
+        }
+        if w >= self.edges[self.edges.len() - 1] {
+            return 1.0;
+        }
+        let i = self.panel_of(w);
+        (self.lower[i] + self.panel_integral(self.edges[i], w)).min(1.0)
+    }
+
+    /// P(W > w) of the standardized variable, relative-accurate in the upper tail.
+    fn sf_w(&self, w: f64) -> f64 {
+        if w <= self.edges[0] {
+            return 1.0;
+        }
+        if w >= self.edges[self.edges.len() - 1] {
+            return 0.0;
+        }
+        let i = self.panel_of(w);
+        (self.upper[i + 1] + self.panel_integral(w, self.edges[i + 1])).min(1.0)
+    }
+
+    /// Density f(x) = f_w((x − mean)/σ)/σ.
+    pub fn pdf(&self, x: f64) -> f64 {
+        self.density((x - self.mean) / self.std) / self.std
+    }
+
+    /// F(x), by the cumulative table and Gauss–Legendre on the last partial panel; relative
+    /// accuracy ~1e-13 in the lower tail.
+    pub fn cdf(&self, x: f64) -> f64 {
+        self.cdf_w((x - self.mean) / self.std)
+    }
+
+    /// 1 − F(x), relative-accurate in the upper tail.
+    pub fn sf(&self, x: f64) -> f64 {
+        self.sf_w((x - self.mean) / self.std)
+    }
+
+    /// Solve `tail(w) = target` in the panel bracketing it, by safeguarded Newton on the exact
+    /// tail (`lower` side: the cdf, increasing; otherwise the sf, decreasing).
+    fn invert(&self, target: f64, lower_side: bool) -> f64 {
+        let n = self.edges.len() - 1;
+        let i = if lower_side {
+            self.lower.partition_point(|&c| c <= target).clamp(1, n) - 1
+        } else {
+            self.upper.partition_point(|&c| c > target).clamp(1, n) - 1
+        };
+        let (mut a, mut b) = (self.edges[i], self.edges[i + 1]);
+        let tail = |w: f64| {
+            if lower_side {
+                self.lower[i] + self.panel_integral(self.edges[i], w)
+            } else {
+                self.upper[i + 1] + self.panel_integral(w, self.edges[i + 1])
+            }
+        };
+        let mut w = 0.5 * (a + b);
+        for _ in 0..60 {
+            let r = tail(w) - target;
+            let resid = if lower_side { r } else { -r };
+            if resid > 0.0 {
+                b = w;
+            } else {
+                a = w;
+            }
+            let f = self.density(w);
+            let newton = w - resid / f;
+            let next = if f > 0.0 && newton > a && newton < b { newton } else { 0.5 * (a + b) };
+            if (next - w).abs() <= 1e-15 * (1.0 + w.abs()) {
+                return next;
+            }
+            w = next;
+        }
+        w
+    }
+
+    /// F⁻¹(p), p in [0, 1] (NaN outside); tail-accurate for small p.
+    pub fn quantile(&self, p: f64) -> f64 {
+        if !(0.0..=1.0).contains(&p) {
+            return f64::NAN;
+        }
+        if p > 0.5 {
+            return self.quantile_upper(1.0 - p);
+        }
+        self.mean + self.std * self.invert(p, true)
+    }
+
+    /// x with 1 − F(x) = q, q in [0, 1] (NaN outside); tail-accurate for small q.
+    pub fn quantile_upper(&self, q: f64) -> f64 {
+        if !(0.0..=1.0).contains(&q) {
+            return f64::NAN;
+        }
+        if q > 0.5 {
+            return self.quantile(1.0 - q);
+        }
+        self.mean + self.std * self.invert(q, false)
+    }
+
+    /// The mean of the fitted density (the target mean to the fit's tolerance).
+    pub fn mean(&self) -> f64 {
+        self.mean + self.std * self.w_mean
+    }
+
+    /// The standard deviation of the fitted density.
+    pub fn std(&self) -> f64 {
+        self.std * self.central[2].sqrt()
+    }
+
+    /// The support: the whole real line.
+    pub fn support(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
+
+    /// Central moments μ_0..μ_8 of x, by composite Gauss–Legendre about the density's mean.
+    pub fn central_moments(&self) -> [f64; 9] {
+        let mut out = [0.0; 9];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.central[k] * self.std.powi(k as i32);
+        }
+        out[0] = 1.0;
+        out[1] = 0.0;
+        out
+    }
+
+    /// One draw by inversion of a 53-bit uniform on the cumulative table, refined by Newton
+    /// (Devroye 1986, ch. II.2, inversion). Deterministic given the generator's state.
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        let u = unit_f64(rng);
+        if u < 0.5 { self.quantile(u) } else { self.quantile_upper(1.0 - u) }
+    }
+}
