@@ -42,7 +42,8 @@ const FRAC_1_SQRT_2_LO: f64 = -4.833_646_656_726_457e-17;
 fn half_erfc_scaled(s: f64) -> f64 {
     let t = s * FRAC_1_SQRT_2;
     let v = 0.5 * libm::erfc(t);
-    if t < 1.0 {
+    // Below 1 the correction is under an ulp; at +∞ (and for NaN) there is nothing to correct.
+    if !(t >= 1.0 && t < f64::INFINITY) || v == 0.0 {
         return v;
     }
     let delta = s.mul_add(FRAC_1_SQRT_2, -t) + s * FRAC_1_SQRT_2_LO;

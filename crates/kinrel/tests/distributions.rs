@@ -1,0 +1,443 @@
+//! Distributions, Johnson fits and maximum-entropy densities against independent references:
+//! closed forms, composite Simpson integration of the densities written here, Monte Carlo with
+//! stated standard errors, and the SOFM paper's published multipliers.
+
+use kinrel::special::{norm_cdf, norm_pdf, norm_sf};
+use kinrel::uncertainty::distribution::{Distribution, MomentFamily, standard_normal};
+use kinrel::uncertainty::johnson::{Johnson, JohnsonKind};
+use kinrel::uncertainty::maxent::MaxEntropy;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Composite Simpson's rule of g over [a, b] with n (even) intervals — independent of the
+/// library's quadrature.
+fn simpson(g: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
+    let h = (b - a) / n as f64;
+    let mut s = g(a) + g(b);
+    for i in 1..n {
+        let x = a + h * i as f64;
+        s += if i % 2 == 1 { 4.0 * g(x) } else { 2.0 * g(x) };
+    }
+    s * h / 3.0
+}
+
+/// Simpson over consecutive breakpoints (kinks and ends), n intervals per piece.
+fn simpson_pieces(g: impl Fn(f64) -> f64 + Copy, points: &[f64], n: usize) -> f64 {
+    points.windows(2).filter(|p| p[1] > p[0]).map(|p| simpson(g, p[0], p[1], n)).sum()
+}
+
+/// The families under test, each with the breakpoints of its density for integration (the
+/// support ends, or x(±14) in the normal space for unbounded sides, and the kinks).
+fn families() -> Vec<(Distribution, Vec<f64>)> {
+    let sl_skew = 1.0;
+    let sl_kurt = lognormal_kurtosis_for_skewness(sl_skew);
+    let list = vec![
+        (Distribution::normal(1.0, 2.0).unwrap(), vec![]),
+        (Distribution::uniform(-1.0, 3.0).unwrap(), vec![]),
+        (Distribution::triangular(0.0, 1.0, 4.0).unwrap(), vec![1.0]),
+        (Distribution::triangular(0.0, 0.0, 2.0).unwrap(), vec![]),
+        (Distribution::trapezoidal(0.0, 1.0, 2.0, 4.0).unwrap(), vec![1.0, 2.0]),
+        (Distribution::truncated_normal(1.0, 2.0, 0.0, 3.0).unwrap(), vec![]),
+        (Distribution::truncated_normal(0.0, 1.0, 0.5, f64::INFINITY).unwrap(), vec![]),
+        (Distribution::from_moments(0.0, 0.5, 0.45, 4.36, MomentFamily::Johnson).unwrap(), vec![]),
+        (Distribution::from_moments(1.0, 2.0, 0.5, 2.5, MomentFamily::Johnson).unwrap(), vec![]),
+        (Distribution::from_moments(0.0, 1.0, -1.0, 3.0, MomentFamily::Johnson).unwrap(), vec![]),
+        (Distribution::from_moments(3.0, 0.2, sl_skew, sl_kurt, MomentFamily::Johnson).unwrap(), vec![]),
+        (Distribution::from_moments(2.0, 0.5, -0.8607, 4.0731, MomentFamily::MaxEntropy).unwrap(), vec![]),
+        (Distribution::from_moments(0.0, 1.0, 0.5, 2.5, MomentFamily::MaxEntropy).unwrap(), vec![]),
+    ];
+    list.into_iter()
+        .map(|(d, kinks)| {
+            let (lo, hi) = d.support();
+            let lo = if lo.is_finite() { lo } else { d.from_standard_normal(-14.0) };
+            let hi = if hi.is_finite() { hi } else { d.from_standard_normal(14.0) };
+            let mut pts = vec![lo];
+            pts.extend(kinks);
+            pts.push(hi);
+            (d, pts)
+        })
+        .collect()
+}
+
+/// Kurtosis on the lognormal line for a skewness s (Johnson 1949): ω from (ω − 1)(ω + 2)² = s²
+/// by bisection, kurtosis ω⁴ + 2ω³ + 3ω² − 3.
+fn lognormal_kurtosis_for_skewness(s: f64) -> f64 {
+    let (mut lo, mut hi) = (1.0, 10.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (mid - 1.0) * (mid + 2.0) * (mid + 2.0) < s * s {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    w.powi(4) + 2.0 * w.powi(3) + 3.0 * w * w - 3.0
+}
+
+// Max-entropy on standardized (0, 1, 0, 3) is the standard normal: λ = (ln√(2π), 0, ½, 0, 0)
+// (closed form), to 1e-8.
+#[test]
+fn maxent_normal_moments_give_the_normal() {
+    let m = MaxEntropy::fit(0.0, 1.0, 0.0, 3.0).unwrap();
+    let want = [0.5 * (2.0 * std::f64::consts::PI).ln(), 0.0, 0.5, 0.0, 0.0];
+    for (got, want) in m.lambdas().iter().zip(want) {
+        assert!((got - want).abs() < 1e-8, "λ = {:?}", m.lambdas());
+    }
+}
+
+// SOFM paper §4 step 3: on the standardized moments (0, 1, −0.8607, 4.0731) the multipliers are
+// λ0..λ4 = 0.8815, −0.4986, 0.5391, 0.1964, 0.0263 (printed there in reverse order, λ4 first,
+// with λ0 as 0.8816), ±1e-4 (the printed 4 decimals).
+#[test]
+fn maxent_reproduces_sofm_paper_multipliers() {
+    let m = MaxEntropy::fit(0.0, 1.0, -0.8607, 4.0731).unwrap();
+    let want = [0.8815, -0.4986, 0.5391, 0.1964, 0.0263];
+    for (k, (got, want)) in m.lambdas().iter().zip(want).enumerate() {
+        assert!((got - want).abs() <= 1e-4 + 1e-12, "λ{k} = {got}, paper {want}");
+    }
+}
+
+// The max-entropy fit meets its four moments (targets, absolute 1e-9 on skewness and kurtosis,
+// relative 1e-9 on σ), on the fitted density's own central moments in physical units.
+#[test]
+fn maxent_fits_reproduce_their_moments() {
+    for (mean, std, s, k) in
+        [(2.0, 0.5, -0.8607, 4.0731), (-1.0, 3.0, 0.0, 2.0), (0.0, 1.0, 1.0, 4.0), (5.0, 0.1, 0.0, 1.8)]
+    {
+        let m = MaxEntropy::fit(mean, std, s, k).unwrap();
+        let c = m.central_moments();
+        assert!((m.mean() - mean).abs() < 1e-9 * std);
+        assert!((c[2].sqrt() / std - 1.0).abs() < 1e-9);
+        assert!((c[3] / c[2].powf(1.5) - s).abs() < 1e-9);
+        assert!((c[4] / (c[2] * c[2]) - k).abs() < 1e-9);
+    }
+}
+
+// Outside the moment space of a quartic exponent (zero skewness and kurtosis > 3; the SOFM
+// clearance 0.45/4.36) the fit fails and says to use the Johnson family.
+#[test]
+fn maxent_refuses_unreachable_moments() {
+    for (s, k) in [(0.0, 3.5), (0.45, 4.36)] {
+        let err = MaxEntropy::fit(0.0, 1.0, s, k).unwrap_err().to_string();
+        assert!(err.contains("Johnson") && err.contains("λ4"), "{err}");
+    }
+}
+
+/// Johnson fit and its four moments.
+fn fit(mean: f64, std: f64, s: f64, k: f64) -> (Johnson, (f64, f64, f64, f64)) {
+    let j = Johnson::fit(mean, std, s, k).unwrap();
+    (j, j.moments4())
+}
+
+fn assert_moments(got: (f64, f64, f64, f64), mean: f64, std: f64, s: f64, k: f64) {
+    assert!((got.0 - mean).abs() <= 1e-8 * std, "mean {} vs {mean}", got.0);
+    assert!((got.1 / std - 1.0).abs() <= 1e-8, "σ {} vs {std}", got.1);
+    assert!((got.2 - s).abs() <= 1e-8, "skewness {} vs {s}", got.2);
+    assert!((got.3 - k).abs() <= 1e-8, "kurtosis {} vs {k}", got.3);
+}
+
+// Johnson SU: the SOFM clearance (mean 0, σ 0.5, skewness 0.45, kurtosis 4.36) is SU (CONVENTIONS;
+// it lies above the lognormal line, whose kurtosis at skewness 0.45 is 3.36); the fit's
+// closed-form moments meet the targets to 1e-8, and so do those of its mirror image.
+#[test]
+fn johnson_su_fit() {
+    let (j, m) = fit(0.0, 0.5, 0.45, 4.36);
+    assert_eq!(j.kind(), JohnsonKind::SU);
+    assert_moments(m, 0.0, 0.5, 0.45, 4.36);
+    let (j, m) = fit(10.0, 2.0, -1.2, 9.0);
+    assert_eq!(j.kind(), JohnsonKind::SU);
+    assert_moments(m, 10.0, 2.0, -1.2, 9.0);
+    let (j, m) = fit(0.0, 1.0, 0.0, 6.0);
+    assert_eq!(j.kind(), JohnsonKind::SU);
+    assert_moments(m, 0.0, 1.0, 0.0, 6.0);
+}
+
+// Johnson SB below the lognormal line and above the two-point boundary; moments by quadrature
+// meet the targets to 1e-8 (both signs of skewness, symmetric, and near the boundary).
+#[test]
+fn johnson_sb_fit() {
+    for (mean, std, s, k) in
+        [(1.0, 2.0, 0.5, 2.5), (0.0, 1.0, -1.0, 3.0), (0.0, 1.0, 0.0, 2.0), (0.0, 0.5, 0.5, 1.3), (0.0, 1.0, 2.0, 6.0)]
+    {
+        let (j, m) = fit(mean, std, s, k);
+        assert_eq!(j.kind(), JohnsonKind::SB, "({s}, {k})");
+        assert_moments(m, mean, std, s, k);
+        let (lo, hi) = j.support();
+        assert!(lo.is_finite() && hi.is_finite() && lo < hi);
+    }
+}
+
+// Johnson SL exactly on the lognormal line (kurtosis from the skewness by bisection in this file):
+// type SL, moments to 1e-8, support bounded on the side opposite the skewness.
+#[test]
+fn johnson_sl_fit() {
+    for s in [0.3, 1.0, -2.0] {
+        let k = lognormal_kurtosis_for_skewness(s);
+        let (j, m) = fit(1.0, 0.5, s, k);
+        assert_eq!(j.kind(), JohnsonKind::SL, "skewness {s}");
+        assert_moments(m, 1.0, 0.5, s, k);
+        let (lo, hi) = j.support();
+        assert_eq!(lo.is_finite(), s > 0.0);
+        assert_eq!(hi.is_finite(), s < 0.0);
+    }
+}
+
+// The normal limit: (0, 3) is fitted by the normal itself (x = mean + σ z exactly).
+#[test]
+fn johnson_normal_limit() {
+    let (j, m) = fit(2.0, 3.0, 0.0, 3.0);
+    assert_eq!(j.kind(), JohnsonKind::Normal);
+    assert_moments(m, 2.0, 3.0, 0.0, 3.0);
+    assert_eq!(j.x_of_z(1.5), 2.0 + 3.0 * 1.5);
+    // Just off the normal point the SU/SB fits take over and still meet the targets.
+    let (j, m) = fit(0.0, 1.0, 0.0, 3.01);
+    assert_eq!(j.kind(), JohnsonKind::SU);
+    assert_moments(m, 0.0, 1.0, 0.0, 3.01);
+    let (j, m) = fit(0.0, 1.0, 0.0, 2.99);
+    assert_eq!(j.kind(), JohnsonKind::SB);
+    assert_moments(m, 0.0, 1.0, 0.0, 2.99);
+}
+
+// Every family: central moments μ_2..μ_8 against composite Simpson integration of its pdf
+// (2 × 10⁵ intervals per piece, independent of the library's quadrature), relative 1e-7 on even
+// orders and 1e-7·σ^k absolute on odd orders; the pdf integrates to 1 within 1e-9.
+#[test]
+fn central_moments_match_integrated_pdf() {
+    for (d, pts) in families() {
+        let n = 200_000;
+        let total = simpson_pieces(|x| d.pdf(x), &pts, n);
+        assert!((total - 1.0).abs() < 1e-9, "{}: ∫pdf = {total}", d.name());
+        let mean = simpson_pieces(|x| x * d.pdf(x), &pts, n);
+        assert!((mean - d.mean()).abs() < 1e-9 * d.std(), "{}: mean {mean} vs {}", d.name(), d.mean());
+        let c = d.central_moments();
+        let sd = c[2].sqrt();
+        assert!((sd / d.std() - 1.0).abs() < 1e-9, "{}", d.name());
+        for k in 2..=8 {
+            let want = simpson_pieces(|x| (x - mean).powi(k) * d.pdf(x), &pts, n);
+            let got = c[k as usize];
+            let tol = if k % 2 == 0 { 1e-7 * want.abs() } else { 1e-7 * sd.powi(k) };
+            assert!((got - want).abs() <= tol, "{}: μ{k} = {got:e}, integrated {want:e}", d.name());
+        }
+    }
+}
+
+// Every family: cdf(quantile(p)) = p and sf(quantile_upper(q)) = q over p, q = 1e-12 … 0.5
+// (relative 1e-9, plus f(x)·4ε|x|/p for the rounding of x near a bounded end), and cdf + sf = 1
+// (1e-14).
+#[test]
+fn quantiles_invert_cdf_and_sf() {
+    for (d, _) in families() {
+        for e in 0..=24 {
+            let p = 0.5 * 10f64.powf(-0.5 * f64::from(e));
+            // Allowance for x itself: rounding x to double moves the probability by f(x)·ulp(x).
+            let rounding = |x: f64| 4.0 * f64::EPSILON * x.abs().max(1.0) * d.pdf(x) / p;
+            let x = d.quantile(p);
+            let tol = 1e-9 + rounding(x);
+            assert!(((d.cdf(x) - p) / p).abs() < tol, "{}: cdf(quantile({p:e})) = {:e}", d.name(), d.cdf(x));
+            let y = d.quantile_upper(p);
+            let tol = 1e-9 + rounding(y);
+            assert!(((d.sf(y) - p) / p).abs() < tol, "{}: sf(quantile_upper({p:e})) = {:e}", d.name(), d.sf(y));
+            assert!((d.cdf(x) + d.sf(x) - 1.0).abs() < 1e-14);
+        }
+        assert!(d.quantile(1.5).is_nan() && d.quantile(f64::NAN).is_nan());
+    }
+}
+
+// Every family: x(u) then u(x) returns u for u in [−5, 5] (absolute 1e-8), and dx/du agrees with
+// a central finite difference of x(u) (h = 1e-5, relative 1e-6, error O(h²), plus 2ε|x|/h for
+// the rounding of x).
+#[test]
+fn standard_normal_round_trip_and_derivative() {
+    for (d, _) in families() {
+        for i in -20..=20 {
+            let u = 0.25 * f64::from(i);
+            let x = d.from_standard_normal(u);
+            let back = d.to_standard_normal(x);
+            assert!((back - u).abs() < 1e-8, "{}: u = {u} → x = {x} → {back}", d.name());
+            let h = 1e-5;
+            let fd = (d.from_standard_normal(u + h) - d.from_standard_normal(u - h)) / (2.0 * h);
+            let an = d.dx_du(u);
+            // The difference quotient also carries the rounding of x: 2ε|x|/h.
+            let tol = 1e-6 * fd.abs() + 2.0 * f64::EPSILON * (x.abs() + 1.0) / h;
+            assert!((an - fd).abs() < tol, "{}: dx/du at {u} = {an}, fd {fd}", d.name());
+        }
+    }
+}
+
+// Truncated normal against closed forms: the half-normal (N(0,1) on [0, ∞)) has mean √(2/π)
+// and variance 1 − 2/π; N(1, 2²) on [0, 3] has mean μ + σ(φ(a) − φ(b))/Z and variance
+// σ²[1 + (aφ(a) − bφ(b))/Z − ((φ(a) − φ(b))/Z)²] (Johnson, Kotz & Balakrishnan 1994, §10.1),
+// relative 1e-12; the far tail [8, ∞) keeps its mass Q(8) ≈ 6.2e-16 (cdf relative 1e-12).
+#[test]
+fn truncated_normal_closed_forms() {
+    let pi = std::f64::consts::PI;
+    let d = Distribution::truncated_normal(0.0, 1.0, 0.0, f64::INFINITY).unwrap();
+    assert!((d.mean() / (2.0 / pi).sqrt() - 1.0).abs() < 1e-12);
+    assert!((d.std().powi(2) / (1.0 - 2.0 / pi) - 1.0).abs() < 1e-12);
+    let (mu, s, lo, hi) = (1.0, 2.0, 0.0, 3.0);
+    let (a, b) = ((lo - mu) / s, (hi - mu) / s);
+    let z = norm_cdf(b) - norm_cdf(a);
+    let r = (norm_pdf(a) - norm_pdf(b)) / z;
+    let var = s * s * (1.0 + (a * norm_pdf(a) - b * norm_pdf(b)) / z - r * r);
+    let d = Distribution::truncated_normal(mu, s, lo, hi).unwrap();
+    assert!((d.mean() / (mu + s * r) - 1.0).abs() < 1e-12);
+    assert!((d.std().powi(2) / var - 1.0).abs() < 1e-12);
+    // cdf at the parent's mean: (Φ(0) − Φ(a))/Z.
+    assert!((d.cdf(mu) / ((0.5 - norm_cdf(a)) / z) - 1.0).abs() < 1e-12);
+    let tail = Distribution::truncated_normal(0.0, 1.0, 8.0, f64::INFINITY).unwrap();
+    let x = 8.5;
+    let want = norm_sf(x) / norm_sf(8.0);
+    assert!((tail.sf(x) / want - 1.0).abs() < 1e-12);
+    assert!(tail.mean() > 8.0 && tail.mean() < 8.2);
+}
+
+/// Sample moments (mean, σ, skewness, kurtosis) of n draws and their standard errors from the
+/// spread of 100 batch estimates (batch means of independent batches; SE = sd/√100).
+fn sample_moments(d: &Distribution, n: usize, seed: u64) -> ([f64; 4], [f64; 4]) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let xs: Vec<f64> = (0..n).map(|_| d.sample(&mut rng)).collect();
+    let moments = |v: &[f64]| -> [f64; 4] {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let c = |k: i32| v.iter().map(|x| (x - m).powi(k)).sum::<f64>() / v.len() as f64;
+        let (c2, c3, c4) = (c(2), c(3), c(4));
+        [m, c2.sqrt(), c3 / c2.powf(1.5), c4 / (c2 * c2)]
+    };
+    let all = moments(&xs);
+    let batches: Vec<[f64; 4]> = xs.chunks(n / 100).map(moments).collect();
+    let se: [f64; 4] = std::array::from_fn(|i| {
+        let mean = batches.iter().map(|b| b[i]).sum::<f64>() / batches.len() as f64;
+        let var = batches.iter().map(|b| (b[i] - mean).powi(2)).sum::<f64>() / (batches.len() - 1) as f64;
+        (var / batches.len() as f64).sqrt()
+    });
+    (all, se)
+}
+
+// Johnson sampling (SU: SOFM clearance; SB; SL): 10⁶ draws with a fixed seed reproduce mean, σ,
+// skewness and kurtosis within 4 standard errors (batch-estimated; ≈ 5e-4, 5e-4, 6e-3, 4e-2 for
+// the SU of σ 0.5) plus the O(1/n) bias of the skewness and kurtosis estimators (≤ 1e-4 here).
+#[test]
+fn johnson_sampling_reproduces_moments() {
+    let cases = [(0.0, 0.5, 0.45, 4.36), (1.0, 2.0, 0.5, 2.5), (3.0, 0.2, 1.0, lognormal_kurtosis_for_skewness(1.0))];
+    for (i, (mean, std, s, k)) in cases.into_iter().enumerate() {
+        let d = Distribution::from_moments(mean, std, s, k, MomentFamily::Johnson).unwrap();
+        let (got, se) = sample_moments(&d, 1_000_000, 17 + i as u64);
+        for (j, want) in [mean, std, s, k].into_iter().enumerate() {
+            assert!(
+                (got[j] - want).abs() <= 4.0 * se[j] + 1e-4,
+                "{} moment {j}: {} vs {want} (SE {})",
+                d.name(),
+                got[j],
+                se[j]
+            );
+        }
+    }
+}
+
+// The other families' samplers: 2 × 10⁵ draws reproduce each family's own mean and σ within 4
+// standard errors (batch-estimated).
+#[test]
+fn other_samplers_reproduce_mean_and_std() {
+    for (i, (d, _)) in families().into_iter().enumerate() {
+        let (got, se) = sample_moments(&d, 200_000, 100 + i as u64);
+        assert!((got[0] - d.mean()).abs() <= 4.0 * se[0], "{}: mean {} vs {}", d.name(), got[0], d.mean());
+        assert!((got[1] - d.std()).abs() <= 4.0 * se[1], "{}: σ {} vs {}", d.name(), got[1], d.std());
+    }
+}
+
+// The ziggurat normal: 10⁶ draws; mean 0 (SE 1e-3), variance 1 (SE √2e-3), kurtosis 3 (SE
+// √24e-3), and the empirical cdf at −3.7 (inside the ziggurat's tail beyond R = 3.654), −2, −0.5,
+// 0, 1 within 4 binomial standard errors √(p(1 − p)/n). Same seed, same stream.
+#[test]
+fn ziggurat_normal_is_standard_normal() {
+    let n = 1_000_000;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let z: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
+    let nf = n as f64;
+    let m = z.iter().sum::<f64>() / nf;
+    let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / nf;
+    let k = z.iter().map(|x| (x - m).powi(4)).sum::<f64>() / nf / (v * v);
+    assert!(m.abs() < 4.0 * 1e-3);
+    assert!((v - 1.0).abs() < 4.0 * (2.0 / nf).sqrt());
+    assert!((k - 3.0).abs() < 4.0 * (24.0 / nf).sqrt());
+    for x in [-3.7, -2.0, -0.5, 0.0, 1.0] {
+        let p = norm_cdf(x);
+        let emp = z.iter().filter(|&&zi| zi <= x).count() as f64 / nf;
+        assert!((emp - p).abs() < 4.0 * (p * (1.0 - p) / nf).sqrt(), "F({x}): {emp} vs {p}");
+    }
+    let mut again = ChaCha8Rng::seed_from_u64(7);
+    assert!((0..1000).all(|i| standard_normal(&mut again) == z[i]));
+}
+
+// Bad input: each error names the problem.
+#[test]
+fn bad_input_is_refused_with_a_reason() {
+    let msg = |r: kinrel::Result<Distribution>| r.unwrap_err().to_string();
+    let e = msg(Distribution::from_moments(0.0, 1.0, 1.0, 1.5, MomentFamily::Johnson));
+    assert!(e.contains("1 + skewness²"), "{e}");
+    let e = msg(Distribution::from_moments(0.0, 1.0, 1.0, 1.5, MomentFamily::MaxEntropy));
+    assert!(e.contains("1 + skewness²"), "{e}");
+    let e = msg(Distribution::from_moments(0.0, 1.0, 1.0, 2.0, MomentFamily::Johnson));
+    assert!(e.contains("two-point"), "{e}");
+    let e = msg(Distribution::from_moments(0.0, 0.0, 0.0, 3.0, MomentFamily::Johnson));
+    assert!(e.contains("standard deviation") && e.contains("> 0"), "{e}");
+    let e = msg(Distribution::from_moments(f64::NAN, 1.0, 0.0, 3.0, MomentFamily::Johnson));
+    assert!(e.contains("finite"), "{e}");
+    let e = msg(Distribution::normal(0.0, -1.0));
+    assert!(e.contains("> 0"), "{e}");
+    let e = msg(Distribution::normal(f64::INFINITY, 1.0));
+    assert!(e.contains("finite"), "{e}");
+    let e = msg(Distribution::uniform(2.0, 1.0));
+    assert!(e.contains("lo < hi"), "{e}");
+    let e = msg(Distribution::uniform(f64::NAN, 1.0));
+    assert!(e.contains("finite"), "{e}");
+    let e = msg(Distribution::triangular(0.0, 3.0, 2.0));
+    assert!(e.contains("mode"), "{e}");
+    let e = msg(Distribution::trapezoidal(0.0, 2.0, 1.0, 3.0));
+    assert!(e.contains("a ≤ b ≤ c ≤ d"), "{e}");
+    let e = msg(Distribution::truncated_normal(0.0, 1.0, 1.0, 1.0));
+    assert!(e.contains("lo < hi"), "{e}");
+    let e = msg(Distribution::truncated_normal(0.0, 1.0, 40.0, 50.0));
+    assert!(e.contains("probability"), "{e}");
+    let e = msg(Distribution::truncated_normal(0.0, 1.0, f64::NAN, 1.0));
+    assert!(e.contains("numbers"), "{e}");
+}
+
+// MomentFamily reads as "johnson" | "max-entropy" and defaults to Johnson.
+#[test]
+fn moment_family_serde_names() {
+    #[derive(serde::Deserialize)]
+    struct S {
+        #[serde(default)]
+        family: MomentFamily,
+    }
+    let s: S = toml::from_str("family = \"max-entropy\"").unwrap();
+    assert_eq!(s.family, MomentFamily::MaxEntropy);
+    let s: S = toml::from_str("family = \"johnson\"").unwrap();
+    assert_eq!(s.family, MomentFamily::Johnson);
+    let s: S = toml::from_str("").unwrap();
+    assert_eq!(s.family, MomentFamily::Johnson);
+    assert!(toml::from_str::<S>("family = \"pearson\"").is_err());
+    assert_eq!(
+        toml::to_string(&std::collections::BTreeMap::from([("f", MomentFamily::MaxEntropy)])).unwrap().trim(),
+        "f = \"max-entropy\""
+    );
+}
+
+// Max-entropy tails: sf and cdf keep relative accuracy far out (down to ~1e-12 and beyond)
+// against adaptive integration of the same density written out here from its multipliers
+// (Simpson on a fine grid in the tail), relative 1e-8.
+#[test]
+fn maxent_tails_are_relative_accurate() {
+    let m = MaxEntropy::fit(0.0, 1.0, -0.8607, 4.0731).unwrap();
+    let l = m.lambdas();
+    let f = |w: f64| (-(l[0] + w * (l[1] + w * (l[2] + w * (l[3] + w * l[4]))))).exp();
+    for p in [1e-3, 1e-6, 1e-9, 1e-12] {
+        let x = m.quantile(p);
+        let lower = simpson(f, x - 30.0, x, 400_000);
+        assert!((m.cdf(x) / lower - 1.0).abs() < 1e-8, "cdf({x}) = {:e} vs {lower:e}", m.cdf(x));
+        let y = m.quantile_upper(p);
+        let upper = simpson(f, y, y + 30.0, 400_000);
+        assert!((m.sf(y) / upper - 1.0).abs() < 1e-8, "sf({y}) = {:e} vs {upper:e}", m.sf(y));
+    }
+}
