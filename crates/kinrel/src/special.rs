@@ -43,7 +43,7 @@ fn half_erfc_scaled(s: f64) -> f64 {
     let t = s * FRAC_1_SQRT_2;
     let v = 0.5 * libm::erfc(t);
     // Below 1 the correction is under an ulp; at +∞ (and for NaN) there is nothing to correct.
-    if !(t >= 1.0 && t < f64::INFINITY) || v == 0.0 {
+    if !(1.0..f64::INFINITY).contains(&t) || v == 0.0 {
         return v;
     }
     let delta = s.mul_add(FRAC_1_SQRT_2, -t) + s * FRAC_1_SQRT_2_LO;
@@ -464,6 +464,7 @@ mod tests {
     // Φ(−5) = 2.86651571879193911673752333e-7, Φ(−10) = 7.61985302416052606597334325e-24,
     // Φ(−20) = 2.75362411860623369507562278e-89 (continued fraction of the Mills ratio, 50 digits).
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn cdf_reference_values_relative_1e_14() {
         let cases = [
             (-1.0, 0.158655253931457051414767454367962),
@@ -484,6 +485,7 @@ mod tests {
     // the round trip Φ(Φ⁻¹(p)) = p for p over 300 decades, relative 1e-14 + 2x²ε (the
     // rounding of x itself).
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn quantile_inverts_cdf_over_300_decades() {
         assert!((norm_quantile(0.158655253931457051414767454367962) + 1.0).abs() < 1e-14);
         assert!((norm_quantile(2.86651571879193911673752333e-7) + 5.0).abs() < 5e-15 * 5.0);
@@ -513,7 +515,7 @@ mod tests {
         for n in [1usize, 2, 5, 8, 16, 31] {
             let (x, w) = gauss_legendre(n);
             for k in 0..2 * n {
-                let got: f64 = x.iter().zip(&w).map(|(xi, wi)| wi * xi.powi(k as i32)).sum();
+                let got: f64 = x.iter().zip(&w).map(|(xi, wi)| wi * xi.powf(k as f64)).sum();
                 let want = if k % 2 == 0 { 2.0 / (k as f64 + 1.0) } else { 0.0 };
                 assert!((got - want).abs() < 1e-14, "n = {n}, k = {k}: {got} vs {want}");
             }
@@ -539,6 +541,7 @@ mod tests {
     // Brent: the root of cos x − x (Dottie number 0.739085133215160641655) to 1e-15, and None
     // without a sign change.
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn brent_finds_dottie_number() {
         let r = brent_root(|x| x.cos() - x, 0.0, 1.0, 1e-16, 100).unwrap();
         assert!((r - 0.739085133215160641655).abs() < 1e-15);

@@ -353,7 +353,7 @@ fn ziggurat_normal_is_standard_normal() {
     let n = 1_000_000;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let z: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng)).collect();
-    let nf = n as f64;
+    let nf = f64::from(n);
     let m = z.iter().sum::<f64>() / nf;
     let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / nf;
     let k = z.iter().map(|x| (x - m).powi(4)).sum::<f64>() / nf / (v * v);

@@ -29,6 +29,9 @@ pub enum MomentFamily {
 }
 
 /// A probability distribution of one random input. Build it with the validated constructors.
+// The max-entropy variant carries its tables (a few hundred bytes); a distribution is held once
+// per input, never in bulk, so the variants are not boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Distribution {
     /// Normal N(mean, std²).
@@ -229,7 +232,7 @@ fn x_phi(x: f64) -> f64 {
 /// pieces (p, q, f(p), f(q)); exact antiderivatives of t^k(α + βt), t = x − mean.
 fn piecewise_linear_moments(pieces: &[(f64, f64, f64, f64)]) -> (f64, [f64; 9]) {
     let reference = 0.5 * (pieces[0].0 + pieces[pieces.len() - 1].1);
-    let moment_about = |m: f64, k: i32| -> f64 {
+    let moment_about = |m: f64, k: f64| -> f64 {
         let mut s = 0.0;
         for &(p, q, fp, fq) in pieces {
             if q <= p {
@@ -238,16 +241,15 @@ fn piecewise_linear_moments(pieces: &[(f64, f64, f64, f64)]) -> (f64, [f64; 9]) 
             let beta = (fq - fp) / (q - p);
             let alpha = fp - beta * (p - m);
             let (tp, tq) = (p - m, q - m);
-            let k1 = f64::from(k + 1);
-            let k2 = f64::from(k + 2);
-            s += alpha * (tq.powi(k + 1) - tp.powi(k + 1)) / k1 + beta * (tq.powi(k + 2) - tp.powi(k + 2)) / k2;
+            let (k1, k2) = (k + 1.0, k + 2.0);
+            s += alpha * (tq.powf(k1) - tp.powf(k1)) / k1 + beta * (tq.powf(k2) - tp.powf(k2)) / k2;
         }
         s
     };
-    let mean = reference + moment_about(reference, 1);
+    let mean = reference + moment_about(reference, 1.0);
     let mut out = [0.0; 9];
     for (k, o) in out.iter_mut().enumerate() {
-        *o = moment_about(mean, k as i32);
+        *o = moment_about(mean, k as f64);
     }
     out[0] = 1.0;
     out[1] = 0.0;
@@ -336,7 +338,7 @@ impl Distribution {
         }
         let (a, b) = ((lo - mean) / std, (hi - mean) / std);
         let mass = normal_mass(a, b);
-        if !(mass > 1e-300) {
+        if mass.is_nan() || mass <= 1e-300 {
             return Err(invalid(
                 "truncated_normal",
                 format!(
@@ -703,7 +705,7 @@ impl Distribution {
                 let mut double_factorial = 1.0;
                 for k in (2..=8).step_by(2) {
                     double_factorial *= (k - 1) as f64;
-                    out[k] = double_factorial * std.powi(k as i32);
+                    out[k] = double_factorial * std.powf(k as f64);
                 }
                 out
             }
@@ -735,7 +737,7 @@ impl Distribution {
                 );
                 let mut out = [0.0; 9];
                 for (k, o) in out.iter_mut().enumerate() {
-                    *o = q.value[k] / q.value[0] * (s * std).powi(k as i32);
+                    *o = q.value[k] / q.value[0] * (s * std).powf(k as f64);
                 }
                 out[0] = 1.0;
                 out[1] = 0.0;

@@ -118,8 +118,8 @@ pub(crate) fn transform_moments<const N: usize>(
     for (k, out) in central.iter_mut().enumerate() {
         let mut s = 0.0;
         let mut binom = 1.0;
-        for j in 0..=k {
-            s += binom * c[j] / norm * (-c1).powi((k - j) as i32);
+        for (j, cj) in c.iter().enumerate().take(k + 1) {
+            s += binom * cj / norm * (-c1).powf((k - j) as f64);
             binom = binom * (k - j) as f64 / (j + 1) as f64;
         }
         *out = s;
@@ -592,7 +592,7 @@ impl Johnson {
             Some((_, sd, m)) => {
                 let mut out = [0.0; 9];
                 for (k, o) in out.iter_mut().enumerate() {
-                    *o = m[k] * sd.powi(k as i32);
+                    *o = m[k] * sd.powf(k as f64);
                 }
                 out[0] = 1.0;
                 out[1] = 0.0;
@@ -625,8 +625,8 @@ mod tests {
     // 1e-10 on each of mean, variance, skewness and kurtosis.
     #[test]
     fn su_closed_form_matches_quadrature() {
-        for (gamma, delta) in [(0.0, 2.0), (-0.7, 1.6), (1.3, 3.0), (-2.0, 1.1)] {
-            let (m, v, s, k) = su_moments((1.0 / (delta * delta) as f64).exp_m1(), gamma / delta);
+        for (gamma, delta) in [(0.0_f64, 2.0_f64), (-0.7, 1.6), (1.3, 3.0), (-2.0, 1.1)] {
+            let (m, v, s, k) = su_moments((1.0 / (delta * delta)).exp_m1(), gamma / delta);
             let (qm, qsd, qs) = transform_moments::<5>(|z| ((z - gamma) / delta).sinh(), -60.0, 60.0).unwrap();
             assert!((m - qm).abs() < 1e-10, "mean {m} vs {qm}");
             assert!((v - qsd * qsd).abs() < 1e-10 * v, "var {v} vs {}", qsd * qsd);

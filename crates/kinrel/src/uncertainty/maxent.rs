@@ -237,23 +237,23 @@ impl MaxEntropy {
         me.lower = lower;
         me.upper = upper;
         // Moments about the density's own mean, by the same composite rule.
-        let moment = |m: f64, k: i32| -> f64 {
+        let moment = |m: f64, k: f64| -> f64 {
             let h = 0.5 * PANEL;
             let mut s = 0.0;
             for i in 0..n {
                 let c = lo + PANEL * (i as f64 + 0.5);
                 for (x, wt) in me.gl_x.iter().zip(&me.gl_w) {
                     let w = c + h * x;
-                    s += wt * h * me.density(w) * (w - m).powi(k);
+                    s += wt * h * me.density(w) * (w - m).powf(k);
                 }
             }
             s
         };
-        let w_mean = moment(0.0, 1) / moment(0.0, 0);
-        let norm = moment(w_mean, 0);
+        let w_mean = moment(0.0, 1.0) / moment(0.0, 0.0);
+        let norm = moment(w_mean, 0.0);
         let mut central = [0.0; 9];
         for (k, c) in central.iter_mut().enumerate() {
-            *c = moment(w_mean, k as i32) / norm;
+            *c = moment(w_mean, k as f64) / norm;
         }
         me.w_mean = w_mean;
         me.central = central;
@@ -402,7 +402,7 @@ impl MaxEntropy {
     pub fn central_moments(&self) -> [f64; 9] {
         let mut out = [0.0; 9];
         for (k, o) in out.iter_mut().enumerate() {
-            *o = self.central[k] * self.std.powi(k as i32);
+            *o = self.central[k] * self.std.powf(k as f64);
         }
         out[0] = 1.0;
         out[1] = 0.0;
