@@ -334,6 +334,18 @@ fn johnson_sampling_reproduces_moments() {
     }
 }
 
+// Max-entropy sampling (exact rejection): 10⁶ draws of the SOFM density reproduce its mean, σ,
+// skewness and kurtosis within 4 batch-estimated standard errors plus 1e-4 estimator bias.
+#[test]
+fn maxent_sampling_reproduces_moments() {
+    let (mean, std, s, k) = (2.0, 0.5, -0.8607, 4.0731);
+    let d = Distribution::from_moments(mean, std, s, k, MomentFamily::MaxEntropy).unwrap();
+    let (got, se) = sample_moments(&d, 1_000_000, 5);
+    for (j, want) in [mean, std, s, k].into_iter().enumerate() {
+        assert!((got[j] - want).abs() <= 4.0 * se[j] + 1e-4, "moment {j}: {} vs {want} (SE {})", got[j], se[j]);
+    }
+}
+
 // The other families' samplers: 2 × 10⁵ draws reproduce each family's own mean and σ within 4
 // standard errors (batch-estimated).
 #[test]
@@ -342,6 +354,27 @@ fn other_samplers_reproduce_mean_and_std() {
         let (got, se) = sample_moments(&d, 200_000, 100 + i as u64);
         assert!((got[0] - d.mean()).abs() <= 4.0 * se[0], "{}: mean {} vs {}", d.name(), got[0], d.mean());
         assert!((got[1] - d.std()).abs() <= 4.0 * se[1], "{}: σ {} vs {}", d.name(), got[1], d.std());
+    }
+}
+
+// Truncated normals of small mass use tail samplers (uniform or exponential proposals): 2 × 10⁵
+// draws reproduce the closed-form mean and σ within 4 batch-estimated standard errors, and stay
+// inside the interval.
+#[test]
+fn truncated_normal_tail_samplers() {
+    for (i, (lo, hi)) in
+        [(2.0, 3.0), (8.0, f64::INFINITY), (-3.0, -2.5), (-0.2, 0.3), (1.5, 1.6), (3.0, 30.0)].into_iter().enumerate()
+    {
+        let d = Distribution::truncated_normal(1.0, 2.0, 1.0 + 2.0 * lo, 1.0 + 2.0 * hi).unwrap();
+        let (got, se) = sample_moments(&d, 200_000, 300 + i as u64);
+        assert!((got[0] - d.mean()).abs() <= 4.0 * se[0], "[{lo}, {hi}]: mean {} vs {}", got[0], d.mean());
+        assert!((got[1] - d.std()).abs() <= 4.0 * se[1], "[{lo}, {hi}]: σ {} vs {}", got[1], d.std());
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (a, b) = d.support();
+        assert!((0..10_000).all(|_| {
+            let x = d.sample(&mut rng);
+            x >= a && x <= b
+        }));
     }
 }
 

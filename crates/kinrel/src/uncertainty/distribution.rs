@@ -223,6 +223,43 @@ fn gl16() -> (&'static [f64], &'static [f64]) {
     (&RULE.0, &RULE.1)
 }
 
+/// A standard normal truncated to [a, b] holding probability `mass` < 0.3, by rejection (Robert
+/// 1995, "Simulation of truncated normal variables", Statistics and Computing 5): a uniform
+/// proposal on [a, b] when it accepts at least half the time, otherwise the exponential proposal
+/// a + Exp(α), α = (a + √(a² + 4))/2, accepted with probability exp(−(z − α)²/2) and z ≤ b. The
+/// interval is mirrored to the upper side first.
+fn truncated_standard_tail<R: rand::Rng + ?Sized>(rng: &mut R, a: f64, b: f64, mass: f64) -> f64 {
+    let (a, b, sign) = if a >= 0.0 {
+        (a, b, 1.0)
+    } else if b <= 0.0 {
+        (-b, -a, -1.0)
+    } else {
+        // Straddles 0 with small mass: a narrow interval, uniform proposal under φ(0).
+        loop {
+            let t = a + (b - a) * unit_f64(rng);
+            if unit_f64(rng) <= (-0.5 * t * t).exp() {
+                return t;
+            }
+        }
+    };
+    // Uniform proposal under φ(a) on [a, b].
+    if (b - a) * norm_pdf(a) <= 2.0 * mass {
+        loop {
+            let t = a + (b - a) * unit_f64(rng);
+            if unit_f64(rng) <= (-0.5 * (t * t - a * a)).exp() {
+                return sign * t;
+            }
+        }
+    }
+    let alpha = 0.5 * (a + (a * a + 4.0).sqrt());
+    loop {
+        let z = a - (1.0 - unit_f64(rng)).ln() / alpha;
+        if z <= b && unit_f64(rng) <= (-0.5 * (z - alpha) * (z - alpha)).exp() {
+            return sign * z;
+        }
+    }
+}
+
 /// x·φ(x), 0 at ±∞.
 fn x_phi(x: f64) -> f64 {
     if x.is_finite() { x * norm_pdf(x) } else { 0.0 }
@@ -750,8 +787,9 @@ impl Distribution {
 
     /// One random draw. Normal: ziggurat; uniform, triangular, trapezoidal: inverse cdf of one
     /// 53-bit uniform; truncated normal: rejection from the ziggurat when the interval holds
-    /// ≥ 30 % of the parent, else inverse cdf; Johnson: x(z) of a ziggurat normal; max-entropy:
-    /// inverse cdf on its table. Deterministic given the generator's state.
+    /// ≥ 30 % of the parent, else rejection from a uniform or a shifted exponential proposal
+    /// (Robert 1995); Johnson: x(z) of a ziggurat normal; max-entropy:
+    /// rejection from a piecewise-constant envelope. Deterministic given the generator's state.
     #[inline]
     pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match *self {
@@ -776,9 +814,9 @@ impl Distribution {
                         }
                     }
                 }
-                self.quantile(unit_f64(rng))
+                mean + std * truncated_standard_tail(rng, (lo - mean) / std, (hi - mean) / std, mass)
             }
-            Self::Johnson(ref j) => j.x_of_z(standard_normal(rng)),
+            Self::Johnson(ref j) => j.x_of_z_fast(standard_normal(rng)),
             Self::MaxEntropy(ref m) => m.sample(rng),
         }
     }

@@ -497,6 +497,18 @@ impl Johnson {
         }
     }
 
+    /// x(z) for sampling: as [`Johnson::x_of_z`], with SU's sinh as (eᵗ − e⁻ᵗ)/2 from one
+    /// exponential (absolute error ≤ 2ελ near t = 0 instead of relative; twice as fast).
+    #[inline]
+    pub fn x_of_z_fast(&self, z: f64) -> f64 {
+        if self.kind == JohnsonKind::SU {
+            let e = ((z - self.gamma) / self.delta).exp();
+            self.xi + self.lambda * 0.5 * (e - 1.0 / e)
+        } else {
+            self.x_of_z(z)
+        }
+    }
+
     /// dx/dz at z, in closed form (derivative of the translation formulas), > 0.
     #[inline]
     pub fn dx_dz(&self, z: f64) -> f64 {

@@ -46,6 +46,11 @@ pub struct MaxEntropy {
     w_mean: f64,
     gl_x: Vec<f64>,
     gl_w: Vec<f64>,
+    /// Sampling envelope: per panel an upper bound of f (piecewise constant) and Walker's alias
+    /// table over the panels' envelope masses.
+    envelope: Vec<f64>,
+    alias_prob: Vec<f64>,
+    alias_index: Vec<usize>,
 }
 
 /// p(w) = Σ_{k=1..4} λ_k w^k (without λ0).
@@ -224,6 +229,9 @@ impl MaxEntropy {
             w_mean: 0.0,
             gl_x,
             gl_w,
+            envelope: Vec::new(),
+            alias_prob: Vec::new(),
+            alias_index: Vec::new(),
         };
         let panels: Vec<f64> = (0..n).map(|i| me.panel_integral(me.edges[i], me.edges[i + 1])).collect();
         let mut lower = vec![0.0; n + 1];
@@ -257,7 +265,46 @@ impl MaxEntropy {
         }
         me.w_mean = w_mean;
         me.central = central;
+        me.build_envelope();
         me
+    }
+
+    /// A rigorous piecewise-constant upper bound of f on each panel and the alias table of the
+    /// panels' envelope masses (Walker 1977; Vose 1991 construction). On a panel [a, b] the
+    /// exponent p is sampled at 9 equally spaced points (spacing s); between samples p is at least
+    /// its linear interpolant minus M s²/8, where M bounds |p″| on the panel, so
+    /// min p ≥ min(samples) − M s²/8.
+    fn build_envelope(&mut self) {
+        let l = self.lambdas;
+        let n = self.edges.len() - 1;
+        let s = PANEL / 8.0;
+        let mut env = Vec::with_capacity(n);
+        for i in 0..n {
+            let a = self.edges[i];
+            let wmax = a.abs().max((a + PANEL).abs());
+            let m = (2.0 * l[2]).abs() + (6.0 * l[3]).abs() * wmax + (12.0 * l[4]).abs() * wmax * wmax;
+            let pmin = (0..=8).map(|k| exponent(&l, a + s * f64::from(k))).fold(f64::INFINITY, f64::min);
+            env.push((-l[0] - (pmin - m * s * s / 8.0)).exp());
+        }
+        let total: f64 = env.iter().sum();
+        let scaled: Vec<f64> = env.iter().map(|e| e * n as f64 / total).collect();
+        let mut prob = vec![1.0; n];
+        let mut alias: Vec<usize> = (0..n).collect();
+        let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);
+        let mut work = scaled;
+        while let (Some(&sm), Some(&lg)) = (small.last(), large.last()) {
+            small.pop();
+            prob[sm] = work[sm];
+            alias[sm] = lg;
+            work[lg] -= 1.0 - work[sm];
+            if work[lg] < 1.0 {
+                large.pop();
+                small.push(lg);
+            }
+        }
+        self.envelope = env;
+        self.alias_prob = prob;
+        self.alias_index = alias;
     }
 
     /// The multipliers λ0..λ4 (ascending powers) of the standardized variable w = (x − mean)/σ.
@@ -409,10 +456,42 @@ impl MaxEntropy {
         out
     }
 
-    /// One draw by inversion of a 53-bit uniform on the cumulative table, refined by Newton
-    /// (Devroye 1986, ch. II.2, inversion). Deterministic given the generator's state.
+    /// One exact draw by rejection from a piecewise-constant envelope over the integration panels
+    /// (Devroye 1986, ch. II.3 rejection and III.4 the alias method): choose a panel by Walker's
+    /// alias table, a point uniformly in it, accept with probability f/envelope (about 97 % of
+    /// tries). Mass beyond the table (below e^−750 of the peak) is not sampled. Deterministic given
+    /// the generator's state.
     pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
-        let u = unit_f64(rng);
-        if u < 0.5 { self.quantile(u) } else { self.quantile_upper(1.0 - u) }
+        let n = self.alias_prob.len();
+        loop {
+            let i = ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize;
+            let panel = if unit_f64(rng) < self.alias_prob[i] { i } else { self.alias_index[i] };
+            let w = self.edges[panel] + PANEL * unit_f64(rng);
+            if unit_f64(rng) * self.envelope[panel] <= self.density(w) {
+                return self.mean + self.std * w;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The rejection envelope bounds the density on every panel (checked at 64 points per panel,
+    // including both edges), and is tight: its total mass exceeds 1 by less than 10 %.
+    #[test]
+    fn envelope_bounds_the_density() {
+        for (s, k) in [(-0.8607, 4.0731), (0.0, 1.8), (1.0, 4.0)] {
+            let m = MaxEntropy::fit(0.0, 1.0, s, k).unwrap();
+            for (i, env) in m.envelope.iter().enumerate() {
+                for j in 0..=63 {
+                    let w = m.edges[i] + PANEL * f64::from(j) / 63.0;
+                    assert!(m.density(w) <= *env, "panel {i}, w = {w}");
+                }
+            }
+            let mass: f64 = m.envelope.iter().map(|e| e * PANEL).sum();
+            assert!(mass > 1.0 && mass < 1.1, "envelope mass {mass}");
+        }
     }
 }
