@@ -436,6 +436,20 @@ fn bad_input_is_refused_with_a_reason() {
     assert!(e.contains("numbers"), "{e}");
 }
 
+// Johnson parameters given directly are validated, and the cached mean/σ equal the closed forms
+// (SU with γ = 0: mean ξ, σ = λ√(½(ω − 1)(ω + 1)), ω = e^{1/δ²}).
+#[test]
+fn johnson_new_validates() {
+    assert!(Johnson::new(JohnsonKind::SU, 0.0, 0.0, 0.0, 1.0).unwrap_err().to_string().contains("δ"));
+    assert!(Johnson::new(JohnsonKind::SB, 0.0, 1.0, 0.0, -1.0).unwrap_err().to_string().contains("λ"));
+    assert!(Johnson::new(JohnsonKind::SL, 0.0, 1.0, 0.0, 2.0).unwrap_err().to_string().contains("λ = 1"));
+    assert!(Johnson::new(JohnsonKind::SU, f64::NAN, 1.0, 0.0, 1.0).unwrap_err().to_string().contains("finite"));
+    let j = Johnson::new(JohnsonKind::SU, 0.0, 2.0, 1.5, 3.0).unwrap();
+    let omega = (0.25f64).exp();
+    assert!((j.mean() - 1.5).abs() < 1e-15);
+    assert!((j.std() / (3.0 * (0.5 * (omega - 1.0) * (omega + 1.0)).sqrt()) - 1.0).abs() < 1e-14);
+}
+
 // MomentFamily reads as "johnson" | "max-entropy" and defaults to Johnson.
 #[test]
 fn moment_family_serde_names() {

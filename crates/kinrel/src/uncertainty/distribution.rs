@@ -693,7 +693,7 @@ impl Distribution {
                 let (a, b) = ((lo - mean) / std, (hi - mean) / std);
                 mean + std * (norm_pdf(a) - norm_pdf(b)) / mass
             }
-            Self::Johnson(ref j) => j.moments4().0,
+            Self::Johnson(ref j) => j.mean(),
             Self::MaxEntropy(ref m) => m.mean(),
         }
     }
@@ -709,7 +709,7 @@ impl Distribution {
                 let r = (norm_pdf(a) - norm_pdf(b)) / mass;
                 std * (1.0 + (x_phi(a) - x_phi(b)) / mass - r * r).sqrt()
             }
-            Self::Johnson(ref j) => j.moments4().1,
+            Self::Johnson(ref j) => j.std(),
             Self::MaxEntropy(ref m) => m.std(),
         }
     }

@@ -57,6 +57,11 @@ pub struct Johnson {
     delta: f64,
     xi: f64,
     lambda: f64,
+    /// Cached mean and σ (SB's need quadrature).
+    #[serde(skip)]
+    mean: f64,
+    #[serde(skip)]
+    std: f64,
 }
 
 /// Mean and σ of x and standardized central moments E[((x − m)/σ)^k], k = 0..N−1, of x(Z),
@@ -234,7 +239,20 @@ impl Johnson {
             JohnsonKind::SU | JohnsonKind::SB | JohnsonKind::Normal if lambda <= 0.0 => {
                 Err(invalid("johnson.lambda", format!("λ must be > 0, got {lambda}")))
             }
-            _ => Ok(Self { kind, gamma, delta, xi, lambda }),
+            _ => {
+                let mut j = Self { kind, gamma, delta, xi, lambda, mean: f64::NAN, std: f64::NAN };
+                let (m, sd, _, _) = j.moments4();
+                if !(m.is_finite() && sd.is_finite()) {
+                    return Err(invalid(
+                        "johnson",
+                        format!(
+                            "the mean or σ of Johnson {kind:?} with δ = {delta} is not finite in double precision; raise δ"
+                        ),
+                    ));
+                }
+                (j.mean, j.std) = (m, sd);
+                Ok(j)
+            }
         }
     }
 
@@ -263,7 +281,7 @@ impl Johnson {
             ));
         }
         let fitted = if s < NORMAL_TOLERANCE && (kurtosis - 3.0).abs() < NORMAL_TOLERANCE {
-            Self { kind: JohnsonKind::Normal, gamma: 0.0, delta: 1.0, xi: mean, lambda: std }
+            Self { kind: JohnsonKind::Normal, gamma: 0.0, delta: 1.0, xi: mean, lambda: std, mean, std }
         } else {
             let w_line = lognormal_w_from_beta1(beta1);
             let k_line = lognormal_kurtosis(w_line);
@@ -277,6 +295,7 @@ impl Johnson {
             if skewness < 0.0 { canonical.reflect_about(mean) } else { canonical }
         };
         let (m, sd, sk, ku) = fitted.moments4();
+        let fitted = Self { mean: m, std: sd, ..fitted };
         let ok = (m - mean).abs() <= FIT_TOLERANCE * std.max(mean.abs())
             && ((sd - std) / std).abs() <= FIT_TOLERANCE
             && (sk - skewness).abs() <= FIT_TOLERANCE
@@ -314,7 +333,7 @@ impl Johnson {
         let scale = std / (omega * w).sqrt(); // e^{−γ/δ}
         let gamma = -delta * scale.ln();
         let xi = mean - scale * omega.sqrt();
-        Self { kind: JohnsonKind::SL, gamma, delta, xi, lambda: 1.0 }
+        Self { kind: JohnsonKind::SL, gamma, delta, xi, lambda: 1.0, mean, std }
     }
 
     /// SU with skewness s ≥ 0 above the lognormal line: outer root in w = ω − 1 between the
@@ -353,7 +372,7 @@ impl Johnson {
         let (m1, var1, _, _) = su_moments(w, big_omega);
         let delta = 1.0 / w.ln_1p().sqrt();
         let lambda = std / var1.sqrt();
-        Ok(Self { kind: JohnsonKind::SU, gamma: big_omega * delta, delta, xi: mean - lambda * m1, lambda })
+        Ok(Self { kind: JohnsonKind::SU, gamma: big_omega * delta, delta, xi: mean - lambda * m1, lambda, mean, std })
     }
 
     /// SB with skewness s ≥ 0 below the lognormal line: outer root in δ between the two-point
@@ -422,7 +441,17 @@ impl Johnson {
         let (my, sy, _, _) =
             sb_shape(gamma, delta).ok_or_else(|| invalid("moments", "the Johnson SB moments did not converge"))?;
         let lambda = std / sy;
-        Ok(Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * my, lambda })
+        Ok(Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * my, lambda, mean, std })
+    }
+
+    /// The mean (cached at construction from [`Johnson::moments4`]).
+    pub fn mean(&self) -> f64 {
+        self.mean
+    }
+
+    /// The standard deviation (cached at construction from [`Johnson::moments4`]).
+    pub fn std(&self) -> f64 {
+        self.std
     }
 
     /// The kind (SU, SB, SL or normal).

@@ -355,18 +355,20 @@ impl MaxEntropy {
         (self.upper[i + 1] + self.panel_integral(w, self.edges[i + 1])).min(1.0)
     }
 
-    /// Density f(x) = f_w((x − mean)/σ)/σ.
+    /// Density f(x) = f_w((x − mean)/σ)/σ, f_w(w) = exp(−Σ λ_k w^k) (SOFM paper Eq. 24).
     pub fn pdf(&self, x: f64) -> f64 {
         self.density((x - self.mean) / self.std) / self.std
     }
 
-    /// F(x), by the cumulative table and Gauss–Legendre on the last partial panel; relative
-    /// accuracy ~1e-13 in the lower tail.
+    /// F(x) = ∫_{−∞}^x f (SOFM paper Eq. 26, its lower-tail Pf), by the cumulative table of
+    /// panel integrals summed from the lower end and 8-point Gauss–Legendre on the last partial
+    /// panel; relative accuracy ~1e-13 in the lower tail (all terms positive, no cancellation).
     pub fn cdf(&self, x: f64) -> f64 {
         self.cdf_w((x - self.mean) / self.std)
     }
 
-    /// 1 − F(x), relative-accurate in the upper tail.
+    /// 1 − F(x) = ∫_x^∞ f, summed from the upper end (the relative-accurate form of "1 − ∫" the
+    /// conventions ask for in Eq. 26's upper tails).
     pub fn sf(&self, x: f64) -> f64 {
         self.sf_w((x - self.mean) / self.std)
     }
@@ -408,7 +410,8 @@ impl MaxEntropy {
         w
     }
 
-    /// F⁻¹(p), p in [0, 1] (NaN outside); tail-accurate for small p.
+    /// F⁻¹(p), p in [0, 1] (NaN outside); tail-accurate for small p. Bracketing panel from the
+    /// table, then safeguarded Newton on the exact cdf (Press et al., Numerical Recipes §9.4 `rtsafe`).
     pub fn quantile(&self, p: f64) -> f64 {
         if !(0.0..=1.0).contains(&p) {
             return f64::NAN;
@@ -419,7 +422,8 @@ impl MaxEntropy {
         self.mean + self.std * self.invert(p, true)
     }
 
-    /// x with 1 − F(x) = q, q in [0, 1] (NaN outside); tail-accurate for small q.
+    /// x with 1 − F(x) = q, q in [0, 1] (NaN outside); tail-accurate for small q (as
+    /// [`MaxEntropy::quantile`], on the upper table).
     pub fn quantile_upper(&self, q: f64) -> f64 {
         if !(0.0..=1.0).contains(&q) {
             return f64::NAN;
@@ -430,17 +434,18 @@ impl MaxEntropy {
         self.mean + self.std * self.invert(q, false)
     }
 
-    /// The mean of the fitted density (the target mean to the fit's tolerance).
+    /// The mean of the fitted density (the target mean to the fit's tolerance), by the composite
+    /// Gauss–Legendre rule of the fit.
     pub fn mean(&self) -> f64 {
         self.mean + self.std * self.w_mean
     }
 
-    /// The standard deviation of the fitted density.
+    /// The standard deviation of the fitted density (same rule).
     pub fn std(&self) -> f64 {
         self.std * self.central[2].sqrt()
     }
 
-    /// The support: the whole real line.
+    /// The support: the whole real line (SOFM paper Eq. 24 is positive everywhere).
     pub fn support(&self) -> (f64, f64) {
         (f64::NEG_INFINITY, f64::INFINITY)
     }
