@@ -98,6 +98,32 @@ fn maxent_reproduces_sofm_paper_multipliers() {
     }
 }
 
+// A non-normal closed form: f(w) ∝ exp(−a w⁴) with unit variance has a = (Γ(3/4)/Γ(1/4))²,
+// kurtosis Γ(5/4)Γ(1/4)/Γ(3/4)² and λ0 = ln(2Γ(5/4) a^{−1/4}) (Gamma values to 17 digits:
+// Γ(1/4) = 3.6256099082219083, Γ(3/4) = 1.2254167024651776); the fit on those moments returns
+// λ = (λ0, 0, 0, 0, a) to 1e-8.
+#[test]
+fn maxent_recovers_a_pure_quartic_exponent() {
+    let (g14, g34) = (3.625_609_908_221_908_3_f64, 1.225_416_702_465_177_6_f64);
+    let g54 = g14 / 4.0;
+    let a = (g34 / g14).powi(2);
+    let kurtosis = g54 * g14 / (g34 * g34);
+    let lambda0 = (2.0 * g54 * a.powf(-0.25)).ln();
+    let m = MaxEntropy::fit(0.0, 1.0, 0.0, kurtosis).unwrap();
+    let want = [lambda0, 0.0, 0.0, 0.0, a];
+    for (k, (got, want)) in m.lambdas().iter().zip(want).enumerate() {
+        assert!((got - want).abs() < 1e-8, "λ{k} = {got}, closed form {want}");
+    }
+}
+
+// Distributions are shared across threads by the parallel Monte Carlo.
+#[test]
+fn distributions_are_send_and_sync() {
+    fn check<T: Send + Sync + Clone>() {}
+    check::<Distribution>();
+    check::<MomentFamily>();
+}
+
 // The max-entropy fit meets its four moments (targets, absolute 1e-9 on skewness and kurtosis,
 // relative 1e-9 on σ), on the fitted density's own central moments in physical units.
 #[test]
