@@ -104,7 +104,7 @@ fn maxent_reproduces_sofm_paper_multipliers() {
 // λ = (λ0, 0, 0, 0, a) to 1e-8.
 #[test]
 fn maxent_recovers_a_pure_quartic_exponent() {
-    let (g14, g34) = (3.625_609_908_221_908_3_f64, 1.225_416_702_465_177_6_f64);
+    let (g14, g34) = (3.625_609_908_221_908_f64, 1.225_416_702_465_177_7_f64);
     let g54 = g14 / 4.0;
     let a = (g34 / g14).powi(2);
     let kurtosis = g54 * g14 / (g34 * g34);
@@ -340,8 +340,9 @@ fn sample_moments(d: &Distribution, n: usize, seed: u64) -> ([f64; 4], [f64; 4])
 }
 
 // Johnson sampling (SU: SOFM clearance; SB; SL): 10⁶ draws with a fixed seed reproduce mean, σ,
-// skewness and kurtosis within 4 standard errors (batch-estimated; ≈ 5e-4, 5e-4, 6e-3, 4e-2 for
-// the SU of σ 0.5) plus the O(1/n) bias of the skewness and kurtosis estimators (≤ 1e-4 here).
+// skewness and kurtosis within 4 standard errors (batch-estimated; for the SU of σ 0.5 they are
+// 4.8e-4, 4.6e-4, 5.2e-3, 2.5e-2, for the SB 1.8e-3, 1.2e-3, 1.4e-3, 3.0e-3, for the SL 2.1e-4,
+// 1.9e-4, 5.4e-3, 3.6e-2) plus the O(1/n) bias of the skewness and kurtosis estimators (≤ 1e-4).
 #[test]
 fn johnson_sampling_reproduces_moments() {
     let cases = [(0.0, 0.5, 0.45, 4.36), (1.0, 2.0, 0.5, 2.5), (3.0, 0.2, 1.0, lognormal_kurtosis_for_skewness(1.0))];
@@ -361,7 +362,8 @@ fn johnson_sampling_reproduces_moments() {
 }
 
 // Max-entropy sampling (exact rejection): 10⁶ draws of the SOFM density reproduce its mean, σ,
-// skewness and kurtosis within 4 batch-estimated standard errors plus 1e-4 estimator bias.
+// skewness and kurtosis within 4 batch-estimated standard errors (5.3e-4, 4.2e-4, 2.6e-3, 8.9e-3)
+// plus 1e-4 estimator bias.
 #[test]
 fn maxent_sampling_reproduces_moments() {
     let (mean, std, s, k) = (2.0, 0.5, -0.8607, 4.0731);

@@ -662,6 +662,18 @@ mod tests {
         }
     }
 
+    // The sampling transform equals the exact one to a few ulps of λ(1 + |x(z)|) (its sinh from
+    // one exponential is absolutely, not relatively, accurate near t = 0).
+    #[test]
+    fn fast_transform_matches_exact() {
+        let j = Johnson::fit(0.0, 0.5, 0.45, 4.36).unwrap();
+        for i in -800..=800 {
+            let z = f64::from(i) / 100.0;
+            let (a, b) = (j.x_of_z(z), j.x_of_z_fast(z));
+            assert!((a - b).abs() <= 8.0 * f64::EPSILON * j.lambda() * (1.0 + a.abs()), "z = {z}: {a} vs {b}");
+        }
+    }
+
     // SU closed-form moments against quadrature over z of sinh((z − γ)/δ) (independent),
     // 1e-10 on each of mean, variance, skewness and kurtosis.
     #[test]
