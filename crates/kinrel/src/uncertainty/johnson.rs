@@ -648,7 +648,7 @@ impl Johnson {
 mod tests {
     use super::*;
 
-    // The lognormal-line helpers invert each other: skewness(w(β₁))² = β₁ and
+    // The lognormal-line functions invert each other: skewness(w(β₁))² = β₁ and
     // kurtosis(w(β₂)) = β₂, relative 1e-14 (closed forms of the lognormal moments).
     #[test]
     fn lognormal_line_inverses() {
