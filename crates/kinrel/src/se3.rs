@@ -120,14 +120,62 @@ pub fn pose_difference(actual: &Iso3, nominal: &Iso3) -> Twist {
 // ---------------------------------------------------------------------------------------------
 // Fast elementary functions and the Jacobians of exp and log.
 
-/// `π/2` split for Cody–Waite range reduction (fdlibm `__ieee754_rem_pio2`): `PIO2_1` and
-/// `PIO2_2` carry 33 bits each, so `n · PIO2_k` is exact for `|n| < 2^20`.
-const PIO2_1: f64 = 1.57079632673412561417e+00;
-const PIO2_2: f64 = 6.07710050630396597660e-11;
-const PIO2_2T: f64 = 2.02226624879595063154e-21;
-const INV_PIO2: f64 = 6.36619772367581382433e-01;
+/// Constants of fdlibm (Sun Microsystems 1993), with their published digits.
+#[allow(clippy::excessive_precision)]
+mod fdlibm {
+    /// `π/2` split for Cody–Waite range reduction (`e_rem_pio2.c`): `PIO2_1` and `PIO2_2` carry
+    /// 33 bits each, so `n · PIO2_k` is exact for `|n| < 2^20`.
+    pub const PIO2_1: f64 = 1.57079632673412561417e+00;
+    pub const PIO2_2: f64 = 6.07710050630396597660e-11;
+    pub const PIO2_2T: f64 = 2.02226624879595063154e-21;
+    /// `__kernel_sin` (`k_sin.c`): `sin r ≈ r + S1 r³ + … + S6 r¹³` on `|r| ≤ π/4`.
+    pub const S: [f64; 6] = [
+        -1.66666666666666324348e-01,
+        8.33333333332248946124e-03,
+        -1.98412698298579493134e-04,
+        2.75573137070700676789e-06,
+        -2.50507602534068634195e-08,
+        1.58969099521155010221e-10,
+    ];
+    /// `__kernel_cos` (`k_cos.c`): `cos r ≈ 1 − r²/2 + C1 r⁴ + … + C6 r¹⁴` on `|r| ≤ π/4`.
+    pub const C: [f64; 6] = [
+        4.16666666666666019037e-02,
+        -1.38888888888741095749e-03,
+        2.48015872894767294178e-05,
+        -2.75573143513906633035e-07,
+        2.08757232129817482790e-09,
+        -1.13596475577881948265e-11,
+    ];
+}
+
 /// Above this magnitude the reduction falls back to the system `sin_cos` (|n| ≤ 2^17 here).
 const FAST_TRIG_LIMIT: f64 = 2.0e5;
+
+/// The reduction and polynomial kernels of [`sin_cos`] for `|x| ≤ FAST_TRIG_LIMIT`, branch-free.
+#[inline(always)]
+fn sin_cos_kernel(x: f64) -> (f64, f64) {
+    use fdlibm::{C, PIO2_1, PIO2_2, PIO2_2T, S};
+    // 1.5 · 2^52: adding it rounds to an integer held in the low mantissa bits.
+    const TO_INT: f64 = 6755399441055744.0;
+    let shifted = x * std::f64::consts::FRAC_2_PI + TO_INT;
+    let n = shifted - TO_INT;
+    let quadrant = shifted.to_bits();
+    let r = x - n * PIO2_1 - n * PIO2_2 - n * PIO2_2T;
+    let z = r * r;
+    let w = z * z;
+    let sr = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
+    let s = r + r * z * (S[0] + z * sr);
+    let cr = z * (C[0] + z * C[1] + w * C[2]) + w * w * (C[3] + z * C[4] + w * C[5]);
+    let c = 1.0 - 0.5 * z + z * cr;
+    // Quadrant q = n mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let first = (sb & !swap) | (cb & swap);
+    let second = (cb & !swap) | (sb & swap);
+    let sin_sign = (quadrant & 2) << 62;
+    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+    (f64::from_bits(first ^ sin_sign), f64::from_bits(second ^ cos_sign))
+}
 
 /// `sin` and `cos` of an angle in one call, accurate to ≈ 2.5e-16 absolute for `|x| ≤ 2·10⁵`.
 ///
@@ -138,41 +186,25 @@ const FAST_TRIG_LIMIT: f64 = 2.0e5;
 /// NaN for NaN and ±∞), so the result is right for every finite `x`.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    const S1: f64 = -1.66666666666666324348e-01;
-    const S2: f64 = 8.33333333332248946124e-03;
-    const S3: f64 = -1.98412698298579493134e-04;
-    const S4: f64 = 2.75573137070700676789e-06;
-    const S5: f64 = -2.50507602534068634195e-08;
-    const S6: f64 = 1.58969099521155010221e-10;
-    const C1: f64 = 4.16666666666666019037e-02;
-    const C2: f64 = -1.38888888888741095749e-03;
-    const C3: f64 = 2.48015872894767294178e-05;
-    const C4: f64 = -2.75573143513906633035e-07;
-    const C5: f64 = 2.08757232129817482790e-09;
-    const C6: f64 = -1.13596475577881948265e-11;
-    // 1.5 · 2^52: adding it rounds to an integer held in the low mantissa bits.
-    const TO_INT: f64 = 6755399441055744.0;
-    if !(x.abs() <= FAST_TRIG_LIMIT) {
-        return x.sin_cos();
+    if x.abs() <= FAST_TRIG_LIMIT { sin_cos_kernel(x) } else { x.sin_cos() }
+}
+
+/// [`sin_cos`] of `N` angles at once, written lane by lane so that the compiler evaluates the
+/// lanes in SIMD registers (same method and accuracy; the same results bit for bit).
+#[inline]
+pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let mut sin = [0.0; N];
+    let mut cos = [0.0; N];
+    if x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
+        for i in 0..N {
+            (sin[i], cos[i]) = sin_cos_kernel(x[i]);
+        }
+    } else {
+        for i in 0..N {
+            (sin[i], cos[i]) = sin_cos(x[i]);
+        }
     }
-    let shifted = x * INV_PIO2 + TO_INT;
-    let n = shifted - TO_INT;
-    let quadrant = shifted.to_bits();
-    let r = x - n * PIO2_1 - n * PIO2_2 - n * PIO2_2T;
-    let z = r * r;
-    let w = z * z;
-    let sr = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let s = r + r * z * (S1 + z * sr);
-    let cr = z * (C1 + z * C2 + w * C3) + w * w * (C4 + z * C5 + w * C6);
-    let c = 1.0 - 0.5 * z + z * cr;
-    // Quadrant q = n mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
-    let swap = 0u64.wrapping_sub(quadrant & 1);
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let first = (sb & !swap) | (cb & swap);
-    let second = (cb & !swap) | (sb & swap);
-    let sin_sign = (quadrant & 2) << 62;
-    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
-    (f64::from_bits(first ^ sin_sign), f64::from_bits(second ^ cos_sign))
+    (sin, cos)
 }
 
 /// The polynomial `Σ c_k t^k` (Horner).
@@ -448,7 +480,7 @@ mod tests {
         let mut term = Matrix6::identity();
         let mut sum = Matrix6::identity();
         for n in 1..60 {
-            term = term * a / (n as f64 + 1.0);
+            term = term * a / f64::from(n + 1);
             sum += term;
         }
         sum

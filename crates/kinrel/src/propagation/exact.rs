@@ -3,46 +3,291 @@
 //! The perturbed chain is `T′ = B · Π_j (F_j · P_j^B · M_j(q_j) · P_j^A · D_j) · T_tool · P^T`
 //! where `D_j = exp(δe_j^)` is joint j's clearance screw in its frame (CONVENTIONS: right after
 //! `S_j`), `P^A`, `P^B`, `P^T` are the exact displacements of joint errors and DH deviations at
-//! their sites (exp of the summed unit twists; the twists of one site commute), and the pose
-//! error is `[log(R′Rᵀ); p′ − p]` in the base frame.
+//! their sites (`exp` of the summed unit twists of the site), and the pose error is
+//! `[log(R′Rᵀ); p′ − p]` in the base frame.
+//!
+//! Evaluation works in rotation matrices. Each site's displacement is classified once:
+//! - constant (no uncertain parameter): folded into the fixed transforms;
+//! - a pure translation before a joint's motion (DH `a` deviations of standard tables): folded
+//!   into the translation of `F_j · M_j(q_j)`, three products per parameter;
+//! - a screw about and along one coordinate axis (joint errors, DH `θ`, `d` about/along z, and
+//!   `a`, `α` about/along x): `Rot_k(a) · Tr_k(b)`, a rotation of two columns;
+//! - anything else: the general exponential (Rodrigues).
+//!
+//! The sines and cosines of every axis rotation are evaluated together ([`sin_cos_lanes`]).
+//!
+//! [`ExactModel::pose_error_and_jacobian`] gives the exact derivatives `∂δp/∂x` analytically: a
+//! parameter's unit twist `η` acting at the perturbed frame F right after its factor (through
+//! the right Jacobian of SE(3) when the factor's twist does not commute with it) moves the end
+//! effector by `ω = R_F η_ω`, `ṗ′ = R_F η_v + ω × (p′ − p_F)`, and the rotation error by
+//! `J_l⁻¹(δr) ω` (the derivative of `log`).
+
+use nalgebra::{Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use super::PoseErrorModel;
-use super::inputs::{Inputs, JointClearance, SiteTerm};
+use super::inputs::{Inputs, JointClearance, SiteTerm, Slot};
 use crate::mechanism::chain::{Chain, Site};
-use crate::se3::{Iso3, Twist, exp_twist, pose_difference};
+use crate::se3::{
+    Iso3, Twist, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_lanes,
+    so3_left_jacobian_inverse,
+};
+
+/// A rigid transform as a rotation matrix and a translation: `x ↦ r x + t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rt {
+    r: Matrix3<f64>,
+    t: Vector3<f64>,
+}
+
+impl Rt {
+    fn from_iso(t: &Iso3) -> Self {
+        Self { r: t.rotation.to_rotation_matrix().into_inner(), t: t.translation.vector }
+    }
+
+    fn to_iso(self) -> Iso3 {
+        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r));
+        Iso3::from_parts(Translation3::from(self.t), q)
+    }
+
+    /// `self · o`; with `TRANS = false` the translation is left unchanged (rotation only).
+    #[inline]
+    fn mul<const TRANS: bool>(&self, o: &Rt) -> Rt {
+        let t = if TRANS { self.t + self.r * o.t } else { self.t };
+        Rt { r: self.r * o.r, t }
+    }
+}
+
+/// The uncertain displacement at one site, `exp(ξ₀ + Σ x_i ξ_i)`, in the cheapest exact form.
+#[derive(Debug, Clone, PartialEq)]
+enum Op {
+    /// Nothing uncertain acts here (constants are folded into the fixed transforms).
+    Identity,
+    /// A pure translation `v₀ + Σ x_i v_i`.
+    Translation { v0: Vector3<f64>, terms: Vec<(usize, Vector3<f64>)> },
+    /// `Rot_k(a) · Tr_k(b)` about and along coordinate axis `k`, `a = a₀ + Σ x_i α_i`,
+    /// `b = b₀ + Σ x_i β_i`; `slot` is the index of `a` among the model's axis angles.
+    Axis { axis: usize, a0: f64, rot: Vec<(usize, f64)>, b0: f64, trans: Vec<(usize, f64)>, slot: Option<usize> },
+    /// A general twist `ξ₀ + Σ x_i ξ_i`.
+    General { xi0: Twist, terms: Vec<(usize, Twist)> },
+}
+
+fn rot(t: &Twist) -> Vector3<f64> {
+    Vector3::new(t[0], t[1], t[2])
+}
+
+fn trans(t: &Twist) -> Vector3<f64> {
+    Vector3::new(t[3], t[4], t[5])
+}
+
+/// The coordinate axis `k` if every twist is a screw about and along it (other entries zero).
+fn common_axis(twists: &[Twist]) -> Option<usize> {
+    (0..3).find(|&k| twists.iter().all(|t| (0..6).all(|m| m == k || m == k + 3 || t[m] == 0.0)))
+}
+
+impl Op {
+    /// Classifies the terms of one site; `translation_first` prefers the translation form (it
+    /// folds into the preceding fixed transform) over the axis form.
+    fn new(terms: &[SiteTerm], translation_first: bool) -> Self {
+        let mut xi0 = Twist::zeros();
+        let mut params = Vec::new();
+        for t in terms {
+            match t.slot {
+                Slot::Param(i) => params.push((i, t.twist)),
+                Slot::Const(v) => xi0 += t.twist * v,
+            }
+        }
+        if params.is_empty() && xi0 == Twist::zeros() {
+            return Self::Identity;
+        }
+        let mut all: Vec<Twist> = params.iter().map(|p| p.1).collect();
+        all.push(xi0);
+        let pure_translation = all.iter().all(|t| rot(t) == Vector3::zeros());
+        let translation =
+            || Self::Translation { v0: trans(&xi0), terms: params.iter().map(|(i, t)| (*i, trans(t))).collect() };
+        if translation_first && pure_translation {
+            return translation();
+        }
+        if let Some(k) = common_axis(&all) {
+            let rot = params.iter().filter(|p| p.1[k] != 0.0).map(|(i, t)| (*i, t[k])).collect();
+            let trans = params.iter().filter(|p| p.1[k + 3] != 0.0).map(|(i, t)| (*i, t[k + 3])).collect();
+            return Self::Axis { axis: k, a0: xi0[k], rot, b0: xi0[k + 3], trans, slot: None };
+        }
+        if pure_translation {
+            return translation();
+        }
+        Self::General { xi0, terms: params }
+    }
+
+    /// True if no uncertain parameter acts (the op is a constant transform).
+    fn is_constant(&self) -> bool {
+        match self {
+            Self::Identity => true,
+            Self::Translation { terms, .. } => terms.is_empty(),
+            Self::General { terms, .. } => terms.is_empty(),
+            Self::Axis { rot, trans, .. } => rot.is_empty() && trans.is_empty(),
+        }
+    }
+
+    /// The twist of the op at `x`.
+    fn twist(&self, x: &[f64]) -> Twist {
+        match self {
+            Self::Identity => Twist::zeros(),
+            Self::Translation { v0, terms } => {
+                let v = terms.iter().fold(*v0, |acc, (i, w)| acc + w * x[*i]);
+                Twist::new(0.0, 0.0, 0.0, v.x, v.y, v.z)
+            }
+            Self::Axis { axis, a0, rot, b0, trans, .. } => {
+                let mut t = Twist::zeros();
+                t[*axis] = rot.iter().fold(*a0, |acc, (i, c)| acc + c * x[*i]);
+                t[axis + 3] = trans.iter().fold(*b0, |acc, (i, c)| acc + c * x[*i]);
+                t
+            }
+            Self::General { xi0, terms } => terms.iter().fold(*xi0, |acc, (i, t)| acc + t * x[*i]),
+        }
+    }
+
+    /// Whether the axis form needs a sine and cosine.
+    fn axis_rotates(&self) -> bool {
+        matches!(self, Self::Axis { a0, rot, .. } if *a0 != 0.0 || !rot.is_empty())
+    }
+
+    /// The axis angle `a` at `x` (axis form only).
+    #[inline]
+    fn axis_angle(&self, x: &[f64]) -> f64 {
+        match self {
+            Self::Axis { a0, rot, .. } => rot.iter().fold(*a0, |acc, (i, c)| acc + c * x[*i]),
+            _ => 0.0,
+        }
+    }
+
+    /// `t ← t · exp(op(x))`, with `sc` the sine and cosine of the axis angle when the op rotates.
+    #[inline]
+    fn apply<const TRANS: bool>(&self, t: &mut Rt, x: &[f64], sc: (f64, f64)) {
+        match self {
+            Self::Identity => {}
+            Self::Translation { v0, terms } => {
+                if TRANS {
+                    let v = terms.iter().fold(*v0, |acc, (i, w)| acc + w * x[*i]);
+                    t.t += t.r * v;
+                }
+            }
+            Self::Axis { axis, b0, trans, slot, .. } => {
+                let k = *axis;
+                if TRANS {
+                    let b = trans.iter().fold(*b0, |acc, (i, c)| acc + c * x[*i]);
+                    t.t += t.r.column(k) * b;
+                }
+                if slot.is_some() {
+                    let (s, c) = sc;
+                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                    let ci = t.r.column(i).into_owned();
+                    let cj = t.r.column(j).into_owned();
+                    t.r.set_column(i, &(ci * c + cj * s));
+                    t.r.set_column(j, &(cj * c - ci * s));
+                }
+            }
+            Self::General { .. } => {
+                let (r, p) = exp_twist_matrix(&self.twist(x));
+                *t = t.mul::<TRANS>(&Rt { r, t: p });
+            }
+        }
+    }
+
+    /// Adds the columns `[ω; v₀]` (ω base-frame rotation rate, v₀ the velocity of the base
+    /// origin) of this op's parameters to `jac`, with `f` the perturbed frame right after the op.
+    fn record(&self, f: &Rt, x: &[f64], jac: &mut Matrix6xX<f64>) {
+        match self {
+            Self::Identity => {}
+            Self::Translation { terms, .. } => {
+                for (i, v) in terms {
+                    add_column(jac, *i, &Vector3::zeros(), &(f.r * v));
+                }
+            }
+            Self::Axis { axis, rot, trans, .. } => {
+                let e = f.r.column(*axis).into_owned();
+                for (i, c) in rot {
+                    let w = e * *c;
+                    add_column(jac, *i, &w, &f.t.cross(&w));
+                }
+                for (i, c) in trans {
+                    add_column(jac, *i, &Vector3::zeros(), &(e * *c));
+                }
+            }
+            Self::General { terms, .. } => {
+                let jr = se3_right_jacobian(&self.twist(x));
+                for (i, xi) in terms {
+                    insert_twist(jac, *i, f, &(jr * xi));
+                }
+            }
+        }
+    }
+}
+
+/// `jac[:, i] += [w; v]`.
+#[inline]
+fn add_column(jac: &mut Matrix6xX<f64>, i: usize, w: &Vector3<f64>, v: &Vector3<f64>) {
+    let mut col = jac.column_mut(i);
+    for k in 0..3 {
+        col[k] += w[k];
+        col[k + 3] += v[k];
+    }
+}
+
+/// Adds the body twist `eta` of frame `f` as `[R η_ω; R η_v + p × R η_ω]` to column `i`.
+#[inline]
+fn insert_twist(jac: &mut Matrix6xX<f64>, i: usize, f: &Rt, eta: &Twist) {
+    let w = f.r * rot(eta);
+    let v = f.r * trans(eta) + f.t.cross(&w);
+    add_column(jac, i, &w, &v);
+}
+
+/// A joint's clearance screw: constant (folded) or uncertain.
+#[derive(Debug, Clone, PartialEq)]
+enum ClearanceOp {
+    None,
+    Const(Rt),
+    Param(JointClearance),
+}
 
 #[derive(Debug, Clone)]
 struct JointStep {
-    fixed: Iso3,
-    motion: Iso3,
-    /// `fixed · motion`, used when nothing acts before the motion.
-    fixed_motion: Iso3,
-    before: Vec<SiteTerm>,
-    after: Vec<SiteTerm>,
-    clearance: Option<JointClearance>,
+    /// `F_j` (with a constant displacement before the motion folded in).
+    fixed: Rt,
+    /// `M_j(q_j)` (with a constant displacement after the motion folded in).
+    motion: Rt,
+    /// `fixed · motion`.
+    fixed_motion: Rt,
+    /// The displacement before the motion; a translation is stored rotated into the frame
+    /// before `F_j` (`R_F v`) and folded into `fixed_motion`'s translation.
+    before: Op,
+    after: Op,
+    clearance: ClearanceOp,
+}
+
+/// The fixed parts of the model (boxed: the model stays small to move and to embed).
+#[derive(Debug, Clone)]
+struct Fixed {
+    base: Rt,
+    tool: Rt,
+    tool_op: Op,
+    nominal: Iso3,
+    nominal_rt: Rt,
 }
 
 /// The exact pose-error model of a serial chain at one configuration.
 #[derive(Debug, Clone)]
 pub struct ExactModel {
     dim: usize,
-    base: Iso3,
+    /// Columns of [`ExactModel::jacobian_x`]: `dim`, or more if the inputs index a longer `x`.
+    columns: usize,
+    /// Number of axis ops that rotate (each takes one sine and cosine per evaluation).
+    axis_angles: usize,
     steps: Vec<JointStep>,
-    tool: Iso3,
-    tool_terms: Vec<SiteTerm>,
-    nominal: Iso3,
+    fixed: Box<Fixed>,
 }
 
-fn sum_twist(terms: &[SiteTerm], x: &[f64]) -> Option<Twist> {
-    if terms.is_empty() {
-        return None;
-    }
-    let mut xi = Twist::zeros();
-    for t in terms {
-        xi += t.twist * t.slot.get(x);
-    }
-    Some(xi)
-}
+/// Sines and cosines held on the stack for up to this many axis rotations.
+const STACK_ANGLES: usize = 16;
 
 impl ExactModel {
     /// Builds the model of `chain` with `inputs` at configuration `q` (internal units).
@@ -52,61 +297,278 @@ impl ExactModel {
 
     /// As [`ExactModel::new`], with results in the frame `outer` maps the chain's base into.
     pub fn with_outer(chain: &Chain, inputs: &Inputs, q: &[f64], outer: &Iso3) -> Self {
-        let mut steps: Vec<JointStep> = chain
-            .joints
-            .iter()
-            .zip(q)
-            .map(|(j, &v)| JointStep {
-                fixed: j.fixed,
-                motion: j.motion(v),
-                fixed_motion: j.fixed * j.motion(v),
-                before: vec![],
-                after: vec![],
-                clearance: None,
-            })
-            .collect();
+        let n = chain.joints.len();
+        let mut before: Vec<Vec<SiteTerm>> = vec![Vec::new(); n];
+        let mut after: Vec<Vec<SiteTerm>> = vec![Vec::new(); n];
         let mut tool_terms = Vec::new();
+        let mut columns = inputs.dim();
+        let mut note = |s: Slot| {
+            if let Slot::Param(i) = s {
+                columns = columns.max(i + 1);
+            }
+        };
         for t in &inputs.terms {
+            note(t.slot);
             match t.site {
-                Site::BeforeMotion(j) => steps[j].before.push(*t),
-                Site::AfterMotion(j) => steps[j].after.push(*t),
+                Site::BeforeMotion(j) => before[j].push(*t),
+                Site::AfterMotion(j) => after[j].push(*t),
                 Site::Tool => tool_terms.push(*t),
             }
         }
+        let mut clearances = vec![None; n];
         for c in &inputs.clearances {
-            steps[c.joint].clearance = Some(*c);
+            c.slots.iter().for_each(|s| note(*s));
+            clearances[c.joint] = Some(*c);
         }
-        let base = outer * chain.base;
+        let mut axis_angles = 0;
+        let mut number = |op: &mut Op| {
+            if op.axis_rotates()
+                && let Op::Axis { slot, .. } = op
+            {
+                *slot = Some(axis_angles);
+                axis_angles += 1;
+            }
+        };
+        let mut steps = Vec::with_capacity(n);
+        for (j, (joint, &v)) in chain.joints.iter().zip(q).enumerate() {
+            let mut fixed = Rt::from_iso(&joint.fixed);
+            let mut motion = Rt::from_iso(&joint.motion(v));
+            let mut b = Op::new(&before[j], true);
+            if b.is_constant() {
+                fixed = fixed.mul::<true>(&Rt::from_iso(&exp_twist(&b.twist(&[]))));
+                b = Op::Identity;
+            }
+            let mut a = Op::new(&after[j], false);
+            if a.is_constant() {
+                motion = motion.mul::<true>(&Rt::from_iso(&exp_twist(&a.twist(&[]))));
+                a = Op::Identity;
+            }
+            let mut fixed_motion = fixed.mul::<true>(&motion);
+            if let Op::Translation { v0, terms } = &mut b {
+                // F · Tr(v) · M = (R_F, t_F + R_F v) · M: fold v₀, keep R_F v_i per parameter.
+                fixed_motion.t += fixed.r * *v0;
+                *v0 = Vector3::zeros();
+                for (_, w) in terms.iter_mut() {
+                    *w = fixed.r * *w;
+                }
+            }
+            number(&mut b);
+            number(&mut a);
+            let clearance = match clearances[j] {
+                None => ClearanceOp::None,
+                Some(c) if c.slots.iter().all(|s| matches!(s, Slot::Const(_))) => {
+                    ClearanceOp::Const(Rt::from_iso(&exp_twist(&c.screw(&[]))))
+                }
+                Some(c) => ClearanceOp::Param(c),
+            };
+            steps.push(JointStep { fixed, motion, fixed_motion, before: b, after: a, clearance });
+        }
+        let mut tool = Rt::from_iso(&chain.tool);
+        let mut tool_op = Op::new(&tool_terms, false);
+        if tool_op.is_constant() {
+            tool = tool.mul::<true>(&Rt::from_iso(&exp_twist(&tool_op.twist(&[]))));
+            tool_op = Op::Identity;
+        }
+        number(&mut tool_op);
+        let base = Rt::from_iso(&(outer * chain.base));
         let nominal = outer * chain.pose(q);
-        Self { dim: inputs.dim(), base, steps, tool: chain.tool, tool_terms, nominal }
+        Self {
+            dim: inputs.dim(),
+            columns,
+            axis_angles,
+            steps,
+            fixed: Box::new(Fixed { base, tool, tool_op, nominal, nominal_rt: Rt::from_iso(&nominal) }),
+        }
+    }
+
+    /// The sines and cosines of every axis rotation at `x`, in their `slot` order.
+    #[inline]
+    fn axis_sin_cos(&self, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+        let mut angles = [0.0; STACK_ANGLES];
+        let mut k = 0;
+        let ops = self.steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&self.fixed.tool_op));
+        for op in ops {
+            if let Op::Axis { slot: Some(_), .. } = op {
+                if k < STACK_ANGLES {
+                    angles[k] = op.axis_angle(x);
+                } else {
+                    (sin[k], cos[k]) = sin_cos(op.axis_angle(x));
+                }
+                k += 1;
+            }
+        }
+        let m = k.min(STACK_ANGLES);
+        for start in (0..m).step_by(4) {
+            let chunk: [f64; 4] = std::array::from_fn(|i| angles.get(start + i).copied().unwrap_or(0.0));
+            let (s, c) = sin_cos_lanes(&chunk);
+            let len = 4.min(m - start);
+            sin[start..start + len].copy_from_slice(&s[..len]);
+            cos[start..start + len].copy_from_slice(&c[..len]);
+        }
+    }
+
+    /// The perturbed pose as a rotation matrix and translation. With `ROT = false` the rotation
+    /// of the last factor may be left out (the translation is exact); with `TRANS = false` the
+    /// translation is not computed.
+    #[inline]
+    fn forward<const ROT: bool, const TRANS: bool>(&self, x: &[f64]) -> Rt {
+        if self.axis_angles <= STACK_ANGLES {
+            let mut sin = [0.0; STACK_ANGLES];
+            let mut cos = [0.0; STACK_ANGLES];
+            self.axis_sin_cos(x, &mut sin, &mut cos);
+            self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+        } else {
+            let mut sin = vec![0.0; self.axis_angles];
+            let mut cos = vec![0.0; self.axis_angles];
+            self.axis_sin_cos(x, &mut sin, &mut cos);
+            self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+        }
+    }
+
+    #[inline]
+    fn forward_with<const ROT: bool, const TRANS: bool>(&self, x: &[f64], sin: &[f64], cos: &[f64]) -> Rt {
+        let sc = |op: &Op| match op {
+            Op::Axis { slot: Some(k), .. } => (sin[*k], cos[*k]),
+            _ => (0.0, 1.0),
+        };
+        let mut t = self.fixed.base;
+        for s in &self.steps {
+            match &s.before {
+                Op::Identity => t = t.mul::<TRANS>(&s.fixed_motion),
+                Op::Translation { terms, .. } => {
+                    let mut g = s.fixed_motion;
+                    if TRANS {
+                        for (i, w) in terms {
+                            g.t += w * x[*i];
+                        }
+                    }
+                    t = t.mul::<TRANS>(&g);
+                }
+                op => {
+                    t = t.mul::<TRANS>(&s.fixed);
+                    op.apply::<TRANS>(&mut t, x, sc(op));
+                    t = t.mul::<TRANS>(&s.motion);
+                }
+            }
+            s.after.apply::<TRANS>(&mut t, x, sc(&s.after));
+            match &s.clearance {
+                ClearanceOp::None => {}
+                ClearanceOp::Const(c) => t = t.mul::<TRANS>(c),
+                ClearanceOp::Param(c) => {
+                    let (r, p) = exp_twist_matrix(&c.screw(x));
+                    t = t.mul::<TRANS>(&Rt { r, t: p });
+                }
+            }
+        }
+        if !ROT && self.fixed.tool_op == Op::Identity {
+            return Rt { r: t.r, t: t.t + t.r * self.fixed.tool.t };
+        }
+        t = t.mul::<TRANS>(&self.fixed.tool);
+        self.fixed.tool_op.apply::<TRANS>(&mut t, x, sc(&self.fixed.tool_op));
+        t
     }
 
     /// The perturbed end-effector pose for the parameter vector `x`.
     pub fn perturbed_pose(&self, x: &[f64]) -> Iso3 {
-        let mut t = self.base;
-        for s in &self.steps {
-            if let Some(xi) = sum_twist(&s.before, x) {
-                t *= s.fixed * exp_twist(&xi) * s.motion;
-            } else {
-                t *= s.fixed_motion;
-            }
-            if let Some(xi) = sum_twist(&s.after, x) {
-                t *= exp_twist(&xi);
-            }
-            if let Some(c) = &s.clearance {
-                t *= exp_twist(&c.screw(x));
-            }
-        }
-        t *= self.tool;
-        if let Some(xi) = sum_twist(&self.tool_terms, x) {
-            t *= exp_twist(&xi);
-        }
-        t
+        self.forward::<true, true>(x).to_iso()
     }
 
     /// The nominal end-effector pose.
     pub fn nominal_pose(&self) -> &Iso3 {
-        &self.nominal
+        &self.fixed.nominal
+    }
+
+    /// The translation error `p′ − p` (base frame, length unit) alone: the last three entries of
+    /// [`PoseErrorModel::pose_error`], without the rotation of the last factor and the log map.
+    #[inline]
+    pub fn translation_error(&self, x: &[f64]) -> Vector3<f64> {
+        self.forward::<false, true>(x).t - self.fixed.nominal_rt.t
+    }
+
+    /// The rotation error `log(R′Rᵀ)` (base frame, radians) alone: the first three entries of
+    /// [`PoseErrorModel::pose_error`], without the translations (Murray, Li & Sastry 1994,
+    /// Eq. 2.18, via [`log_so3`]).
+    #[inline]
+    pub fn rotation_error(&self, x: &[f64]) -> Vector3<f64> {
+        log_so3(&(self.forward::<true, false>(x).r * self.fixed.nominal_rt.r.transpose()))
+    }
+
+    /// The pose error and its exact derivatives `∂δp/∂x` (6 × columns, where columns is
+    /// [`PoseErrorModel::dim`], or larger if the inputs index a longer `x`), in one pass.
+    ///
+    /// Each factor `exp(ξ(x))` of the perturbed chain contributes, for `∂ξ/∂x_i = ξ_i`, the
+    /// body twist `η = 𝒥_r(ξ) ξ_i` at the perturbed frame F right after it (Barfoot & Furgale
+    /// 2014, Eq. 102, [`se3_right_jacobian`]; `η = ξ_i` when the twists of the factor commute,
+    /// as for translations and coordinate-axis screws); a clearance screw uses
+    /// `ξ_i = ∂δe/∂λ_k` (fuzzy paper Eq. 1 differentiated). In the base frame this moves the end
+    /// effector by `ω = R_F η_ω`, `ṗ′ = R_F η_v + ω × (p′ − p_F)` (the adjoint map, fuzzy paper
+    /// Eq. 5), and the rotation error by `J_l⁻¹(δr) ω` (Barfoot & Furgale 2014, Eq. 99,
+    /// [`so3_left_jacobian_inverse`]). At `x = 0` it equals [`super::linear::LinearModel::jacobian_x`].
+    pub fn pose_error_and_jacobian(&self, x: &[f64]) -> (Twist, Matrix6xX<f64>) {
+        let mut jac = Matrix6xX::zeros(self.columns);
+        let mut t = self.fixed.base;
+        let none = (0.0, 1.0);
+        let sc = |op: &Op, x: &[f64]| if op.axis_rotates() { sin_cos(op.axis_angle(x)) } else { none };
+        for s in &self.steps {
+            match &s.before {
+                Op::Identity => t = t.mul::<true>(&s.fixed_motion),
+                Op::Translation { terms, .. } => {
+                    let mut g = s.fixed_motion;
+                    for (i, w) in terms {
+                        g.t += w * x[*i];
+                        // ω = 0: the frame's position does not matter, R_site v_i = R_T (R_F v_i).
+                        add_column(&mut jac, *i, &Vector3::zeros(), &(t.r * w));
+                    }
+                    t = t.mul::<true>(&g);
+                }
+                op => {
+                    t = t.mul::<true>(&s.fixed);
+                    op.apply::<true>(&mut t, x, sc(op, x));
+                    op.record(&t, x, &mut jac);
+                    t = t.mul::<true>(&s.motion);
+                }
+            }
+            s.after.apply::<true>(&mut t, x, sc(&s.after, x));
+            s.after.record(&t, x, &mut jac);
+            match &s.clearance {
+                ClearanceOp::None => {}
+                ClearanceOp::Const(c) => t = t.mul::<true>(c),
+                ClearanceOp::Param(c) => {
+                    let screw = c.screw(x);
+                    let (r, p) = exp_twist_matrix(&screw);
+                    t = t.mul::<true>(&Rt { r, t: p });
+                    let jr = se3_right_jacobian(&screw);
+                    let d = c.screw_derivatives(x);
+                    for (k, slot) in c.slots.iter().enumerate() {
+                        if let Slot::Param(i) = slot {
+                            insert_twist(&mut jac, *i, &t, &(jr * d[k]));
+                        }
+                    }
+                }
+            }
+        }
+        t = t.mul::<true>(&self.fixed.tool);
+        self.fixed.tool_op.apply::<true>(&mut t, x, sc(&self.fixed.tool_op, x));
+        self.fixed.tool_op.record(&t, x, &mut jac);
+        let dr = log_so3(&(t.r * self.fixed.nominal_rt.r.transpose()));
+        let dt = t.t - self.fixed.nominal_rt.t;
+        let jinv = so3_left_jacobian_inverse(&dr);
+        for mut col in jac.column_iter_mut() {
+            let w = Vector3::new(col[0], col[1], col[2]);
+            let v = Vector3::new(col[3], col[4], col[5]) + w.cross(&t.t);
+            let w = jinv * w;
+            for k in 0..3 {
+                col[k] = w[k];
+                col[k + 3] = v[k];
+            }
+        }
+        (Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z), jac)
+    }
+
+    /// The exact derivatives `∂δp/∂x` at `x`, analytically (see
+    /// [`ExactModel::pose_error_and_jacobian`], of which this is the second part).
+    pub fn jacobian_x(&self, x: &[f64]) -> Matrix6xX<f64> {
+        self.pose_error_and_jacobian(x).1
     }
 }
 
@@ -115,7 +577,19 @@ impl PoseErrorModel for ExactModel {
         self.dim
     }
 
+    /// `δp = [log(R′Rᵀ); p′ − p]` of the perturbed forward kinematics (see the module docs).
+    #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {
-        pose_difference(&self.perturbed_pose(x), &self.nominal)
+        let t = self.forward::<true, true>(x);
+        let dr = log_so3(&(t.r * self.fixed.nominal_rt.r.transpose()));
+        let dt = t.t - self.fixed.nominal_rt.t;
+        Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+    }
+
+    fn pose_error_batch(&self, xs: &[f64], out: &mut [Twist]) {
+        let d = self.dim.max(1);
+        for (x, o) in xs.chunks_exact(d).zip(out.iter_mut()) {
+            *o = self.pose_error(if self.dim == 0 { &[] } else { x });
+        }
     }
 }

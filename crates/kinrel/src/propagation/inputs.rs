@@ -85,18 +85,22 @@ pub struct JointClearance {
 }
 
 impl JointClearance {
-    /// The error screw `δe_j` (Eq. 1) for the parameter vector `x`, in the joint frame.
+    /// The error screw `δe_j` (Eq. 1) for the parameter vector `x`, in the joint frame (`sin γ`,
+    /// `cos γ` by [`crate::se3::sin_cos`]).
     #[inline]
     pub fn screw(&self, x: &[f64]) -> Twist {
-        let [bz, bxy, g, txy, tz] = self.slots.map(|s| s.get(x));
-        let (s, c) = g.sin_cos();
+        let v = &self.slots;
+        let (bz, bxy, g, txy, tz) = (v[0].get(x), v[1].get(x), v[2].get(x), v[3].get(x), v[4].get(x));
+        let (s, c) = crate::se3::sin_cos(g);
         Twist::new(bxy * c, bxy * s, bz, txy * c, txy * s, tz)
     }
 
-    /// Derivatives of the screw with respect to the five parameters, in slot order.
+    /// Derivatives of the screw with respect to the five parameters, in slot order (Eq. 1
+    /// differentiated).
     pub fn screw_derivatives(&self, x: &[f64]) -> [Twist; 5] {
-        let [_, bxy, g, txy, _] = self.slots.map(|s| s.get(x));
-        let (s, c) = g.sin_cos();
+        let v = &self.slots;
+        let (bxy, g, txy) = (v[1].get(x), v[2].get(x), v[3].get(x));
+        let (s, c) = crate::se3::sin_cos(g);
         [
             Twist::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
             Twist::new(c, s, 0.0, 0.0, 0.0, 0.0),

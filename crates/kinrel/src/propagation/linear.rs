@@ -6,12 +6,12 @@
 //! `blockdiag(R_0n, R_0n) · Π adj(S_k)⁻¹` of Eqs. 6–8 with the screw placed right after `S_j`
 //! (see CONVENTIONS, "Where the screw lives").
 
-use nalgebra::{Matrix6, Matrix6xX};
+use nalgebra::{Matrix3, Matrix6, Matrix6xX, Vector3};
 
 use super::PoseErrorModel;
 use super::inputs::{Inputs, JointClearance, Slot};
 use crate::mechanism::chain::{Chain, Frames};
-use crate::se3::{Iso3, Twist, skew};
+use crate::se3::{Iso3, Twist, sin_cos_lanes, skew};
 
 /// The map `A_F` of a screw in frame `f` to the end-effector pose error at `p_e`, base frame.
 pub fn screw_map(f: &Iso3, p_e: &nalgebra::Vector3<f64>) -> Matrix6<f64> {
@@ -33,6 +33,38 @@ pub struct ClearanceMap {
     pub clearance: JointClearance,
 }
 
+/// A clearance's map folded for evaluation: with `A_F = [[R, 0], [K, R]]`, `K = −[p_e − p_F]× R`,
+/// the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` adds `δr = R u`, `δt = K u + R w` with
+/// `u = [β_xy c, β_xy s, β_z]`, `w = [b_xy c, b_xy s, b_z]`: 27 products instead of 36.
+#[derive(Debug, Clone, Copy)]
+struct FoldedClearance {
+    r: Matrix3<f64>,
+    k: Matrix3<f64>,
+    slots: [Slot; 5],
+}
+
+impl FoldedClearance {
+    fn new(c: &ClearanceMap) -> Self {
+        Self {
+            r: c.map.fixed_view::<3, 3>(0, 0).into_owned(),
+            k: c.map.fixed_view::<3, 3>(3, 0).into_owned(),
+            slots: c.clearance.slots,
+        }
+    }
+
+    /// Adds this clearance's `A_F δe(λ)` (fuzzy paper Eqs. 1 and 6–9) to `dr`, `dt`, given
+    /// `s = sin γ`, `c = cos γ`.
+    #[inline]
+    fn add_to(&self, x: &[f64], s: f64, c: f64, dr: &mut Vector3<f64>, dt: &mut Vector3<f64>) {
+        let v = &self.slots;
+        let (bz, bxy, txy, tz) = (v[0].get(x), v[1].get(x), v[3].get(x), v[4].get(x));
+        let u = Vector3::new(bxy * c, bxy * s, bz);
+        let w = Vector3::new(txy * c, txy * s, tz);
+        *dr += self.r * u;
+        *dt += self.k * u + self.r * w;
+    }
+}
+
 /// The linear pose-error model of a serial chain at one configuration.
 #[derive(Debug, Clone)]
 pub struct LinearModel {
@@ -40,6 +72,7 @@ pub struct LinearModel {
     constant: Twist,
     columns: Vec<(usize, Twist)>,
     clearances: Vec<ClearanceMap>,
+    folded: Vec<FoldedClearance>,
 }
 
 impl LinearModel {
@@ -71,7 +104,8 @@ impl LinearModel {
                 clearances.push(ClearanceMap { map, clearance: *c });
             }
         }
-        Self { dim: inputs.dim(), constant, columns, clearances }
+        let folded = clearances.iter().map(FoldedClearance::new).collect();
+        Self { dim: inputs.dim(), constant, columns, clearances, folded }
     }
 
     /// The constant part of δp: every crisp input's contribution.
@@ -116,15 +150,26 @@ impl PoseErrorModel for LinearModel {
         self.dim
     }
 
+    /// `δp = c + Σ_i col_i x_i + Σ_j A_j δe_j(λ_j)` (fuzzy paper Eqs. 6–9), the clearance maps
+    /// applied in their folded 3×3 form.
     #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {
         let mut dp = self.constant;
         for (i, col) in &self.columns {
             dp += col * x[*i];
         }
-        for c in &self.clearances {
-            dp += c.map * c.clearance.screw(x);
+        let mut dr = Vector3::zeros();
+        let mut dt = Vector3::zeros();
+        for chunk in self.folded.chunks(4) {
+            let mut g = [0.0; 4];
+            for (gk, c) in g.iter_mut().zip(chunk) {
+                *gk = c.slots[2].get(x);
+            }
+            let (sin, cos) = sin_cos_lanes(&g);
+            for (k, c) in chunk.iter().enumerate() {
+                c.add_to(x, sin[k], cos[k], &mut dr, &mut dt);
+            }
         }
-        dp
+        dp + Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
     }
 }

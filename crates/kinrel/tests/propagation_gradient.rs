@@ -1,0 +1,329 @@
+//! The exact pose-error model's fast evaluation and its analytic gradient, against independent
+//! references: a plain quaternion composition of the perturbed chain (`exp` of each site's twist
+//! as printed in the module docs), four-point central differences of `pose_error`, and the
+//! linear model's derivatives at `x = 0`.
+#![allow(clippy::cast_precision_loss, clippy::format_push_string)]
+
+use std::path::{Path, PathBuf};
+
+use kinrel::mechanism::Chain;
+use kinrel::mechanism::chain::{Dimension, JointKind, Site};
+use kinrel::propagation::PoseErrorModel;
+use kinrel::propagation::exact::ExactModel;
+use kinrel::propagation::inputs::{CLEARANCE_DIMENSIONS, Inputs, Role};
+use kinrel::propagation::linear::LinearModel;
+use kinrel::se3::{Iso3, Twist, exp_twist, pose_difference};
+use kinrel::study::{Study, parse_spec};
+use kinrel::uncertainty::Uncertain;
+use nalgebra::Matrix6xX;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+fn load(name: &str) -> Study {
+    Study::load(&example(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn deg(q: &[f64]) -> Vec<f64> {
+    q.iter().map(|v| v.to_radians()).collect()
+}
+
+/// The perturbed chain composed factor by factor in quaternions with `exp_twist`, exactly as the
+/// model is defined: `B · Π_j (F_j · exp(ξ_B) · M_j · exp(ξ_A) · exp(δe_j)) · T_tool · exp(ξ_T)`.
+fn reference_pose(chain: &Chain, inputs: &Inputs, q: &[f64], x: &[f64]) -> Iso3 {
+    let site_twist = |site: Site| {
+        let terms: Vec<_> = inputs.terms.iter().filter(|t| t.site == site).collect();
+        (!terms.is_empty()).then(|| terms.iter().fold(Twist::zeros(), |acc, t| acc + t.twist * t.slot.get(x)))
+    };
+    let mut t = chain.base;
+    for (j, (joint, &v)) in chain.joints.iter().zip(q).enumerate() {
+        t *= joint.fixed;
+        if let Some(xi) = site_twist(Site::BeforeMotion(j)) {
+            t *= exp_twist(&xi);
+        }
+        t *= joint.motion(v);
+        if let Some(xi) = site_twist(Site::AfterMotion(j)) {
+            t *= exp_twist(&xi);
+        }
+        for c in inputs.clearances.iter().filter(|c| c.joint == j) {
+            t *= exp_twist(&c.screw(x));
+        }
+    }
+    t *= chain.tool;
+    if let Some(xi) = site_twist(Site::Tool) {
+        t *= exp_twist(&xi);
+    }
+    t
+}
+
+fn random_dh_chain(rng: &mut ChaCha8Rng, convention: &str, length_unit: &str, size: f64) -> Chain {
+    let mut rows = String::new();
+    for i in 0..6 {
+        let kind = if i == 1 || i == 4 { "prismatic" } else { "revolute" };
+        rows += &format!(
+            "  {{ kind = \"{kind}\", alpha = {:.4}, a = {:.4}, d = {:.4}, theta = {:.4} }},\n",
+            rng.random::<f64>() * 3.0 - 1.5,
+            rng.random::<f64>() * size,
+            (rng.random::<f64>() - 0.5) * size,
+            rng.random::<f64>() * 2.0 - 1.0
+        );
+    }
+    let text = format!(
+        "[robot]\nname = \"random {convention}\"\ndh = \"{convention}\"\nlength_unit = \"{length_unit}\"\nangle_unit = \"rad\"\n\
+         joints = [\n{rows}]\ntool = {{ alpha = 0.3, a = {:.4}, d = {:.4}, theta = 0.2 }}\n\
+         base = {{ xyz = [0.1, -0.2, 0.3], rpy = [0.1, 0.2, 0.3] }}\n",
+        0.2 * size,
+        0.3 * size
+    );
+    let path = example("inline.toml");
+    Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().robot.chain
+}
+
+/// Every input kind uncertain: all five clearance parameters of every joint, every joint error,
+/// every DH parameter deviation (standard normal placeholders: the tests choose `x`).
+fn all_inputs(chain: &Chain) -> Inputs {
+    let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
+    let mut inputs = Inputs::default();
+    for j in 0..chain.dof() {
+        inputs.add_clearance("", j, [u; 5]);
+    }
+    for j in 0..chain.dof() {
+        inputs.add_joint_error("", chain, j, u);
+    }
+    for k in 0..chain.link_parameters.len() {
+        inputs.add_link_error("", chain, k, u);
+    }
+    inputs
+}
+
+/// A typical magnitude of each parameter, `len` for lengths, `ang` for angles, 1 for γ.
+fn scales(chain: &Chain, inputs: &Inputs, len: f64, ang: f64) -> Vec<f64> {
+    inputs
+        .parameters
+        .iter()
+        .map(|p| match p.role {
+            Role::Clearance { component: 2, .. } => 1.0,
+            Role::Clearance { component, .. } => match CLEARANCE_DIMENSIONS[component] {
+                Dimension::Angle => ang,
+                Dimension::Length => len,
+            },
+            Role::JointError { joint } => match chain.joints[joint].kind {
+                JointKind::Revolute => ang,
+                JointKind::Prismatic => len,
+            },
+            Role::LinkError { parameter } => match chain.link_parameters[parameter].dimension {
+                Dimension::Angle => ang,
+                Dimension::Length => len,
+            },
+        })
+        .collect()
+}
+
+/// A random `x` far from 0: each entry ±(0.5 … 1.5)·scale, γ anywhere in [−2π, 4π].
+fn random_x(inputs: &Inputs, scale: &[f64], rng: &mut ChaCha8Rng) -> Vec<f64> {
+    inputs
+        .parameters
+        .iter()
+        .zip(scale)
+        .map(|(p, s)| {
+            if matches!(p.role, Role::Clearance { component: 2, .. }) {
+                rng.random::<f64>() * 6.0 * std::f64::consts::PI - 2.0 * std::f64::consts::PI
+            } else {
+                let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+                let mag = s * (0.5 + rng.random::<f64>());
+                // clearance magnitudes (β_xy, b_xy) are non-negative in studies; keep them so
+                if matches!(p.role, Role::Clearance { component: 1 | 3, .. }) { mag } else { sign * mag }
+            }
+        })
+        .collect()
+}
+
+/// `∂δp/∂x` by the four-point central difference `(8(f(h) − f(−h)) − (f(2h) − f(−2h)))/(12h)`
+/// (truncation O(h⁴)), `h_i = step · scale_i`.
+fn central_differences(model: &ExactModel, x: &[f64], scale: &[f64], step: f64) -> Matrix6xX<f64> {
+    let mut jac = Matrix6xX::zeros(x.len());
+    for i in 0..x.len() {
+        let h = step * scale[i];
+        let f = |d: f64| {
+            let mut y = x.to_vec();
+            y[i] += d;
+            model.pose_error(&y)
+        };
+        let col = ((f(h) - f(-h)) * 8.0 - (f(2.0 * h) - f(-2.0 * h))) / (12.0 * h);
+        jac.set_column(i, &col);
+    }
+    jac
+}
+
+struct Case {
+    name: String,
+    chain: Chain,
+    inputs: Inputs,
+    q: Vec<f64>,
+    scale: Vec<f64>,
+}
+
+/// The 3R arm (15 clearance parameters) and the SOFM arm (12 inputs) as in their examples, the
+/// same two robots with every input kind, and random standard and modified DH chains (two
+/// prismatic joints, base and tool) in m and in mm with every input kind.
+fn cases() -> Vec<Case> {
+    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let mut out = Vec::new();
+    let s3 = load("fuzzy-3r.toml");
+    let q3 = deg(&[-2.866, -29.023, -14.280]);
+    let s6 = load("sofm-6dof-normal.toml");
+    let q6 = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
+    for (name, study, q, len, ang) in [("fuzzy 3R", &s3, &q3, 1e-3, 0.02), ("SOFM 6-DOF", &s6, &q6, 1.0, 0.02)] {
+        let chain = study.robot.chain.clone();
+        let scale = scales(&chain, &study.inputs, len, ang);
+        out.push(Case { name: format!("{name} example"), chain, inputs: study.inputs.clone(), q: q.clone(), scale });
+        let chain = study.robot.chain.clone();
+        let inputs = all_inputs(&chain);
+        let scale = scales(&chain, &inputs, len, ang);
+        out.push(Case { name: format!("{name} all inputs"), chain, inputs, q: q.clone(), scale });
+    }
+    for (conv, unit, size) in
+        [("standard", "m", 0.3), ("modified", "m", 0.3), ("standard", "mm", 300.0), ("modified", "mm", 300.0)]
+    {
+        let chain = random_dh_chain(&mut rng, conv, unit, size);
+        let q: Vec<f64> = chain
+            .joints
+            .iter()
+            .map(|j| match j.kind {
+                JointKind::Revolute => rng.random::<f64>() * 6.0 - 3.0,
+                JointKind::Prismatic => (rng.random::<f64>() - 0.5) * size,
+            })
+            .collect();
+        let inputs = all_inputs(&chain);
+        let scale = scales(&chain, &inputs, 0.01 * size, 0.05);
+        out.push(Case { name: format!("random {conv} DH ({unit})"), chain, inputs, q, scale });
+    }
+    out
+}
+
+// Reference: the perturbed chain composed in quaternions by `exp_twist` (the model's definition,
+// independent of the rotation-matrix evaluation and its folding of sites). Tolerance: 1e-13
+// relative to ‖δr‖, ‖δt‖, plus rounding of the poses themselves (2e-15 rad, 1e-15 · reach).
+// Also: translation_error, rotation_error and perturbed_pose agree with pose_error, and the
+// batch path with single evaluations.
+#[test]
+fn exact_model_equals_the_reference_composition() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for case in cases() {
+        let model = ExactModel::new(&case.chain, &case.inputs, &case.q);
+        let nominal = case.chain.pose(&case.q);
+        let reach = case.chain.reach();
+        let mut xs = Vec::new();
+        let mut singles = Vec::new();
+        for _ in 0..50 {
+            let x = random_x(&case.inputs, &case.scale, &mut rng);
+            let want = pose_difference(&reference_pose(&case.chain, &case.inputs, &case.q, &x), &nominal);
+            let got = model.pose_error(&x);
+            let (wr, wt) = (want.fixed_rows::<3>(0).into_owned(), want.fixed_rows::<3>(3).into_owned());
+            let (gr, gt) = (got.fixed_rows::<3>(0).into_owned(), got.fixed_rows::<3>(3).into_owned());
+            assert!((gr - wr).norm() <= 1e-13 * wr.norm() + 2e-15, "{}: δr {gr} vs {wr}", case.name);
+            assert!((gt - wt).norm() <= 1e-13 * wt.norm() + 1e-15 * reach, "{}: δt {gt} vs {wt}", case.name);
+            assert!((model.translation_error(&x) - gt).norm() <= 1e-15 * reach, "{}", case.name);
+            assert!((model.rotation_error(&x) - gr).norm() <= 1e-15, "{}", case.name);
+            let pose = model.perturbed_pose(&x);
+            assert!((pose_difference(&pose, &nominal) - got).norm() <= 1e-13 * got.norm() + 1e-14 * reach);
+            xs.extend_from_slice(&x);
+            singles.push(got);
+        }
+        let mut batch = vec![Twist::zeros(); singles.len()];
+        model.pose_error_batch(&xs, &mut batch);
+        assert_eq!(batch, singles, "{}", case.name);
+    }
+}
+
+// Reference: the same composition with some inputs crisp (constants folded into the fixed
+// transforms) and a γ far outside [0, 2π] (range reduction); same tolerances.
+#[test]
+fn crisp_inputs_are_folded_exactly() {
+    let study = load("sofm-6dof-normal.toml");
+    let chain = &study.robot.chain;
+    let q = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
+    let mut inputs = Inputs::default();
+    let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
+    let c = Uncertain::Crisp;
+    inputs.add_clearance("", 1, [c(1e-3), u, c(-40.0), u, c(0.2)]);
+    inputs.add_clearance("", 3, [c(2e-3), c(1e-3), c(1e4), c(0.1), c(0.05)]);
+    inputs.add_joint_error("", chain, 0, c(0.01));
+    inputs.add_joint_error("", chain, 2, u);
+    for (k, p) in chain.link_parameters.iter().enumerate() {
+        let v = if p.name.starts_with('a') { u } else { c(if p.dimension == Dimension::Angle { 0.003 } else { 0.4 }) };
+        inputs.add_link_error("", chain, k, v);
+    }
+    let model = ExactModel::new(chain, &inputs, &q);
+    let nominal = chain.pose(&q);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for _ in 0..20 {
+        let x: Vec<f64> = (0..inputs.dim()).map(|_| rng.random::<f64>() - 0.25).collect();
+        let want = pose_difference(&reference_pose(chain, &inputs, &q, &x), &nominal);
+        let got = model.pose_error(&x);
+        assert!((got - want).norm() <= 1e-13 * want.norm() + 1e-15 * chain.reach(), "{got} vs {want}");
+    }
+}
+
+// Reference: four-point central differences of `pose_error`, h = 1e-4 · scale (truncation
+// ~(1e-4)⁴, rounding ~1e-16·reach/h), at random x far from 0 (rotations up to ~0.5 rad in the
+// random chains, so that the nonlinear terms matter); tolerance 1e-7 relative to the Jacobian's
+// largest column (the units of the columns differ). Also the first part of
+// pose_error_and_jacobian is pose_error.
+#[test]
+fn analytic_gradient_equals_central_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for case in cases() {
+        let model = ExactModel::new(&case.chain, &case.inputs, &case.q);
+        for _ in 0..3 {
+            let x = random_x(&case.inputs, &case.scale, &mut rng);
+            let (dp, jac) = model.pose_error_and_jacobian(&x);
+            assert!((dp - model.pose_error(&x)).norm() <= 1e-15 * case.chain.reach(), "{}", case.name);
+            assert_eq!(jac, model.jacobian_x(&x));
+            let fd = central_differences(&model, &x, &case.scale, 1e-4);
+            let big = (0..jac.ncols()).map(|i| jac.column(i).norm() * case.scale[i]).fold(0.0, f64::max);
+            for i in 0..jac.ncols() {
+                let d = (jac.column(i) - fd.column(i)).norm() * case.scale[i];
+                assert!(
+                    d <= 1e-7 * big,
+                    "{} {}: analytic {} vs differences {}",
+                    case.name,
+                    case.inputs.parameters[i].name,
+                    jac.column(i),
+                    fd.column(i)
+                );
+            }
+            // the nonlinear terms matter: the gradient at x differs from the one at 0
+            let j0 = model.jacobian_x(&vec![0.0; x.len()]);
+            assert!((&jac - &j0).norm() > 1e-4 * jac.norm(), "{}: x too close to 0", case.name);
+        }
+    }
+}
+
+// Reference: the linear model's derivatives (`LinearModel::jacobian_x`, adjoint maps of the
+// fuzzy paper Eqs. 6–9, itself checked against the geometric Jacobian and rebuilt DH chains in
+// tests/propagation.rs): at x = 0 every factor is the identity, so the exact Jacobian equals it
+// to 1e-12 relative to its largest column.
+#[test]
+fn gradient_at_zero_equals_the_linear_model() {
+    for case in cases() {
+        let zero = vec![0.0; case.inputs.dim()];
+        let exact = ExactModel::new(&case.chain, &case.inputs, &case.q).jacobian_x(&zero);
+        let linear = LinearModel::new(&case.chain, &case.inputs, &case.q).jacobian_x(&zero);
+        let big = (0..exact.ncols()).map(|i| linear.column(i).norm() * case.scale[i]).fold(0.0, f64::max);
+        for i in 0..exact.ncols() {
+            let d = (exact.column(i) - linear.column(i)).norm() * case.scale[i];
+            assert!(
+                d <= 1e-12 * big,
+                "{} {}: {} vs {}",
+                case.name,
+                case.inputs.parameters[i].name,
+                exact.column(i),
+                linear.column(i)
+            );
+        }
+    }
+}
