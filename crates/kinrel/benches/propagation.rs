@@ -1,6 +1,7 @@
 //! Benchmarks of the pose-error models: the linear (adjoint) model of the fuzzy paper's 3R arm
-//! with its 15 clearance parameters and of the SOFM arm with 12 inputs, and exact perturbed FK of
-//! the SOFM arm.
+//! with its 15 clearance parameters and of the SOFM arm with 12 inputs; exact perturbed FK of the
+//! SOFM arm (pose error, translation or rotation alone, a batch, the analytic gradient) and of
+//! the 3R arm; the polynomial sin_cos against the standard library's.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -36,6 +37,40 @@ fn propagation(c: &mut Criterion) {
     let ex6 = ExactModel::new(&s6.robot.chain, &s6.inputs, &q6);
     c.bench_function("exact perturbed FK 6-DOF 12 inputs (dp)", |b| b.iter(|| ex6.pose_error(black_box(&x6))));
     c.bench_function("exact perturbed pose 6-DOF 12 inputs", |b| b.iter(|| ex6.perturbed_pose(black_box(&x6))));
+    c.bench_function("exact translation error 6-DOF 12 inputs (e_t)", |b| {
+        b.iter(|| ex6.translation_error(black_box(&x6)).norm());
+    });
+    c.bench_function("exact rotation error 6-DOF 12 inputs", |b| b.iter(|| ex6.rotation_error(black_box(&x6))));
+    c.bench_function("exact dp and jacobian 6-DOF 12 inputs", |b| {
+        b.iter(|| ex6.pose_error_and_jacobian(black_box(&x6)));
+    });
+
+    // A batch of 1024 samples spread over the inputs' scales: the per-sample cost of a Monte
+    // Carlo run without the sampling.
+    let n = 1024;
+    let xs: Vec<f64> = (0..n)
+        .flat_map(|k| {
+            let t = k as f64 / n as f64;
+            s6.inputs.parameters.iter().enumerate().map(move |(i, p)| {
+                let u = ((i as f64 + 1.0) * 7.31 * (t + 0.1)).sin();
+                p.value.nominal() + 2.0 * u * p.value.scale()
+            })
+        })
+        .collect();
+    let mut out = vec![kinrel::se3::Twist::zeros(); n];
+    c.bench_function("exact dp batch of 1024, 6-DOF 12 inputs (per batch)", |b| {
+        b.iter(|| ex6.pose_error_batch(black_box(&xs), &mut out));
+    });
+
+    let ex3 = ExactModel::new(&s3.robot.chain, &s3.inputs, &q3);
+    let x3f: Vec<f64> = s3.inputs.parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
+    c.bench_function("exact perturbed FK 3R 15 clearance params (dp)", |b| b.iter(|| ex3.pose_error(black_box(&x3f))));
+    c.bench_function("exact dp and jacobian 3R 15 clearance params", |b| {
+        b.iter(|| ex3.pose_error_and_jacobian(black_box(&x3f)));
+    });
+
+    c.bench_function("sin_cos (polynomial, kinrel::se3)", |b| b.iter(|| kinrel::se3::sin_cos(black_box(2.345))));
+    c.bench_function("sin_cos (std)", |b| b.iter(|| black_box(2.345f64).sin_cos()));
 }
 
 criterion_group!(benches, propagation);

@@ -152,6 +152,7 @@ mod fdlibm {
 const FAST_TRIG_LIMIT: f64 = 2.0e5;
 
 /// The reduction and polynomial kernels of [`sin_cos`] for `|x| ≤ FAST_TRIG_LIMIT`, branch-free.
+#[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
 #[inline(always)]
 fn sin_cos_kernel(x: f64) -> (f64, f64) {
     use fdlibm::{C, PIO2_1, PIO2_2, PIO2_2T, S};
@@ -189,13 +190,29 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_TRIG_LIMIT { sin_cos_kernel(x) } else { x.sin_cos() }
 }
 
+/// Below this magnitude [`sin_cos_lanes`] uses the short Taylor polynomials.
+const SMALL_ANGLE: f64 = 0.125;
+
 /// [`sin_cos`] of `N` angles at once, written lane by lane so that the compiler evaluates the
-/// lanes in SIMD registers (same method and accuracy; the same results bit for bit).
-#[inline]
+/// lanes in SIMD registers. When every `|x_i| ≤ 1/8` (joint errors, small deviations) it takes
+/// the Taylor polynomials `sin x = Σ_{k≤4} (−1)^k x^{2k+1}/(2k+1)!`, `cos x = Σ_{k≤5} (−1)^k
+/// x^{2k}/(2k)!` (truncation < 3e-18 there) instead; otherwise the method and results of
+/// [`sin_cos`].
+#[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+#[inline(always)]
 pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut sin = [0.0; N];
     let mut cos = [0.0; N];
-    if x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
+    if x.iter().all(|v| v.abs() <= SMALL_ANGLE) {
+        for i in 0..N {
+            let r = x[i];
+            let z = r * r;
+            let ps = -1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0 + z * (1.0 / 362880.0)));
+            sin[i] = r + r * z * ps;
+            let pc = 1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0)));
+            cos[i] = 1.0 - 0.5 * z + z * z * pc;
+        }
+    } else if x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
         for i in 0..N {
             (sin[i], cos[i]) = sin_cos_kernel(x[i]);
         }
@@ -528,6 +545,30 @@ mod tests {
             assert!(s.is_nan() && c.is_nan());
         }
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
+    }
+
+    // Reference: the standard library's sin_cos; lanes with all angles small (Taylor path),
+    // mixed, and one non-finite lane; 1e-15 absolute (NaN where the input is not finite).
+    #[test]
+    fn sin_cos_lanes_match_the_standard_library() {
+        let mut worst: f64 = 0.0;
+        for i in 0..20_000 {
+            let t = f64::from(i) / 20_000.0;
+            for x in [
+                [0.125 * t, -0.125 * t, 0.1 * t - 0.05, 0.125 * t * t],
+                [0.125 * t, 3.0 * t, -40.0 * t, 0.125 + 1e-3 * t],
+                [1e-9 * t, 0.0, -1e-300, 2.5e5 * t],
+            ] {
+                let (s, c) = sin_cos_lanes(&x);
+                for k in 0..4 {
+                    let (s0, c0) = x[k].sin_cos();
+                    worst = worst.max((s[k] - s0).abs()).max((c[k] - c0).abs());
+                }
+            }
+        }
+        assert!(worst <= 1e-15, "worst abs error {worst:e}");
+        let (s, c) = sin_cos_lanes(&[0.1, f64::NAN, 2.0, f64::INFINITY]);
+        assert!(s[1].is_nan() && c[3].is_nan() && (s[2] - 2f64.sin()).abs() <= 1e-15);
     }
 
     // Reference: the quaternion exponential `exp_twist` (1e-14 absolute on R and t).

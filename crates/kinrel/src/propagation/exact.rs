@@ -14,7 +14,9 @@
 //!   `a`, `α` about/along x): `Rot_k(a) · Tr_k(b)`, a rotation of two columns;
 //! - anything else: the general exponential (Rodrigues).
 //!
-//! The sines and cosines of every axis rotation are evaluated together ([`sin_cos_lanes`]).
+//! The sines and cosines of every axis rotation are evaluated together ([`sin_cos_lanes`]), and a
+//! DH joint's `F · M(q)`, whose rotation is `Rx(α) Rz(φ)`, is applied as two rotations of two
+//! columns each, with a z rotation after the motion merged into `Rz(φ)`.
 //!
 //! [`ExactModel::pose_error_and_jacobian`] gives the exact derivatives `∂δp/∂x` analytically: a
 //! parameter's unit twist `η` acting at the perturbed frame F right after its factor (through
@@ -48,6 +50,9 @@ impl Rt {
         let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r));
         Iso3::from_parts(Translation3::from(self.t), q)
     }
+
+    const IDENTITY: Rt =
+        Rt { r: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), t: Vector3::new(0.0, 0.0, 0.0) };
 
     /// `self · o`; with `TRANS = false` the translation is left unchanged (rotation only).
     #[inline]
@@ -161,7 +166,8 @@ impl Op {
     }
 
     /// `t ← t · exp(op(x))`, with `sc` the sine and cosine of the axis angle when the op rotates.
-    #[inline]
+    #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+    #[inline(always)]
     fn apply<const TRANS: bool>(&self, t: &mut Rt, x: &[f64], sc: (f64, f64)) {
         match self {
             Self::Identity => {}
@@ -179,11 +185,7 @@ impl Op {
                 }
                 if slot.is_some() {
                     let (s, c) = sc;
-                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                    let ci = t.r.column(i).into_owned();
-                    let cj = t.r.column(j).into_owned();
-                    t.r.set_column(i, &(ci * c + cj * s));
-                    t.r.set_column(j, &(cj * c - ci * s));
+                    rotate_columns(&mut t.r, (k + 1) % 3, (k + 2) % 3, s, c);
                 }
             }
             Self::General { .. } => {
@@ -221,6 +223,26 @@ impl Op {
             }
         }
     }
+}
+
+/// `r ← r · Rot_k(a)` for the axis `k` whose other two columns are `i`, `j` (cyclic), given
+/// `s = sin a`, `c = cos a`: `r_i ← c r_i + s r_j`, `r_j ← c r_j − s r_i`.
+#[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+#[inline(always)]
+fn rotate_columns(r: &mut Matrix3<f64>, i: usize, j: usize, s: f64, c: f64) {
+    let ci = r.column(i).into_owned();
+    let cj = r.column(j).into_owned();
+    r.set_column(i, &(ci * c + cj * s));
+    r.set_column(j, &(cj * c - ci * s));
+}
+
+/// `(cos α, sin α, cos φ, sin φ)` if `r = Rx(α) · Rz(φ)` to rounding (every DH joint's
+/// `F · M(q)` has this form: `Rx(α) Tx(a) Rz(θ + q) Tz(d)` or `Tx(a) Rx(α) Rz(θ + q) Tz(d)`).
+fn dh_form(r: &Matrix3<f64>) -> Option<[f64; 4]> {
+    let (ca, sa) = (r[(2, 2)], -r[(1, 2)]);
+    let (cp, sp) = (r[(0, 0)], -r[(0, 1)]);
+    let rebuilt = Matrix3::new(cp, -sp, 0.0, ca * sp, ca * cp, -sa, sa * sp, sa * cp, ca);
+    ((rebuilt - r).amax() <= 4.0 * f64::EPSILON).then_some([ca, sa, cp, sp])
 }
 
 /// `jac[:, i] += [w; v]`.
@@ -262,6 +284,11 @@ struct JointStep {
     before: Op,
     after: Op,
     clearance: ClearanceOp,
+    /// `fixed_motion`'s rotation as `Rx(α) Rz(φ)`: `(cos α, sin α, cos φ, sin φ)`, used when
+    /// `before` is the identity or a translation. Then a z-axis `after` rotation merges into
+    /// `Rz(φ)` (`merge_z`).
+    dh: Option<[f64; 4]>,
+    merge_z: bool,
 }
 
 /// The fixed parts of the model (boxed: the model stays small to move and to embed).
@@ -282,6 +309,8 @@ pub struct ExactModel {
     columns: usize,
     /// Number of axis ops that rotate (each takes one sine and cosine per evaluation).
     axis_angles: usize,
+    /// The base is folded into the first step's `fixed_motion` (and `base` is the identity).
+    folded_base: bool,
     steps: Vec<JointStep>,
     fixed: Box<Fixed>,
 }
@@ -361,8 +390,27 @@ impl ExactModel {
                 }
                 Some(c) => ClearanceOp::Param(c),
             };
-            steps.push(JointStep { fixed, motion, fixed_motion, before: b, after: a, clearance });
+            let dh = if matches!(b, Op::Identity | Op::Translation { .. }) { dh_form(&fixed_motion.r) } else { None };
+            let merge_z = dh.is_some() && matches!(a, Op::Axis { axis: 2, slot: Some(_), .. });
+            steps.push(JointStep { fixed, motion, fixed_motion, before: b, after: a, clearance, dh, merge_z });
         }
+        // Fold the base into the first joint's fixed product when nothing acts before its motion.
+        let mut base = Rt::from_iso(&(outer * chain.base));
+        let folded_base = match steps.first_mut() {
+            Some(s0) if matches!(s0.before, Op::Identity | Op::Translation { .. }) => {
+                s0.fixed_motion = base.mul::<true>(&s0.fixed_motion);
+                if let Op::Translation { terms, .. } = &mut s0.before {
+                    for (_, w) in terms.iter_mut() {
+                        *w = base.r * *w;
+                    }
+                }
+                s0.dh = None;
+                s0.merge_z = false;
+                base = Rt::IDENTITY;
+                true
+            }
+            _ => false,
+        };
         let mut tool = Rt::from_iso(&chain.tool);
         let mut tool_op = Op::new(&tool_terms, false);
         if tool_op.is_constant() {
@@ -370,79 +418,101 @@ impl ExactModel {
             tool_op = Op::Identity;
         }
         number(&mut tool_op);
-        let base = Rt::from_iso(&(outer * chain.base));
         let nominal = outer * chain.pose(q);
         Self {
             dim: inputs.dim(),
             columns,
             axis_angles,
+            folded_base,
             steps,
             fixed: Box::new(Fixed { base, tool, tool_op, nominal, nominal_rt: Rt::from_iso(&nominal) }),
         }
     }
 
-    /// The sines and cosines of every axis rotation at `x`, in their `slot` order.
-    #[inline]
-    fn axis_sin_cos(&self, x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
-        let mut angles = [0.0; STACK_ANGLES];
+    /// The sines and cosines of every axis rotation at `x`, in their `slot` order; the three
+    /// buffers are as long as `axis_angles` rounded up to a multiple of 4.
+    #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+    #[inline(always)]
+    fn axis_sin_cos(&self, x: &[f64], angles: &mut [f64], sin: &mut [f64], cos: &mut [f64]) {
         let mut k = 0;
         let ops = self.steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&self.fixed.tool_op));
         for op in ops {
             if let Op::Axis { slot: Some(_), .. } = op {
-                if k < STACK_ANGLES {
-                    angles[k] = op.axis_angle(x);
-                } else {
-                    (sin[k], cos[k]) = sin_cos(op.axis_angle(x));
-                }
+                angles[k] = op.axis_angle(x);
                 k += 1;
             }
         }
-        let m = k.min(STACK_ANGLES);
-        for start in (0..m).step_by(4) {
-            let chunk: [f64; 4] = std::array::from_fn(|i| angles.get(start + i).copied().unwrap_or(0.0));
-            let (s, c) = sin_cos_lanes(&chunk);
-            let len = 4.min(m - start);
-            sin[start..start + len].copy_from_slice(&s[..len]);
-            cos[start..start + len].copy_from_slice(&c[..len]);
+        let m = k.div_ceil(4) * 4;
+        for ((a, s), c) in angles[..m].chunks_exact(4).zip(sin.chunks_exact_mut(4)).zip(cos.chunks_exact_mut(4)) {
+            let (ss, cc) = sin_cos_lanes(&[a[0], a[1], a[2], a[3]]);
+            s.copy_from_slice(&ss);
+            c.copy_from_slice(&cc);
         }
     }
 
     /// The perturbed pose as a rotation matrix and translation. With `ROT = false` the rotation
     /// of the last factor may be left out (the translation is exact); with `TRANS = false` the
     /// translation is not computed.
-    #[inline]
+    #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+    #[inline(always)]
     fn forward<const ROT: bool, const TRANS: bool>(&self, x: &[f64]) -> Rt {
         if self.axis_angles <= STACK_ANGLES {
+            let mut angles = [0.0; STACK_ANGLES];
             let mut sin = [0.0; STACK_ANGLES];
             let mut cos = [0.0; STACK_ANGLES];
-            self.axis_sin_cos(x, &mut sin, &mut cos);
+            self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
             self.forward_with::<ROT, TRANS>(x, &sin, &cos)
         } else {
-            let mut sin = vec![0.0; self.axis_angles];
-            let mut cos = vec![0.0; self.axis_angles];
-            self.axis_sin_cos(x, &mut sin, &mut cos);
-            self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+            self.forward_heap::<ROT, TRANS>(x)
         }
     }
 
-    #[inline]
+    /// [`Self::forward`] with more axis rotations than fit on the stack.
+    #[inline(never)]
+    fn forward_heap<const ROT: bool, const TRANS: bool>(&self, x: &[f64]) -> Rt {
+        let n = self.axis_angles.div_ceil(4) * 4;
+        let (mut angles, mut sin, mut cos) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
+        self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+    }
+
+    #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+    #[inline(always)]
     fn forward_with<const ROT: bool, const TRANS: bool>(&self, x: &[f64], sin: &[f64], cos: &[f64]) -> Rt {
         let sc = |op: &Op| match op {
             Op::Axis { slot: Some(k), .. } => (sin[*k], cos[*k]),
             _ => (0.0, 1.0),
         };
         let mut t = self.fixed.base;
-        for s in &self.steps {
+        for (k, s) in self.steps.iter().enumerate() {
             match &s.before {
-                Op::Identity => t = t.mul::<TRANS>(&s.fixed_motion),
-                Op::Translation { terms, .. } => {
-                    let mut g = s.fixed_motion;
-                    if TRANS {
+                Op::Identity | Op::Translation { .. } => {
+                    let mut g = s.fixed_motion.t;
+                    if TRANS && let Op::Translation { terms, .. } = &s.before {
                         for (i, w) in terms {
-                            g.t += w * x[*i];
+                            g += w * x[*i];
                         }
                     }
-                    t = t.mul::<TRANS>(&g);
+                    if k == 0 && self.folded_base {
+                        t = Rt { r: s.fixed_motion.r, t: g };
+                    } else {
+                        if TRANS {
+                            t.t += t.r * g;
+                        }
+                        if let Some([ca, sa, cp, sp]) = s.dh {
+                            // t.r · Rx(α) · Rz(φ (+ a)): two rotations of two columns each.
+                            let (cp, sp) = if s.merge_z {
+                                let (sz, cz) = sc(&s.after);
+                                (cp * cz - sp * sz, sp * cz + cp * sz)
+                            } else {
+                                (cp, sp)
+                            };
+                            rotate_columns(&mut t.r, 1, 2, sa, ca);
+                            rotate_columns(&mut t.r, 0, 1, sp, cp);
+                        } else {
+                            t.r *= s.fixed_motion.r;
+                        }
+                    }
                 }
                 op => {
                     t = t.mul::<TRANS>(&s.fixed);
@@ -450,7 +520,16 @@ impl ExactModel {
                     t = t.mul::<TRANS>(&s.motion);
                 }
             }
-            s.after.apply::<TRANS>(&mut t, x, sc(&s.after));
+            if s.merge_z {
+                if let Op::Axis { b0, trans, .. } = &s.after
+                    && TRANS
+                {
+                    let b = trans.iter().fold(*b0, |acc, (i, c)| acc + c * x[*i]);
+                    t.t += t.r.column(2) * b;
+                }
+            } else {
+                s.after.apply::<TRANS>(&mut t, x, sc(&s.after));
+            }
             match &s.clearance {
                 ClearanceOp::None => {}
                 ClearanceOp::Const(c) => t = t.mul::<TRANS>(c),
@@ -506,7 +585,7 @@ impl ExactModel {
     /// [`so3_left_jacobian_inverse`]). At `x = 0` it equals [`super::linear::LinearModel::jacobian_x`].
     pub fn pose_error_and_jacobian(&self, x: &[f64]) -> (Twist, Matrix6xX<f64>) {
         let mut jac = Matrix6xX::zeros(self.columns);
-        let mut t = self.fixed.base;
+        let mut t = self.fixed.base; // the identity when folded into the first step
         let none = (0.0, 1.0);
         let sc = |op: &Op, x: &[f64]| if op.axis_rotates() { sin_cos(op.axis_angle(x)) } else { none };
         for s in &self.steps {
