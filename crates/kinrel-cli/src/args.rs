@@ -25,6 +25,136 @@ pub enum Command {
     Ik(IkArgs),
     /// The end-effector pose error at the nominal (modal/mean) inputs, and which inputs matter.
     Error(ErrorArgs),
+    /// Reliability at one pose: probability of failure (MCS, FOSM, FORM, SOFM) or failure possibility (fuzzy).
+    Analyze(AnalyzeArgs),
+    /// Reliability along the study's [path]: every method at every point, and the path as a whole.
+    Path(PathArgs),
+    /// A metric over a plane or box of the workspace: CSV and/or a heatmap.
+    Map(MapArgs),
+    /// Join the CSV parts of a sharded map into the unsharded result.
+    Merge(MergeArgs),
+}
+
+/// `kinrel map`.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// The study file.
+    pub study: PathBuf,
+    /// Metrics, comma-separated: error (e_t, e_r), dexterity (1/κ), pf (MCS), alpha_f (alpha_f, alpha_f_linear, e_alpha0).
+    #[arg(long)]
+    pub metric: String,
+    /// The plane: xy, xz, yz, or xyz for a 3-D box.
+    #[arg(long, default_value = "xz")]
+    pub plane: String,
+    /// The fixed coordinate of the plane (length unit).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    pub offset: f64,
+    /// lo,hi for every axis, or one lo,hi pair per axis (length unit).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
+    pub range: List,
+    /// Node spacing (length unit); nodes are lo + k·step up to and including hi.
+    #[arg(long)]
+    pub step: f64,
+    /// Figure file (.png or .svg); with several metric columns, one file per column (FILE-<column>.ext).
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// CSV file: the plane's axes, then one column per metric value; unreachable nodes are left out.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Compute only part i of N interleaved parts (e.g. 3/8); join parts with `kinrel merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Allow grids larger than the default limit.
+    #[arg(long)]
+    pub force: bool,
+    /// Write an empty map instead of failing when no node is reachable.
+    #[arg(long)]
+    pub allow_empty: bool,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+}
+
+/// `kinrel merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The CSV parts written by `kinrel map --shard i/N --csv …`.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged CSV file.
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+}
+
+/// Settings of the reliability methods, shared by `analyze`, `path` and `map`.
+#[derive(Debug, Args, Default)]
+pub struct MethodArgs {
+    /// Monte Carlo samples (exactly this many unless --target-cov is given; default 100000).
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Stop Monte Carlo once the coefficient of variation of Pf is at most this.
+    #[arg(long)]
+    pub target_cov: Option<f64>,
+    /// Seed of the random streams (same seed, same bits, whatever the thread count).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The failure limit e_max, overriding the study's [limit] (length unit, or angle unit for a rotation limit).
+    #[arg(long, allow_hyphen_values = true)]
+    pub e_max: Option<f64>,
+    /// Error model (default: exact for probabilistic methods, linear for fuzzy).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// How probabilistic methods sample fuzzy inputs: triangular (their distribution) or uniform (on the α = 0 support).
+    #[arg(long)]
+    pub sample_fuzzy_as: Option<String>,
+    /// Fuzzy optimiser: auto (certified where possible), de-paper (the paper's DE settings) or de (robust global search).
+    #[arg(long)]
+    pub optimizer: Option<String>,
+    /// Fuzzy α levels, comma-separated in [0, 1] (default 0,0.1,…,1).
+    #[arg(long, value_parser = parse_list)]
+    pub alpha_levels: Option<List>,
+    /// Fuzzy α-cut reading: literal (default) or null-core.
+    #[arg(long)]
+    pub alpha_cut: Option<String>,
+    /// FORM: number of starts.
+    #[arg(long)]
+    pub form_starts: Option<usize>,
+    /// Do not show a progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `kinrel analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// The study file.
+    pub study: PathBuf,
+    #[command(flatten)]
+    pub at: Where,
+    /// Methods, comma-separated: mcs, fosm, fosm-scalar, form, sofm, sofm-paper, fuzzy
+    /// (default: mcs,fosm,form,sofm for random inputs; fuzzy,mcs for fuzzy inputs).
+    #[arg(long)]
+    pub method: Option<String>,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    /// Write the Monte Carlo responses (one per line) to this file, for histograms.
+    #[arg(long)]
+    pub export_samples: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// `kinrel path`.
+#[derive(Debug, Args)]
+pub struct PathArgs {
+    /// The study file (with a [path] section).
+    pub study: PathBuf,
+    /// Methods, comma-separated (default: mcs,fosm,form,sofm).
+    #[arg(long)]
+    pub method: Option<String>,
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    #[command(flatten)]
+    pub common: Common,
 }
 
 /// The error model of a command.

@@ -6,6 +6,7 @@
 pub mod expr;
 pub mod inputs;
 pub mod path;
+pub mod sections;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -153,6 +154,12 @@ pub struct StudySpec {
     /// A tool path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path: Option<path::PathSpec>,
+    /// Workspace maps for `kinrel run`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub map: Vec<sections::MapSpec>,
+    /// Methods and their settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub methods: Option<sections::MethodsSpec>,
 }
 
 /// A validated robot: its chain and reference configuration (internal units).
@@ -304,6 +311,9 @@ impl Study {
                 spec.link_error.as_ref(),
             )?
         };
+        for (i, m) in spec.map.iter().enumerate() {
+            m.validate(i)?;
+        }
         let tool_path = spec.path.as_ref().map(|p| path::validate_path(p, &robot.chain, &robot.home)).transpose()?;
         if tool_path.is_some() && parallel.is_some() {
             return Err(invalid(

@@ -1,8 +1,12 @@
 //! One module per subcommand.
 
+mod analyze;
 mod error;
+mod figures;
 mod fk;
 mod ik;
+mod map;
+mod outdir;
 mod run;
 
 use crate::args::{Cli, Command};
@@ -14,5 +18,9 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Fk(a) => fk::run(&a),
         Command::Error(a) => error::run(&a),
         Command::Ik(a) => ik::run(&a),
+        Command::Analyze(a) => analyze::run(&a),
+        Command::Path(a) => analyze::run_path(&a),
+        Command::Map(a) => map::run(&a),
+        Command::Merge(a) => map::merge(&a),
     }
 }

@@ -2,3 +2,5 @@
 
 pub mod path;
 pub mod pose;
+pub mod reliability;
+pub mod workspace;

@@ -479,6 +479,14 @@ pub struct ParallelModel {
 }
 
 impl ParallelModel {
+    /// Whether the limbs use the linear or the exact model.
+    pub fn kind(&self) -> ModelKind {
+        match self.limbs.first() {
+            Some(LimbModel::Exact(_)) => ModelKind::Exact,
+            _ => ModelKind::Linear,
+        }
+    }
+
     /// The error of limb `i` alone, `δp_i` of Eq. 10.
     pub fn limb_error(&self, i: usize, x: &[f64]) -> Twist {
         let mut dp = match &self.limbs[i] {

@@ -4,4 +4,6 @@ pub mod form;
 pub mod fuzzy;
 pub mod gchisq;
 pub mod mcs;
+pub mod methods;
+pub mod problem;
 pub mod quadratic;

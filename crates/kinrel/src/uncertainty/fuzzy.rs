@@ -115,10 +115,11 @@ impl FuzzyNumber {
             Uncertain::Triangular([l, m, r]) => Self::triangular(l, m, r, field),
             Uncertain::Trapezoidal([a, b, c, d]) => Self::trapezoidal(a, b, c, d, field),
             Uncertain::Interval([lo, hi]) | Uncertain::Uniform([lo, hi]) => Self::interval(lo, hi, field),
-            Uncertain::Normal { .. } | Uncertain::Moments { .. } => Err(invalid(
+            Uncertain::Normal { .. } | Uncertain::Moments { .. } | Uncertain::TruncatedNormal { .. } => Err(invalid(
                 field,
                 "fuzzy methods take triangular, trapezoidal, interval or uniform inputs; this input is a \
-                 normal or four-moment random variable: give it as a fuzzy number or use a probabilistic method",
+                 normal, truncated normal or four-moment random variable: give it as a fuzzy number or use a \
+                 probabilistic method",
             )),
         }
     }
@@ -233,7 +234,7 @@ mod tests {
         assert_eq!(t.points(), [0.0, 1.0, 1.0, 2.0]);
         let e = FuzzyNumber::from_uncertain(&Uncertain::Normal { mean: 0.0, std: 1.0 }, "joint_error").unwrap_err();
         assert!(e.to_string().contains("fuzzy methods take triangular, trapezoidal, interval or uniform inputs"));
-        let m = Uncertain::Moments { mean: 0.0, std: 1.0, skewness: 0.0, kurtosis: 3.0 };
+        let m = Uncertain::Moments { mean: 0.0, std: 1.0, skewness: 0.0, kurtosis: 3.0, family: None };
         assert!(FuzzyNumber::from_uncertain(&m, "x").is_err());
     }
 }

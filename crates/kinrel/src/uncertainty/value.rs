@@ -43,6 +43,20 @@ pub enum Uncertain {
         skewness: f64,
         /// Kurtosis (fourth standardized moment, 3 for a normal; not the excess).
         kurtosis: f64,
+        /// The distribution fitted to the moments: `johnson` (default) or `max-entropy`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        family: Option<crate::uncertainty::distribution::MomentFamily>,
+    },
+    /// A normal random variable truncated to `[lo, hi]`.
+    TruncatedNormal {
+        /// Mean of the untruncated normal.
+        mean: f64,
+        /// Standard deviation of the untruncated normal (> 0).
+        std: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
     },
 }
 
@@ -110,7 +124,8 @@ impl Uncertain {
             Self::Trapezoidal(a) => a.to_vec(),
             Self::Interval(a) | Self::Uniform(a) => a.to_vec(),
             Self::Normal { mean, std } => vec![mean, std],
-            Self::Moments { mean, std, skewness, kurtosis } => vec![mean, std, skewness, kurtosis],
+            Self::Moments { mean, std, skewness, kurtosis, .. } => vec![mean, std, skewness, kurtosis],
+            Self::TruncatedNormal { mean, std, lo, hi } => vec![mean, std, lo, hi],
         };
         if let Some(v) = nums.iter().find(|v| !v.is_finite()) {
             return Err(invalid(field, format!("{v} is not a finite number")));
@@ -129,7 +144,10 @@ impl Uncertain {
             Self::Uniform(a) if a[0] == a[1] => {
                 Err(invalid(field, format!("uniform {a:?} has zero width: write the number itself for a crisp value")))
             }
-            Self::Normal { std, .. } | Self::Moments { std, .. } if std <= 0.0 => {
+            Self::TruncatedNormal { lo, hi, .. } if lo >= hi => {
+                Err(invalid(field, format!("truncated_normal bounds lo = {lo}, hi = {hi} must have lo < hi")))
+            }
+            Self::Normal { std, .. } | Self::Moments { std, .. } | Self::TruncatedNormal { std, .. } if std <= 0.0 => {
                 Err(invalid(field, format!("std = {std} must be > 0 (write the number itself for a crisp value)")))
             }
             Self::Moments { skewness, kurtosis, .. } if kurtosis < 1.0 + skewness * skewness => Err(invalid(
@@ -153,6 +171,10 @@ impl Uncertain {
             Self::Trapezoidal([_, b, c, _]) => 0.5 * (b + c),
             Self::Interval([lo, hi]) | Self::Uniform([lo, hi]) => 0.5 * (lo + hi),
             Self::Normal { mean, .. } | Self::Moments { mean, .. } => mean,
+            Self::TruncatedNormal { mean, std, lo, hi } => {
+                crate::uncertainty::distribution::Distribution::truncated_normal(mean, std, lo, hi)
+                    .map_or(mean.clamp(lo, hi), |d| d.mean())
+            }
         }
     }
 
@@ -162,7 +184,7 @@ impl Uncertain {
             Self::Crisp(v) => (v, v),
             Self::Triangular([l, _, r]) => (l, r),
             Self::Trapezoidal([a, _, _, d]) => (a, d),
-            Self::Interval([lo, hi]) | Self::Uniform([lo, hi]) => (lo, hi),
+            Self::Interval([lo, hi]) | Self::Uniform([lo, hi]) | Self::TruncatedNormal { lo, hi, .. } => (lo, hi),
             Self::Normal { .. } | Self::Moments { .. } => (f64::NEG_INFINITY, f64::INFINITY),
         }
     }
@@ -171,6 +193,10 @@ impl Uncertain {
     pub fn scale(&self) -> f64 {
         match *self {
             Self::Normal { std, .. } | Self::Moments { std, .. } => std,
+            Self::TruncatedNormal { mean, std, lo, hi } => {
+                crate::uncertainty::distribution::Distribution::truncated_normal(mean, std, lo, hi)
+                    .map_or(std, |d| d.std())
+            }
             _ => {
                 let (lo, hi) = self.support();
                 0.5 * (hi - lo)
@@ -183,7 +209,9 @@ impl Uncertain {
         match self {
             Self::Crisp(_) => Nature::Crisp,
             Self::Triangular(_) | Self::Trapezoidal(_) | Self::Interval(_) => Nature::Fuzzy,
-            Self::Uniform(_) | Self::Normal { .. } | Self::Moments { .. } => Nature::Random,
+            Self::Uniform(_) | Self::Normal { .. } | Self::Moments { .. } | Self::TruncatedNormal { .. } => {
+                Nature::Random
+            }
         }
     }
 
@@ -196,8 +224,11 @@ impl Uncertain {
             Self::Interval(a) => Self::Interval(a.map(|v| v * k)),
             Self::Uniform(a) => Self::Uniform(a.map(|v| v * k)),
             Self::Normal { mean, std } => Self::Normal { mean: mean * k, std: std * k },
-            Self::Moments { mean, std, skewness, kurtosis } => {
-                Self::Moments { mean: mean * k, std: std * k, skewness, kurtosis }
+            Self::Moments { mean, std, skewness, kurtosis, family } => {
+                Self::Moments { mean: mean * k, std: std * k, skewness, kurtosis, family }
+            }
+            Self::TruncatedNormal { mean, std, lo, hi } => {
+                Self::TruncatedNormal { mean: mean * k, std: std * k, lo: lo * k, hi: hi * k }
             }
         }
     }
@@ -232,7 +263,7 @@ mod tests {
         assert_eq!(parse("{ normal = { mean = 0, std = 0.5 } }").unwrap(), Uncertain::Normal { mean: 0.0, std: 0.5 });
         assert_eq!(
             parse("{ moments = { mean = 0, std = 0.5, skewness = 0.45, kurtosis = 4.36 } }").unwrap(),
-            Uncertain::Moments { mean: 0.0, std: 0.5, skewness: 0.45, kurtosis: 4.36 }
+            Uncertain::Moments { mean: 0.0, std: 0.5, skewness: 0.45, kurtosis: 4.36, family: None }
         );
     }
 
@@ -249,10 +280,16 @@ mod tests {
         assert!(e.contains("l ≤ m ≤ r"), "{e}");
         let e = Uncertain::Normal { mean: 0.0, std: -1.0 }.validate("x").unwrap_err().to_string();
         assert!(e.contains("std"), "{e}");
-        let e = Uncertain::Moments { mean: 0.0, std: 1.0, skewness: 2.0, kurtosis: 4.0 }.validate("x").unwrap_err();
+        let e = Uncertain::Moments { mean: 0.0, std: 1.0, skewness: 2.0, kurtosis: 4.0, family: None }
+            .validate("x")
+            .unwrap_err();
         assert!(e.to_string().contains("1 + skewness²"), "{e}");
         assert!(Uncertain::Crisp(f64::NAN).validate("x").is_err());
-        assert!(Uncertain::Moments { mean: 0.0, std: 0.5, skewness: 0.45, kurtosis: 4.36 }.validate("x").is_ok());
+        assert!(
+            Uncertain::Moments { mean: 0.0, std: 0.5, skewness: 0.45, kurtosis: 4.36, family: None }
+                .validate("x")
+                .is_ok()
+        );
     }
 
     #[test]

@@ -1,0 +1,238 @@
+//! `kinrel map` (a metric over a workspace grid) and `kinrel merge` (join shards).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use kinrel::analysis::reliability::Settings;
+use kinrel::analysis::workspace::{self, Grid, GridValue, Metric, Plane, Shard};
+use kinrel::study::Study;
+
+use crate::args::{MapArgs, MergeArgs};
+use crate::commands::analyze::{progress_bar, settings};
+
+/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// Parses `--metric a,b`.
+pub fn parse_metrics(s: &str) -> anyhow::Result<Vec<Metric>> {
+    let mut out = Vec::new();
+    for item in s.split(',') {
+        let m: Metric = item.trim().parse()?;
+        if !out.contains(&m) {
+            out.push(m);
+        }
+    }
+    Ok(out)
+}
+
+/// The CSV text of a map: header (axes, then metric columns), one row per reachable node in
+/// grid order. Numbers are written in Rust's shortest round-trip form.
+pub fn csv_text(plane: Plane, metrics: &[Metric], values: &[GridValue]) -> String {
+    let mut header: Vec<&str> = plane.axis_names();
+    for m in metrics {
+        header.extend_from_slice(m.columns());
+    }
+    let mut s = header.join(",");
+    s.push('\n');
+    for v in values {
+        let row: Vec<String> = v.coordinates.iter().chain(&v.values).map(ToString::to_string).collect();
+        s += &row.join(",");
+        s.push('\n');
+    }
+    s
+}
+
+/// A computed map, for figures and `run`.
+pub struct MapResult {
+    /// The grid.
+    pub grid: Grid,
+    /// The metrics.
+    pub metrics: Vec<Metric>,
+    /// The reachable nodes.
+    pub values: Vec<GridValue>,
+}
+
+/// Computes a map.
+pub fn compute(
+    study: &Study,
+    grid: Grid,
+    metrics: Vec<Metric>,
+    shard: Shard,
+    settings: &Settings,
+    quiet: bool,
+) -> anyhow::Result<MapResult> {
+    let pb = progress_bar(quiet, "map");
+    let progress = |done: usize, total: usize| {
+        pb.set_length(total as u64);
+        pb.set_position(done as u64);
+    };
+    let values =
+        workspace::evaluate(&grid, shard, |k, p| workspace::metrics_at(study, k, p, &metrics, settings), &progress)?;
+    pb.finish_and_clear();
+    Ok(MapResult { grid, metrics, values })
+}
+
+/// The column names of a map's metrics with their units (for figures).
+pub fn column_labels(study: &Study, metrics: &[Metric]) -> Vec<(String, String)> {
+    let u = study.robot.chain.units;
+    let mut out = Vec::new();
+    for m in metrics {
+        for &c in m.columns() {
+            let label = match c {
+                "e_t" | "e_alpha0" => format!("{c} [{}]", u.length.symbol()),
+                "e_r" => format!("e_r [{}]", u.angle.symbol()),
+                "dexterity" => "1/κ(J)".to_owned(),
+                "pf" => "p_f".to_owned(),
+                other => other.to_owned(),
+            };
+            out.push((c.to_owned(), label));
+        }
+    }
+    out
+}
+
+/// Draws one heatmap per metric column; `path` is used as is for one column, else
+/// `stem-<column>.ext`. Returns the files written.
+pub fn figures(study: &Study, map: &MapResult, path: &Path, log_scale: bool) -> anyhow::Result<Vec<PathBuf>> {
+    let labels = column_labels(study, &map.metrics);
+    let names = map.grid.plane.axis_names();
+    if map.grid.nodes.len() != 2 {
+        bail!("figures are drawn for planes (xy, xz, yz); write a 3-D box with --csv");
+    }
+    let unit = study.robot.chain.units.length.symbol();
+    let (nx, ny) = (map.grid.nodes[0].len(), map.grid.nodes[1].len());
+    let mut files = Vec::new();
+    for (c, (col, label)) in labels.iter().enumerate() {
+        let mut cells = vec![None; nx * ny];
+        for v in &map.values {
+            let v_c = v.values[c];
+            if v_c.is_finite() {
+                cells[v.k] = Some(v_c);
+            }
+        }
+        let file = if labels.len() == 1 {
+            path.to_owned()
+        } else {
+            let stem = path.file_stem().map_or_else(|| "map".into(), |s| s.to_string_lossy().into_owned());
+            let ext = path.extension().map_or_else(|| "png".into(), |s| s.to_string_lossy().into_owned());
+            path.with_file_name(format!("{stem}-{col}.{ext}"))
+        };
+        let h = kinrel_plot::Heatmap {
+            x: map.grid.nodes[0].clone(),
+            y: map.grid.nodes[1].clone(),
+            values: cells,
+            x_label: format!("{} [{unit}]", names[0]),
+            y_label: format!("{} [{unit}]", names[1]),
+            title: format!("{} — {}", study.robot.chain.name, label),
+            value_label: label.clone(),
+            scale: if log_scale && col == "pf" {
+                kinrel_plot::ColorScale::Log10
+            } else {
+                kinrel_plot::ColorScale::Linear
+            },
+            range: None,
+            equal_aspect: true,
+        };
+        kinrel_plot::heatmap(&h, &file, kinrel_plot::DEFAULT_SIZE)
+            .with_context(|| format!("cannot draw {}", file.display()))?;
+        files.push(file);
+    }
+    Ok(files)
+}
+
+/// Runs `kinrel map`.
+pub fn run(a: &MapArgs) -> anyhow::Result<()> {
+    if a.output.is_none() && a.csv.is_none() {
+        bail!("say where the map goes: -o FILE.png|svg and/or --csv FILE.csv");
+    }
+    let study = Study::load(&a.study)?;
+    let metrics = parse_metrics(&a.metric)?;
+    let plane: Plane = a.plane.parse()?;
+    let grid = Grid::new(plane, a.offset, &a.range.0, a.step, a.force)?;
+    let shard: Shard = a.shard.as_deref().map_or(Ok(Shard::WHOLE), str::parse)?;
+    if shard != Shard::WHOLE && a.output.is_some() {
+        bail!("a shard holds part of the map: write it with --csv and draw the merged CSV's figure with `kinrel run`");
+    }
+    let s = settings(&study, &a.methods)?;
+    let map = compute(&study, grid, metrics, shard, &s, a.methods.quiet)?;
+    if map.values.is_empty() && !a.allow_empty {
+        bail!(
+            "no node of the grid is reachable: the {} plane at offset {} with range {:?} misses the workspace \
+             (check the range and the offset, or pass --allow-empty)",
+            a.plane,
+            a.offset,
+            a.range.0
+        );
+    }
+    if let Some(csv) = &a.csv {
+        write_atomic(csv, csv_text(plane, &map.metrics, &map.values).as_bytes())?;
+        eprintln!("wrote {} ({} of {} nodes reachable)", csv.display(), map.values.len(), map.grid.len());
+    }
+    if let Some(out) = &a.output {
+        for f in figures(&study, &map, out, false)? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+/// Runs `kinrel merge`: the parts must share one header; rows are sorted into grid order (last
+/// axis slowest) and must not repeat.
+pub fn merge(a: &MergeArgs) -> anyhow::Result<()> {
+    let mut header: Option<String> = None;
+    let mut rows: Vec<(Vec<f64>, String)> = Vec::new();
+    for part in &a.parts {
+        let text = std::fs::read_to_string(part).with_context(|| format!("cannot read {}", part.display()))?;
+        let mut lines = text.lines();
+        let h = lines.next().with_context(|| format!("{} is empty: not a map CSV", part.display()))?;
+        match &header {
+            None => header = Some(h.to_owned()),
+            Some(h0) if h0 != h => {
+                bail!(
+                    "{} has the header `{h}`, the first part `{h0}`: parts of one map share their columns",
+                    part.display()
+                )
+            }
+            Some(_) => {}
+        }
+        let axes = h.split(',').take_while(|c| matches!(*c, "x" | "y" | "z")).count();
+        if axes == 0 {
+            bail!("{} does not start with coordinate columns (x, y, z): not a map CSV", part.display());
+        }
+        for (i, line) in lines.enumerate() {
+            if line.is_empty() {
+                continue;
+            }
+            let coords: Vec<f64> = line
+                .split(',')
+                .take(axes)
+                .map(str::parse)
+                .collect::<Result<_, _>>()
+                .with_context(|| format!("{} line {}: malformed coordinates", part.display(), i + 2))?;
+            rows.push((coords.into_iter().rev().collect(), line.to_owned()));
+        }
+    }
+    rows.sort_by(|a, b| {
+        a.0.iter().zip(&b.0).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+    });
+    if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
+        bail!("the node `{}` appears in two parts: merge each shard once", w[0].1);
+    }
+    let mut out = header.unwrap_or_default();
+    out.push('\n');
+    for (_, line) in &rows {
+        out += line;
+        out.push('\n');
+    }
+    write_atomic(&a.output, out.as_bytes())?;
+    eprintln!("wrote {} ({} rows from {} parts)", a.output.display(), rows.len(), a.parts.len());
+    Ok(())
+}

@@ -1,0 +1,449 @@
+//! Reliability at one pose and along a path: resolve the pose (inverse kinematics for a position),
+//! build the error model, run every requested method.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::path::path_configurations;
+use super::pose::configuration_for;
+use crate::error::{Error, Result, invalid};
+use crate::propagation::exact::ExactModel;
+use crate::propagation::inputs::{InputParameter, Role};
+use crate::propagation::linear::LinearModel;
+use crate::propagation::{ErrorKind, ModelKind};
+use crate::reliability::form::FormOptions;
+use crate::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
+use crate::reliability::mcs::{self, McsOptions};
+use crate::reliability::methods::{self, MethodResult};
+use crate::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
+use crate::study::Study;
+use crate::study::path::Draw;
+use crate::uncertainty::fuzzy::FuzzyNumber;
+
+/// A reliability method, named as on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Monte Carlo simulation.
+    Mcs,
+    /// First-order propagation of the error vector with the generalized chi-square.
+    Fosm,
+    /// The SOFM paper's scalar mean-value FOSM (Eqs. 6–7).
+    FosmScalar,
+    /// First-order reliability method.
+    Form,
+    /// Second-order fourth-moment method on `Z = e_max² − ε²`.
+    Sofm,
+    /// The SOFM paper's literal variant (`Z = e_max − ε`, Eqs. 14–17).
+    SofmPaper,
+    /// The fuzzy paper's failure possibility by α-cuts.
+    Fuzzy,
+}
+
+impl Method {
+    /// Every method, in the order of results.
+    pub const ALL: [Self; 7] =
+        [Self::Mcs, Self::Fosm, Self::FosmScalar, Self::Form, Self::Sofm, Self::SofmPaper, Self::Fuzzy];
+
+    /// The name on the command line and in results.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mcs => "mcs",
+            Self::Fosm => "fosm",
+            Self::FosmScalar => "fosm-scalar",
+            Self::Form => "form",
+            Self::Sofm => "sofm",
+            Self::SofmPaper => "sofm-paper",
+            Self::Fuzzy => "fuzzy",
+        }
+    }
+
+    /// The default error model: linear for fuzzy methods (certified maxima), exact otherwise.
+    pub fn default_model(self) -> ModelKind {
+        if self == Self::Fuzzy { ModelKind::Linear } else { ModelKind::Exact }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+            invalid("method", format!("unknown method `{s}`: choose from {}", names.join(", ")))
+        })
+    }
+}
+
+/// Settings of the methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Monte Carlo settings.
+    pub mcs: McsOptions,
+    /// FORM settings.
+    pub form: FormOptions,
+    /// Fuzzy settings (its `e_max` and `response` are set from the problem).
+    pub fuzzy: FuzzyOptions,
+    /// The error model; `None` = each method's default ([`Method::default_model`]).
+    pub model: Option<ModelKind>,
+    /// How probabilistic methods sample fuzzy inputs.
+    pub sample_fuzzy_as: SampleFuzzyAs,
+    /// The limit, overriding the study's.
+    pub e_max: Option<f64>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            mcs: McsOptions::default(),
+            form: FormOptions::default(),
+            fuzzy: FuzzyOptions::new(1.0, ErrorKind::Translation),
+            model: None,
+            sample_fuzzy_as: SampleFuzzyAs::default(),
+            e_max: None,
+        }
+    }
+}
+
+impl Settings {
+    /// The settings of a study's `[methods]` section (defaults elsewhere).
+    pub fn from_study(study: &Study) -> Result<Self> {
+        let mut s = Self::default();
+        let Some(m) = &study.spec.methods else { return Ok(s) };
+        if let Some(n) = m.samples {
+            s.mcs.samples = n;
+        }
+        if let Some(seed) = m.seed {
+            s.mcs.seed = seed;
+            s.form.seed = seed;
+            s.fuzzy.seed = seed;
+        }
+        s.mcs.target_cov = m.target_cov;
+        s.model = m.model;
+        if let Some(f) = m.sample_fuzzy_as {
+            s.sample_fuzzy_as = f;
+        }
+        if let Some(o) = &m.optimizer {
+            s.fuzzy.optimizer = o.parse().map_err(|e: Error| invalid("methods.optimizer", e.to_string()))?;
+        }
+        if let Some(l) = &m.alpha_levels {
+            s.fuzzy.alpha_levels.clone_from(l);
+        }
+        if let Some(c) = &m.alpha_cut {
+            s.fuzzy.cut = c.parse().map_err(|e: Error| invalid("methods.alpha_cut", e.to_string()))?;
+        }
+        Ok(s)
+    }
+}
+
+/// The methods a study's `[methods]` section names, if it names any.
+pub fn study_methods(study: &Study) -> Result<Option<Vec<Method>>> {
+    let Some(list) = study.spec.methods.as_ref().and_then(|m| m.methods.as_ref()) else { return Ok(None) };
+    let mut out = Vec::new();
+    for name in list {
+        let m: Method = name.parse().map_err(|e: Error| invalid("methods.methods", e.to_string()))?;
+        if !out.contains(&m) {
+            out.push(m);
+        }
+    }
+    Ok(Some(out))
+}
+
+/// Where an analysis is evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum At {
+    /// An end-effector (platform) position, length unit.
+    Position(Vector3<f64>),
+    /// Joint values, internal units (serial robots).
+    Configuration(Vec<f64>),
+}
+
+/// The resolved pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    /// The end-effector (platform) position.
+    pub position: Vector3<f64>,
+    /// Serial: the configuration (internal units).
+    pub q: Option<Vec<f64>>,
+    /// Serial from a position: the inverse-kinematics residual.
+    pub ik_residual: Option<f64>,
+    /// Parallel: each limb's configuration.
+    pub limbs: Option<Vec<Vec<f64>>>,
+}
+
+/// Resolves `at` for `study`: inverse kinematics (the solution closest to the robot's home, see
+/// [`configuration_for`]) or the platform's limb configurations.
+pub fn resolve(study: &Study, at: &At) -> Result<Pose> {
+    let chain = &study.robot.chain;
+    if let Some(par) = &study.parallel {
+        let At::Position(p) = at else {
+            return Err(invalid("q", "a parallel study is evaluated at a platform position, not at joint values"));
+        };
+        let limbs = par.limb_configurations(p)?;
+        return Ok(Pose { position: *p, q: None, ik_residual: None, limbs: Some(limbs) });
+    }
+    match at {
+        At::Position(p) => {
+            let (q, res) = configuration_for(chain, &study.robot.home, p)?;
+            Ok(Pose { position: chain.pose(&q).translation.vector, q: Some(q), ik_residual: Some(res), limbs: None })
+        }
+        At::Configuration(q) => {
+            chain.check_q(q)?;
+            chain.check_limits(q)?;
+            Ok(Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None })
+        }
+    }
+}
+
+/// The error model of `study` at a resolved pose.
+pub fn model_at(study: &Study, pose: &Pose, kind: ModelKind) -> Result<PointModel> {
+    if let Some(par) = &study.parallel {
+        return Ok(PointModel::Parallel(par.model(&pose.position, kind)?));
+    }
+    let q = pose.q.as_ref().ok_or_else(|| invalid("q", "a serial pose needs its configuration"))?;
+    let chain = &study.robot.chain;
+    Ok(match kind {
+        ModelKind::Linear => PointModel::Linear(LinearModel::new(chain, &study.inputs, q)),
+        ModelKind::Exact => PointModel::Exact(ExactModel::new(chain, &study.inputs, q)),
+    })
+}
+
+/// The study's uncertain parameters (serial or parallel).
+pub fn parameters(study: &Study) -> &[InputParameter] {
+    study.parallel.as_ref().map_or(&study.inputs.parameters, |p| &p.parameters)
+}
+
+/// The response and limit of a study, with an optional override of `e_max`.
+pub fn limit(study: &Study, e_max: Option<f64>) -> Result<(ErrorKind, f64)> {
+    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
+    let e = match (e_max, study.limit) {
+        (Some(e), _) => e,
+        (None, Some(l)) => l.e_max,
+        (None, None) => {
+            return Err(invalid("limit", "the study has no [limit]: add `[limit] e_max = …` or pass --e-max"));
+        }
+    };
+    if !(e > 0.0 && e.is_finite()) {
+        return Err(invalid("e_max", format!("e_max = {e} must be a positive number")));
+    }
+    // The study's limit is validated into radians; a command-line limit is in the angle unit.
+    let e = if response == ErrorKind::Rotation && e_max.is_some() { study.robot.chain.units.angle.to_rad(e) } else { e };
+    Ok((response, e))
+}
+
+/// Runs one method on a problem at a pose (models built as needed by the caller).
+pub fn run_method(
+    method: Method,
+    study: &Study,
+    model: &PointModel,
+    response: ErrorKind,
+    e_max: f64,
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<(MethodResult, Option<Vec<f64>>)> {
+    let params = parameters(study);
+    if method == Method::Fuzzy {
+        return Ok((run_fuzzy(study, model, response, e_max, settings)?, None));
+    }
+    let p = Problem::new(model, params, response, e_max, settings.sample_fuzzy_as)?;
+    let r = match method {
+        Method::Mcs => return methods::run_mcs(&p, &settings.mcs, progress),
+        Method::Fosm => methods::run_fosm(&p)?,
+        Method::FosmScalar => methods::run_fosm_scalar(&p)?,
+        Method::Form => methods::run_form(&p, &settings.form)?,
+        Method::Sofm => methods::run_sofm(&p, false)?,
+        Method::SofmPaper => methods::run_sofm(&p, true)?,
+        Method::Fuzzy => unreachable!("handled above"),
+    };
+    Ok((r, None))
+}
+
+/// Which inputs are magnitudes (their null-core cut is `[0, (1 − α) r]`): everything but γ.
+pub fn magnitudes(params: &[InputParameter]) -> Vec<bool> {
+    params.iter().map(|p| !matches!(p.role, Role::Clearance { component: 2, .. })).collect()
+}
+
+fn run_fuzzy(
+    study: &Study,
+    model: &PointModel,
+    response: ErrorKind,
+    e_max: f64,
+    settings: &Settings,
+) -> Result<MethodResult> {
+    let t0 = std::time::Instant::now();
+    let params = parameters(study);
+    let mut opts = settings.fuzzy.clone();
+    opts.e_max = e_max;
+    opts.response = response;
+    let r: FuzzyResult = match model {
+        PointModel::Linear(m) if study.parallel.is_none() => {
+            crate::reliability::fuzzy::fuzzy_serial_linear(m, &study.inputs, &opts)?
+        }
+        _ => {
+            let numbers =
+                params.iter().map(|p| FuzzyNumber::from_uncertain(&p.value, &p.name)).collect::<Result<Vec<_>>>()?;
+            let f = |x: &[f64]| response.of(&crate::propagation::PoseErrorModel::pose_error(model, x));
+            crate::reliability::fuzzy::fuzzy_general(&f, &numbers, &magnitudes(params), &opts)?
+        }
+    };
+    Ok(MethodResult::from_fuzzy(r, t0.elapsed().as_secs_f64()))
+}
+
+/// The results of every method at one pose.
+#[derive(Debug, Clone)]
+pub struct PoseReliability {
+    /// The pose.
+    pub pose: Pose,
+    /// The response and limit.
+    pub response: ErrorKind,
+    /// The limit (internal units).
+    pub e_max: f64,
+    /// One result per method, in the order asked.
+    pub results: Vec<MethodResult>,
+    /// The MCS responses, when kept.
+    pub samples: Option<Vec<f64>>,
+}
+
+/// Runs `methods` at `at`.
+pub fn analyze(
+    study: &Study,
+    at: &At,
+    methods: &[Method],
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<PoseReliability> {
+    let pose = resolve(study, at)?;
+    analyze_pose(study, pose, methods, settings, progress)
+}
+
+/// Runs `methods` at a resolved pose.
+pub fn analyze_pose(
+    study: &Study,
+    pose: Pose,
+    methods: &[Method],
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<PoseReliability> {
+    let (response, e_max) = limit(study, settings.e_max)?;
+    let mut models: [Option<PointModel>; 2] = [None, None];
+    let mut results = Vec::with_capacity(methods.len());
+    let mut samples = None;
+    for &m in methods {
+        let kind = settings.model.unwrap_or_else(|| m.default_model());
+        let slot = usize::from(kind == ModelKind::Exact);
+        if models[slot].is_none() {
+            models[slot] = Some(model_at(study, &pose, kind)?);
+        }
+        let model = models[slot].as_ref().expect("built above");
+        let (mut r, s) = run_method(m, study, model, response, e_max, settings, progress)?;
+        r.model = Some(kind);
+        if s.is_some() {
+            samples = s;
+        }
+        results.push(r);
+    }
+    Ok(PoseReliability { pose, response, e_max, results, samples })
+}
+
+/// The reliability of a tool path: every method at every point, and the path as a series system.
+#[derive(Debug, Clone)]
+pub struct PathReliability {
+    /// Per point.
+    pub points: Vec<PoseReliability>,
+    /// The probability that the tool fails anywhere along the path (MCS), when MCS was asked.
+    pub series: Option<MethodResult>,
+}
+
+/// Runs `methods` at every point of the study's path, and the path-wide MCS if `mcs` is among
+/// them: one sample draws the link errors once for the whole path and the joint clearances and
+/// joint errors at each point (or once, with `[path] clearances = "once"`); it fails if any point
+/// fails.
+pub fn analyze_path(
+    study: &Study,
+    methods: &[Method],
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<PathReliability> {
+    let path = study.tool_path.as_ref().ok_or_else(|| {
+        invalid("path", "the study has no [path]: add one with `points = [[x, y, z], …]` or a `curve`")
+    })?;
+    let chain = &study.robot.chain;
+    let qs = path_configurations(chain, path)?;
+    let mut points = Vec::with_capacity(qs.len());
+    for q in &qs {
+        let pose =
+            Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
+        points.push(analyze_pose(study, pose, methods, settings, &|_, _| {})?);
+    }
+    let series = if methods.contains(&Method::Mcs) {
+        Some(path_mcs(study, &qs, path.clearances, settings, progress)?)
+    } else {
+        None
+    };
+    Ok(PathReliability { points, series })
+}
+
+fn path_mcs(
+    study: &Study,
+    qs: &[Vec<f64>],
+    draw: Draw,
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<MethodResult> {
+    let t0 = std::time::Instant::now();
+    let (response, e_max) = limit(study, settings.e_max)?;
+    let kind = settings.model.unwrap_or(ModelKind::Exact);
+    let models: Vec<PointModel> = qs
+        .iter()
+        .map(|q| {
+            let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
+            model_at(study, &pose, kind)
+        })
+        .collect::<Result<_>>()?;
+    let params = parameters(study);
+    let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
+    let marginals = &p.marginals;
+    let redraw: Vec<usize> = params
+        .iter()
+        .enumerate()
+        .filter(|(_, par)| draw == Draw::PerPoint && !matches!(par.role, Role::LinkError { .. }))
+        .map(|(k, _)| k)
+        .collect();
+    let d = params.len();
+    let sample = |rng: &mut rand_chacha::ChaCha8Rng, x: &mut Vec<f64>| {
+        for (xi, m) in x.iter_mut().zip(marginals) {
+            *xi = m.sample(rng);
+        }
+        let mut worst = 0.0f64;
+        for (i, m) in models.iter().enumerate() {
+            if i > 0 {
+                for &k in &redraw {
+                    x[k] = marginals[k].sample(rng);
+                }
+            }
+            let e = response.of(&crate::propagation::PoseErrorModel::pose_error(m, x));
+            worst = worst.max(e);
+            if e > e_max || e.is_nan() {
+                return e;
+            }
+        }
+        worst
+    };
+    let r = mcs::run(&settings.mcs, e_max, || vec![0.0; d], sample, progress)?;
+    Ok(MethodResult {
+        method: "mcs".into(),
+        pf: Some(r.pf),
+        pf_ci95: Some(r.pf_ci95),
+        cov: Some(r.cov),
+        samples: Some(r.samples),
+        failures: Some(r.failures),
+        evaluations: r.samples * qs.len() as u64,
+        seconds: t0.elapsed().as_secs_f64(),
+        model: Some(kind),
+        performance: Some(format!(
+            "max over the {} points of the path; link errors drawn once per path, joint clearances and errors {}",
+            qs.len(),
+            if draw == Draw::PerPoint { "at each point" } else { "once per path" }
+        )),
+        ..MethodResult::default()
+    })
+}

@@ -1,0 +1,381 @@
+//! Workspace grids: planes (xy, xz, yz at an offset) or 3-D boxes of end-effector positions,
+//! split into interleaved shards for runs on several machines, evaluated in parallel.
+//!
+//! Grid nodes along an axis are `lo + k·h`, k = 0, 1, …, up to and including `hi` (within
+//! 1e-9·h). Node `k` of the whole grid is `(i_0, i_1[, i_2])` with the first axis varying fastest;
+//! shard `i/N` takes the nodes with `k mod N = i − 1`, so shards are interleaved and balanced.
+//! Results carry `k`, so merging shards and sorting by `k` gives exactly the unsharded result.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, invalid};
+
+/// The largest grid evaluated without `force`.
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// A plane of the base frame, or the whole 3-D box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Plane {
+    /// The xy plane at z = offset.
+    Xy,
+    /// The xz plane at y = offset.
+    Xz,
+    /// The yz plane at x = offset.
+    Yz,
+    /// A 3-D box (no offset).
+    Xyz,
+}
+
+impl Plane {
+    /// The coordinate indices (0 = x, 1 = y, 2 = z) the grid spans.
+    pub fn axes(self) -> &'static [usize] {
+        match self {
+            Self::Xy => &[0, 1],
+            Self::Xz => &[0, 2],
+            Self::Yz => &[1, 2],
+            Self::Xyz => &[0, 1, 2],
+        }
+    }
+
+    /// The axis names, e.g. `["x", "z"]`.
+    pub fn axis_names(self) -> Vec<&'static str> {
+        self.axes().iter().map(|&a| ["x", "y", "z"][a]).collect()
+    }
+
+    /// The coordinate the offset sets (none for a box).
+    pub fn normal(self) -> Option<usize> {
+        match self {
+            Self::Xy => Some(2),
+            Self::Xz => Some(1),
+            Self::Yz => Some(0),
+            Self::Xyz => None,
+        }
+    }
+}
+
+impl std::str::FromStr for Plane {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "xy" => Ok(Self::Xy),
+            "xz" => Ok(Self::Xz),
+            "yz" => Ok(Self::Yz),
+            "xyz" => Ok(Self::Xyz),
+            _ => Err(invalid("plane", format!("unknown plane `{s}`: use xy, xz, yz or xyz (a 3-D box)"))),
+        }
+    }
+}
+
+/// A validated grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// The plane.
+    pub plane: Plane,
+    /// The fixed coordinate of a plane.
+    pub offset: f64,
+    /// The nodes of each spanned axis.
+    pub nodes: Vec<Vec<f64>>,
+}
+
+fn axis_nodes(lo: f64, hi: f64, h: f64, field: &str) -> Result<Vec<f64>> {
+    if !(lo.is_finite() && hi.is_finite()) || lo > hi {
+        return Err(invalid(field, format!("range [{lo}, {hi}] must be finite with lo ≤ hi")));
+    }
+    let n = ((hi - lo) / h + 1e-9).floor();
+    if n > MAX_GRID_POINTS as f64 {
+        return Err(invalid(field, format!("range [{lo}, {hi}] with step {h} has more than {MAX_GRID_POINTS} nodes")));
+    }
+    Ok((0..=n as usize).map(|k| lo + k as f64 * h).collect())
+}
+
+impl Grid {
+    /// A grid on `plane` at `offset`; `range` is `[lo, hi]` (every axis) or one pair per axis;
+    /// `step` is the node spacing (> 0); grids over [`MAX_GRID_POINTS`] need `force`.
+    pub fn new(plane: Plane, offset: f64, range: &[f64], step: f64, force: bool) -> Result<Self> {
+        if !(step > 0.0 && step.is_finite()) {
+            return Err(invalid("step", format!("step {step} must be a positive number in the length unit")));
+        }
+        if !offset.is_finite() {
+            return Err(invalid("offset", "the offset must be a finite number"));
+        }
+        let dims = plane.axes().len();
+        let pairs: Vec<(f64, f64)> = match range.len() {
+            2 => vec![(range[0], range[1]); dims],
+            n if n == 2 * dims => range.chunks(2).map(|c| (c[0], c[1])).collect(),
+            n => {
+                return Err(invalid(
+                    "range",
+                    format!("{n} numbers given: write lo,hi (every axis) or one lo,hi pair per axis ({dims} axes)"),
+                ));
+            }
+        };
+        let names = plane.axis_names();
+        let nodes = pairs
+            .iter()
+            .zip(&names)
+            .map(|(&(lo, hi), name)| axis_nodes(lo, hi, step, &format!("range ({name})")))
+            .collect::<Result<Vec<_>>>()?;
+        let grid = Self { plane, offset, nodes };
+        if grid.len() > MAX_GRID_POINTS && !force {
+            return Err(invalid(
+                "step",
+                format!(
+                    "the grid has {} points (more than {MAX_GRID_POINTS}): use a larger step, a smaller range, \
+                     --shard, or --force",
+                    grid.len()
+                ),
+            ));
+        }
+        Ok(grid)
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.iter().map(Vec::len).product()
+    }
+
+    /// Whether the grid has no node.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The grid coordinates of node `k` (one per spanned axis).
+    pub fn coordinates(&self, k: usize) -> Vec<f64> {
+        let mut rest = k;
+        self.nodes
+            .iter()
+            .map(|axis| {
+                let i = rest % axis.len();
+                rest /= axis.len();
+                axis[i]
+            })
+            .collect()
+    }
+
+    /// The position of node `k`.
+    pub fn position(&self, k: usize) -> Vector3<f64> {
+        let mut p = Vector3::zeros();
+        if let Some(n) = self.plane.normal() {
+            p[n] = self.offset;
+        }
+        for (&a, c) in self.plane.axes().iter().zip(self.coordinates(k)) {
+            p[a] = c;
+        }
+        p
+    }
+}
+
+/// Part `index` (1-based) of `count` interleaved parts of a grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Shard {
+    /// Which part, 1 ≤ index ≤ count.
+    pub index: usize,
+    /// Number of parts.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub const WHOLE: Self = Self { index: 1, count: 1 };
+
+    /// Whether node `k` belongs to this shard.
+    pub fn contains(self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || invalid("shard", format!("`{s}` is not a shard: write i/N with 1 ≤ i ≤ N, e.g. 3/8"));
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) =
+            (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// One evaluated node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridValue {
+    /// The node's index in the whole grid.
+    pub k: usize,
+    /// Its grid coordinates.
+    pub coordinates: Vec<f64>,
+    /// The metric values.
+    pub values: Vec<f64>,
+}
+
+/// Evaluates `f` at every node of `shard` in parallel, in node order. `f(k, p)` returns `None`
+/// for a node out of reach (left out of the result). `progress(done, total)` is called as nodes
+/// finish (from worker threads).
+pub fn evaluate<F>(grid: &Grid, shard: Shard, f: F, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Vec<GridValue>>
+where
+    F: Fn(usize, &Vector3<f64>) -> Result<Option<Vec<f64>>> + Sync,
+{
+    let ks: Vec<usize> = (0..grid.len()).filter(|&k| shard.contains(k)).collect();
+    let total = ks.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let out: Vec<Option<GridValue>> = ks
+        .par_iter()
+        .map(|&k| {
+            let p = grid.position(k);
+            let r = f(k, &p)?;
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, total);
+            Ok(r.map(|values| GridValue { k, coordinates: grid.coordinates(k), values }))
+        })
+        .collect::<Result<_>>()?;
+    Ok(out.into_iter().flatten().collect())
+}
+
+/// A quantity mapped over the workspace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// The crisp pose error at the nominal inputs: `e_t` and `e_r` (fuzzy paper Figs. 6, 12).
+    Error,
+    /// Local dexterity 1/κ of the translational Jacobian (fuzzy paper Fig. 8).
+    Dexterity,
+    /// The probability of failure by Monte Carlo (Figs. 9, 14).
+    Pf,
+    /// The failure possibility: `alpha_f` (exact crossing), `alpha_f_linear` (Eq. 17) and
+    /// `e_alpha0` (Figs. 10, 15).
+    AlphaF,
+}
+
+impl Metric {
+    /// The CSV columns of the metric.
+    pub fn columns(self) -> &'static [&'static str] {
+        match self {
+            Self::Error => &["e_t", "e_r"],
+            Self::Dexterity => &["dexterity"],
+            Self::Pf => &["pf"],
+            Self::AlphaF => &["alpha_f", "alpha_f_linear", "e_alpha0"],
+        }
+    }
+}
+
+impl std::str::FromStr for Metric {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "error" => Ok(Self::Error),
+            "dexterity" => Ok(Self::Dexterity),
+            "pf" => Ok(Self::Pf),
+            "alpha_f" | "alpha-f" => Ok(Self::AlphaF),
+            _ => Err(invalid("metric", format!("unknown metric `{s}`: use error, dexterity, pf or alpha_f"))),
+        }
+    }
+}
+
+/// The seed of node `k`'s Monte Carlo streams: a fixed mix of the run's seed and the node index,
+/// so that a node gives the same numbers whether the grid is sharded or not.
+pub fn node_seed(seed: u64, k: usize) -> u64 {
+    let mut z = seed ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The metrics at grid node `k` (position `p`), in file units, or `None` where the position is
+/// out of reach (inverse kinematics within the joint limits finds no configuration).
+pub fn metrics_at(
+    study: &crate::study::Study,
+    k: usize,
+    p: &Vector3<f64>,
+    metrics: &[Metric],
+    settings: &super::reliability::Settings,
+) -> Result<Option<Vec<f64>>> {
+    use super::reliability::{At, Method, analyze_pose, resolve};
+    let pose = match resolve(study, &At::Position(*p)) {
+        Ok(pose) => pose,
+        Err(Error::Unreachable { .. }) => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    let units = study.robot.chain.units;
+    let mut out = Vec::new();
+    for &m in metrics {
+        match m {
+            Metric::Error => {
+                let kind = settings.model.unwrap_or(crate::propagation::ModelKind::Linear);
+                let model = super::reliability::model_at(study, &pose, kind)?;
+                let params = super::reliability::parameters(study);
+                let x: Vec<f64> = params.iter().map(|p| p.value.nominal()).collect();
+                let dp = crate::propagation::PoseErrorModel::pose_error(&model, &x);
+                out.push(crate::propagation::ErrorKind::Translation.of(&dp));
+                out.push(units.angle.from_rad(crate::propagation::ErrorKind::Rotation.of(&dp)));
+            }
+            Metric::Dexterity => {
+                let Some(q) = &pose.q else {
+                    return Err(invalid(
+                        "metric",
+                        "dexterity maps are for serial robots (a Cartesian parallel manipulator has J = I)",
+                    ));
+                };
+                out.push(study.robot.chain.dexterity(q, crate::mechanism::JacobianKind::Translational).dexterity);
+            }
+            Metric::Pf | Metric::AlphaF => {
+                let mut s = settings.clone();
+                s.mcs.seed = node_seed(settings.mcs.seed, k);
+                s.fuzzy.seed = node_seed(settings.fuzzy.seed, k);
+                let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
+                let r = analyze_pose(study, pose.clone(), &[method], &s, &|_, _| {})?;
+                let mut res = r.results[0].clone();
+                res.to_file_units(units, r.response, super::reliability::parameters(study));
+                if m == Metric::Pf {
+                    out.push(res.pf.unwrap_or(f64::NAN));
+                } else {
+                    out.extend([
+                        res.alpha_f.unwrap_or(f64::NAN),
+                        res.alpha_f_linear.unwrap_or(f64::NAN),
+                        res.e_alpha0.unwrap_or(f64::NAN),
+                    ]);
+                }
+            }
+        }
+    }
+    Ok(Some(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nodes_include_hi_and_first_axis_is_fastest() {
+        // 0, 0.1, …, 0.3 (0.3 within 1e-9·h of 3·0.1); [-0.2, 0.2] with 0.2: 3 nodes.
+        let g = Grid::new(Plane::Xz, 0.5, &[0.0, 0.3, -0.2, 0.2], 0.1, false).unwrap();
+        assert_eq!(g.nodes[0].len(), 4);
+        assert_eq!(g.nodes[1].len(), 5);
+        assert_eq!(g.len(), 20);
+        assert_eq!(g.coordinates(1), vec![0.1, -0.2]);
+        assert_eq!(g.position(5), Vector3::new(0.1, 0.5, -0.1));
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        let s: Shard = "2/3".parse().unwrap();
+        assert!(s.contains(1) && s.contains(4) && !s.contains(0));
+        for bad in ["0/3", "4/3", "1/0", "x", "1/2/3"] {
+            assert!(bad.parse::<Shard>().unwrap_err().to_string().contains("i/N"), "{bad}");
+        }
+    }
+
+    #[test]
+    fn bad_grids_are_refused() {
+        assert!(Grid::new(Plane::Xy, 0.0, &[0.0, 1.0], 0.0, false).unwrap_err().to_string().contains("step"));
+        assert!(Grid::new(Plane::Xy, 0.0, &[0.0, 1.0], -1.0, false).is_err());
+        assert!(Grid::new(Plane::Xy, 0.0, &[1.0, 0.0], 0.1, false).unwrap_err().to_string().contains("lo ≤ hi"));
+        assert!(Grid::new(Plane::Xy, 0.0, &[0.0, 1.0, 2.0], 0.1, false).is_err());
+        let e = Grid::new(Plane::Xyz, 0.0, &[0.0, 1.0], 0.001, false).unwrap_err().to_string();
+        assert!(e.contains("--force"), "{e}");
+        assert!("xw".parse::<Plane>().is_err());
+    }
+}

@@ -1,0 +1,208 @@
+//! A reliability problem at one pose: the error model at that pose, the response, the limit and
+//! the uncertain inputs.
+
+use nalgebra::{Matrix6xX, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, invalid};
+use crate::propagation::exact::ExactModel;
+use crate::propagation::inputs::InputParameter;
+use crate::propagation::linear::LinearModel;
+use crate::propagation::parallel::ParallelModel;
+use crate::propagation::{ErrorKind, ModelKind, PoseErrorModel};
+use crate::se3::Twist;
+use crate::uncertainty::Uncertain;
+use crate::uncertainty::distribution::{Distribution, MomentFamily};
+
+/// The pose-error model of a problem at one pose.
+#[derive(Debug, Clone)]
+pub enum PointModel {
+    /// The linear model of a serial chain.
+    Linear(LinearModel),
+    /// The exact model of a serial chain.
+    Exact(ExactModel),
+    /// A parallel manipulator (either model; Eq. 11's combination).
+    Parallel(ParallelModel),
+}
+
+impl PoseErrorModel for PointModel {
+    fn dim(&self) -> usize {
+        match self {
+            Self::Linear(m) => m.dim(),
+            Self::Exact(m) => m.dim(),
+            Self::Parallel(m) => m.dim(),
+        }
+    }
+
+    #[inline]
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        match self {
+            Self::Linear(m) => m.pose_error(x),
+            Self::Exact(m) => m.pose_error(x),
+            Self::Parallel(m) => m.pose_error(x),
+        }
+    }
+}
+
+/// The relative step of central differences where a model has no analytic derivative (the
+/// piecewise combination of a parallel manipulator's limbs, Eq. 11).
+pub const DIFFERENCE_STEP: f64 = 1e-6;
+
+impl PointModel {
+    /// `∂δp/∂x` (6 × dim) at `x`: analytic for serial chains (the adjoint columns of the linear
+    /// model, the exact model's derivative); central differences with steps
+    /// [`DIFFERENCE_STEP`] × `scales` for a parallel manipulator.
+    pub fn jacobian_x(&self, x: &[f64], scales: &[f64]) -> Matrix6xX<f64> {
+        match self {
+            Self::Linear(m) => m.jacobian_x(x),
+            Self::Exact(m) => m.jacobian_x(x),
+            Self::Parallel(m) => {
+                let mut j = Matrix6xX::zeros(x.len());
+                let mut xp = x.to_vec();
+                for k in 0..x.len() {
+                    let h = DIFFERENCE_STEP * scales[k].max(f64::MIN_POSITIVE);
+                    xp[k] = x[k] + h;
+                    let a = m.pose_error(&xp);
+                    xp[k] = x[k] - h;
+                    let b = m.pose_error(&xp);
+                    xp[k] = x[k];
+                    j.set_column(k, &((a - b) / (2.0 * h)));
+                }
+                j
+            }
+        }
+    }
+
+    /// The model kind.
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            Self::Linear(_) => ModelKind::Linear,
+            Self::Exact(_) => ModelKind::Exact,
+            Self::Parallel(m) => m.kind(),
+        }
+    }
+}
+
+/// How probabilistic methods treat a fuzzy input (CONVENTIONS: the paper does not say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SampleFuzzyAs {
+    /// Its triangular or trapezoidal distribution (an interval: uniform).
+    #[default]
+    Triangular,
+    /// Uniform on its α = 0 support.
+    Uniform,
+}
+
+impl std::str::FromStr for SampleFuzzyAs {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "triangular" => Ok(Self::Triangular),
+            "uniform" => Ok(Self::Uniform),
+            _ => Err(invalid("sample-fuzzy-as", format!("unknown choice `{s}`: use triangular or uniform"))),
+        }
+    }
+}
+
+/// The distribution a probabilistic method gives an uncertain value (internal units).
+pub fn distribution_of(value: &Uncertain, field: &str, fuzzy_as: SampleFuzzyAs) -> Result<Distribution> {
+    let d = match (*value, fuzzy_as) {
+        (Uncertain::Crisp(v), _) => {
+            return Err(invalid(field, format!("the crisp value {v} has no distribution (it is a constant)")));
+        }
+        (Uncertain::Triangular([l, _, r]) | Uncertain::Trapezoidal([l, _, _, r]), SampleFuzzyAs::Uniform)
+        | (Uncertain::Interval([l, r]) | Uncertain::Uniform([l, r]), _) => Distribution::uniform(l, r),
+        (Uncertain::Triangular([l, m, r]), SampleFuzzyAs::Triangular) => Distribution::triangular(l, m, r),
+        (Uncertain::Trapezoidal([a, b, c, d]), SampleFuzzyAs::Triangular) => Distribution::trapezoidal(a, b, c, d),
+        (Uncertain::Normal { mean, std }, _) => Distribution::normal(mean, std),
+        (Uncertain::TruncatedNormal { mean, std, lo, hi }, _) => Distribution::truncated_normal(mean, std, lo, hi),
+        (Uncertain::Moments { mean, std, skewness, kurtosis, family }, _) => {
+            Distribution::from_moments(mean, std, skewness, kurtosis, family.unwrap_or(MomentFamily::Johnson))
+        }
+    };
+    d.map_err(|e| invalid(field, e.to_string()))
+}
+
+/// A reliability problem at one pose.
+pub struct Problem<'a> {
+    /// The error model at the pose.
+    pub model: &'a PointModel,
+    /// The uncertain parameters (names, values, units).
+    pub parameters: &'a [InputParameter],
+    /// Their distributions (probabilistic methods).
+    pub marginals: Vec<Distribution>,
+    /// The response.
+    pub response: ErrorKind,
+    /// The limit: failure when the response exceeds it.
+    pub e_max: f64,
+}
+
+impl<'a> Problem<'a> {
+    /// Builds the problem; the marginals follow `fuzzy_as` for fuzzy inputs.
+    pub fn new(
+        model: &'a PointModel,
+        parameters: &'a [InputParameter],
+        response: ErrorKind,
+        e_max: f64,
+        fuzzy_as: SampleFuzzyAs,
+    ) -> Result<Self> {
+        if !(e_max > 0.0 && e_max.is_finite()) {
+            return Err(invalid("limit.e_max", format!("e_max = {e_max} must be a positive number")));
+        }
+        if parameters.is_empty() {
+            return Err(invalid(
+                "inputs",
+                "the study has no uncertain inputs: give [clearance], [joint_error] or [link_error] values that are not crisp",
+            ));
+        }
+        let marginals =
+            parameters.iter().map(|p| distribution_of(&p.value, &p.name, fuzzy_as)).collect::<Result<Vec<_>>>()?;
+        Ok(Self { model, parameters, marginals, response, e_max })
+    }
+
+    /// Number of inputs.
+    pub fn dim(&self) -> usize {
+        self.parameters.len()
+    }
+
+    /// The response at `x`.
+    #[inline]
+    pub fn response_at(&self, x: &[f64]) -> f64 {
+        self.response.of(&self.model.pose_error(x))
+    }
+
+    /// The part of δp the response measures.
+    pub fn part(&self, dp: &Twist) -> Vector3<f64> {
+        let o = match self.response {
+            ErrorKind::Translation => 3,
+            ErrorKind::Rotation => 0,
+        };
+        Vector3::new(dp[o], dp[o + 1], dp[o + 2])
+    }
+
+    /// The rows of `∂δp/∂x` for the response's part (3 × dim).
+    pub fn part_jacobian(&self, x: &[f64]) -> nalgebra::Matrix3xX<f64> {
+        let j = self.model.jacobian_x(x, &self.scales());
+        let o = match self.response {
+            ErrorKind::Translation => 3,
+            ErrorKind::Rotation => 0,
+        };
+        j.fixed_rows::<3>(o).into_owned()
+    }
+
+    /// The input means.
+    pub fn means(&self) -> Vec<f64> {
+        self.marginals.iter().map(Distribution::mean).collect()
+    }
+
+    /// The input standard deviations.
+    pub fn stds(&self) -> Vec<f64> {
+        self.marginals.iter().map(Distribution::std).collect()
+    }
+
+    /// Scales of the inputs for difference steps (their standard deviations).
+    pub fn scales(&self) -> Vec<f64> {
+        self.stds()
+    }
+}
