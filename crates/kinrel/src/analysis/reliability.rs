@@ -226,7 +226,8 @@ pub fn limit(study: &Study, e_max: Option<f64>) -> Result<(ErrorKind, f64)> {
         return Err(invalid("e_max", format!("e_max = {e} must be a positive number")));
     }
     // The study's limit is validated into radians; a command-line limit is in the angle unit.
-    let e = if response == ErrorKind::Rotation && e_max.is_some() { study.robot.chain.units.angle.to_rad(e) } else { e };
+    let e =
+        if response == ErrorKind::Rotation && e_max.is_some() { study.robot.chain.units.angle.to_rad(e) } else { e };
     Ok((response, e))
 }
 
@@ -281,7 +282,7 @@ fn run_fuzzy(
         _ => {
             let numbers =
                 params.iter().map(|p| FuzzyNumber::from_uncertain(&p.value, &p.name)).collect::<Result<Vec<_>>>()?;
-            let f = |x: &[f64]| response.of(&crate::propagation::PoseErrorModel::pose_error(model, x));
+            let f = |x: &[f64]| model.response(response, x);
             crate::reliability::fuzzy::fuzzy_general(&f, &numbers, &magnitudes(params), &opts)?
         }
     };
@@ -420,7 +421,7 @@ fn path_mcs(
                     x[k] = marginals[k].sample(rng);
                 }
             }
-            let e = response.of(&crate::propagation::PoseErrorModel::pose_error(m, x));
+            let e = m.response(response, x);
             worst = worst.max(e);
             if e > e_max || e.is_nan() {
                 return e;

@@ -88,7 +88,14 @@ fn axis_nodes(lo: f64, hi: f64, h: f64, field: &str) -> Result<Vec<f64>> {
     if n > MAX_GRID_POINTS as f64 {
         return Err(invalid(field, format!("range [{lo}, {hi}] with step {h} has more than {MAX_GRID_POINTS} nodes")));
     }
-    Ok((0..=n as usize).map(|k| lo + k as f64 * h).collect())
+    // Rounded to a few digits below the step, so that nodes print as written (0.03, not
+    // 0.030000000000000002) and every shard computes the same positions.
+    let digits = ((-h.log10()).ceil().max(0.0) as usize + 6).min(17);
+    Ok((0..=n as usize).map(|k| round_to(lo + k as f64 * h, digits)).collect())
+}
+
+fn round_to(v: f64, digits: usize) -> f64 {
+    format!("{v:.digits$}").parse().unwrap_or(v)
 }
 
 impl Grid {

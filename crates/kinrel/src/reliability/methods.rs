@@ -475,16 +475,24 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         Err(e) => {
             // The quartic exponent cannot reach every (skewness, kurtosis): beyond the λ4 → 0 edge
             // of its moment space the maximum-entropy density does not exist. The same four moments
-            // then get the Johnson density (CONVENTIONS: four moments do not pin a tail down).
-            let d = Distribution::from_moments(q.mean, std, q.skewness, q.kurtosis, MomentFamily::Johnson).map_err(
-                |j| Error::NotApplicable {
-                    method: method.into(),
-                    message: format!("no density on the surrogate's moments: max-entropy: {e}; Johnson: {j}"),
-                },
-            )?;
+            // then get the Johnson density (CONVENTIONS: four moments do not pin a tail down), and
+            // where that fit fails too (next to the lognormal line, where SB degenerates) the
+            // shifted lognormal with the same mean, σ and skewness.
+            let (d, what) = match Distribution::from_moments(q.mean, std, q.skewness, q.kurtosis, MomentFamily::Johnson)
+            {
+                Ok(d) => (d, "the Johnson density with the same four moments".to_owned()),
+                Err(j) => {
+                    let d = shifted_lognormal(q.mean, std, q.skewness).ok_or_else(|| Error::NotApplicable {
+                        method: method.into(),
+                        message: format!("no density on the surrogate's moments: max-entropy: {e}; Johnson: {j}"),
+                    })?;
+                    let kurt = d.central_moments()[4] / (std * std * std * std);
+                    (d, format!("the shifted lognormal with the same mean, σ and skewness (its kurtosis {kurt:.4})"))
+                }
+            };
             notes.push(format!(
                 "no maximum-entropy density has the surrogate's skewness {:.4} and kurtosis {:.4} (beyond the edge \
-                 of the quartic exponent's moment space); Pf is from the Johnson density with the same four moments",
+                 of the quartic exponent's moment space); Pf is from {what}",
                 q.skewness, q.kurtosis
             ));
             (d.cdf(0.0), None, d.name().to_owned())
@@ -502,4 +510,23 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         seconds: t0.elapsed().as_secs_f64(),
         ..MethodResult::default()
     })
+}
+
+/// The shifted lognormal (Johnson SL) with the given mean, σ and skewness ≠ 0: `w = exp(1/δ²)`
+/// solves `(w + 2)√(w − 1) = |skewness|` (Cardano on `u = √(w − 1)`: `u³ + 3u = |s|`).
+fn shifted_lognormal(mean: f64, std: f64, skewness: f64) -> Option<Distribution> {
+    use crate::uncertainty::johnson::{Johnson, JohnsonKind};
+    let s = skewness.abs();
+    if s < 1e-6 || !s.is_finite() {
+        return None;
+    }
+    let r = (s * s / 4.0 + 1.0).sqrt();
+    let u = (s / 2.0 + r).cbrt() + (s / 2.0 - r).cbrt();
+    let w = 1.0 + u * u;
+    let delta = 1.0 / w.ln().sqrt();
+    let scale = std / (w * (w - 1.0)).sqrt();
+    let gamma = -delta * scale.ln();
+    let sign = skewness.signum();
+    let xi = mean - sign * scale * w.sqrt();
+    Johnson::new(JohnsonKind::SL, gamma, delta, xi, sign).ok().map(Distribution::Johnson)
 }

@@ -73,6 +73,16 @@ impl PointModel {
         }
     }
 
+    /// The response `‖δp_t‖` or `‖δp_r‖` at `x`; the exact model computes only the part asked for.
+    #[inline]
+    pub fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {
+        match (self, kind) {
+            (Self::Exact(m), ErrorKind::Translation) => m.translation_error(x).norm(),
+            (Self::Exact(m), ErrorKind::Rotation) => m.rotation_error(x).norm(),
+            _ => kind.of(&self.pose_error(x)),
+        }
+    }
+
     /// The model kind.
     pub fn kind(&self) -> ModelKind {
         match self {
@@ -169,7 +179,7 @@ impl<'a> Problem<'a> {
     /// The response at `x`.
     #[inline]
     pub fn response_at(&self, x: &[f64]) -> f64 {
-        self.response.of(&self.model.pose_error(x))
+        self.model.response(self.response, x)
     }
 
     /// The part of δp the response measures.
