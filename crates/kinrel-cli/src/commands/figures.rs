@@ -18,14 +18,24 @@ pub fn membership(cuts: &[[f64; 3]], e_max: f64, r: &MethodResult, unit: &str, f
         .with_context(|| format!("cannot draw {}", file.display()))
 }
 
-/// The Monte Carlo histogram of the error with the limit (SOFM paper Fig. 7b type).
-pub fn histogram(values: &[f64], e_max: f64, unit: &str, file: &Path) -> anyhow::Result<()> {
+/// The Monte Carlo histogram of the error with the limit and the densities the moment methods
+/// imply (SOFM paper Fig. 7b type).
+pub fn histogram(
+    values: &[f64],
+    e_max: f64,
+    unit: &str,
+    curves: &[(String, Vec<(f64, f64)>)],
+    file: &Path,
+) -> anyhow::Result<()> {
     let data = kinrel_plot::HistogramDensity {
         title: "Monte Carlo error".into(),
         x_label: format!("error [{unit}]"),
         samples: values.to_vec(),
         bins: None,
-        curves: Vec::new(),
+        curves: curves
+            .iter()
+            .map(|(name, points)| kinrel_plot::Curve { name: name.clone(), points: points.clone() })
+            .collect(),
         threshold: Some(kinrel_plot::Threshold { value: e_max, label: "e_max".into() }),
     };
     kinrel_plot::histogram_density(&data, file, kinrel_plot::DEFAULT_SIZE)
@@ -58,4 +68,16 @@ pub fn path_pf(path: &serde_json::Value, file: &Path) -> anyhow::Result<()> {
     }
     kinrel_plot::series(&data, file, kinrel_plot::DEFAULT_SIZE)
         .with_context(|| format!("cannot draw {}", file.display()))
+}
+
+/// End positions in the xy, xz and yz planes (SOFM paper Figs. 7–9).
+pub fn scatter(points: Vec<[f64; 3]>, nominal: [f64; 3], unit: &str, file: &Path) -> anyhow::Result<()> {
+    let data = kinrel_plot::ScatterPlanes {
+        title: "End positions (Monte Carlo)".into(),
+        unit: unit.to_owned(),
+        points,
+        nominal: Some(nominal),
+        equal_aspect: true,
+    };
+    kinrel_plot::scatter_planes(&data, file, (1500, 520)).with_context(|| format!("cannot draw {}", file.display()))
 }

@@ -175,8 +175,19 @@ fn analysis_report(
         if let Some(values) = &r.samples {
             let file = format!("analysis{}-histogram.png", index + 1);
             let scaled: Vec<f64> = values.iter().map(|&e| e_max_file(study, r.response, e)).collect();
-            crate::commands::figures::histogram(&scaled, e_max, unit, &dir.file(&file))?;
+            let curves: Vec<(String, Vec<(f64, f64)>)> = results
+                .iter()
+                .filter_map(|m| Some((format!("{} density", m.method), m.error_density.clone()?)))
+                .collect();
+            crate::commands::figures::histogram(&scaled, e_max, unit, &curves, &dir.file(&file))?;
             figs.push(Figure { file, caption: format!("{}: Monte Carlo histogram of the error", an.name) });
+        }
+        if study.parallel.is_none() {
+            let cloud = reliability::sample_positions(study, &r.pose, 5000, s.mcs.seed, s.sample_fuzzy_as)?;
+            let file = format!("analysis{}-scatter.png", index + 1);
+            let p = r.pose.position;
+            crate::commands::figures::scatter(cloud, [p.x, p.y, p.z], units.length.symbol(), &dir.file(&file))?;
+            figs.push(Figure { file, caption: format!("{}: end positions in three planes (Monte Carlo)", an.name) });
         }
         v["e_max"] = e_max.into();
         v["results"] = serde_json::to_value(&results)?;

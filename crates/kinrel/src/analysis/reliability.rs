@@ -448,3 +448,28 @@ fn path_mcs(
         ..MethodResult::default()
     })
 }
+
+/// `n` end-effector positions drawn with the study's input distributions at a pose (exact
+/// model): the cloud of the SOFM paper's Figs. 7–9. Deterministic for a seed.
+pub fn sample_positions(
+    study: &Study,
+    pose: &Pose,
+    n: usize,
+    seed: u64,
+    fuzzy_as: SampleFuzzyAs,
+) -> Result<Vec<[f64; 3]>> {
+    let model = model_at(study, pose, ModelKind::Exact)?;
+    let params = parameters(study);
+    let p = Problem::new(&model, params, ErrorKind::Translation, 1.0, fuzzy_as)?;
+    let mut rng = mcs::chunk_rng(seed, 0);
+    let mut x = vec![0.0; params.len()];
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n {
+        for (xi, m) in x.iter_mut().zip(&p.marginals) {
+            *xi = m.sample(&mut rng);
+        }
+        let d = crate::propagation::PoseErrorModel::pose_error(&model, &x);
+        out.push([pose.position.x + d[3], pose.position.y + d[4], pose.position.z + d[5]]);
+    }
+    Ok(out)
+}

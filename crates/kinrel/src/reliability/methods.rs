@@ -104,6 +104,10 @@ pub struct MethodResult {
     /// maximum-entropy density has them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density: Option<String>,
+    /// SOFM: the density of the error implied by the fitted density, `(e, f(e))` (internal
+    /// units), for figures.
+    #[serde(skip)]
+    pub error_density: Option<Vec<(f64, f64)>>,
     /// FOSM: mean of the response's part of δp (Gaussian approximation).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dp_mean: Option<[f64; 3]>,
@@ -175,6 +179,12 @@ impl MethodResult {
         let fz = if squared { f * f } else { f };
         for v in [&mut self.e_alpha0, &mut self.upper_bound, &mut self.gap].into_iter().flatten() {
             *v *= f;
+        }
+        if let Some(c) = self.error_density.as_mut() {
+            for (e, d) in c.iter_mut() {
+                *e *= f;
+                *d /= f;
+            }
         }
         if let Some(m) = self.membership.as_mut() {
             for row in m {
@@ -470,40 +480,62 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
     }
     let std = q.variance.sqrt();
     let mut notes = Vec::new();
-    let (pf, lambdas, density) = match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
-        Ok(me) => (me.cdf(0.0), Some(me.lambdas()), "max-entropy".to_owned()),
-        Err(e) => {
-            // The quartic exponent cannot reach every (skewness, kurtosis): beyond the λ4 → 0 edge
-            // of its moment space the maximum-entropy density does not exist. The same four moments
-            // then get the Johnson density (CONVENTIONS: four moments do not pin a tail down), and
-            // where that fit fails too (next to the lognormal line, where SB degenerates) the
-            // shifted lognormal with the same mean, σ and skewness.
-            let (d, what) = match Distribution::from_moments(q.mean, std, q.skewness, q.kurtosis, MomentFamily::Johnson)
-            {
-                Ok(d) => (d, "the Johnson density with the same four moments".to_owned()),
-                Err(j) => {
-                    let d = shifted_lognormal(q.mean, std, q.skewness).ok_or_else(|| Error::NotApplicable {
-                        method: method.into(),
-                        message: format!("no density on the surrogate's moments: max-entropy: {e}; Johnson: {j}"),
-                    })?;
-                    let kurt = d.central_moments()[4] / (std * std * std * std);
-                    (d, format!("the shifted lognormal with the same mean, σ and skewness (its kurtosis {kurt:.4})"))
-                }
-            };
-            notes.push(format!(
-                "no maximum-entropy density has the surrogate's skewness {:.4} and kurtosis {:.4} (beyond the edge \
+    type Pdf = Box<dyn Fn(f64) -> f64>;
+    let (pf, lambdas, density, pdf): (f64, Option<[f64; 5]>, String, Pdf) =
+        match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
+            Ok(me) => (me.cdf(0.0), Some(me.lambdas()), "max-entropy".to_owned(), Box::new(move |z| me.pdf(z))),
+            Err(e) => {
+                // The quartic exponent cannot reach every (skewness, kurtosis): beyond the λ4 → 0 edge
+                // of its moment space the maximum-entropy density does not exist. The same four moments
+                // then get the Johnson density (CONVENTIONS: four moments do not pin a tail down), and
+                // where that fit fails too (next to the lognormal line, where SB degenerates) the
+                // shifted lognormal with the same mean, σ and skewness.
+                let (d, what) =
+                    match Distribution::from_moments(q.mean, std, q.skewness, q.kurtosis, MomentFamily::Johnson) {
+                        Ok(d) => (d, "the Johnson density with the same four moments".to_owned()),
+                        Err(j) => {
+                            let d = shifted_lognormal(q.mean, std, q.skewness).ok_or_else(|| Error::NotApplicable {
+                                method: method.into(),
+                                message: format!(
+                                    "no density on the surrogate's moments: max-entropy: {e}; Johnson: {j}"
+                                ),
+                            })?;
+                            let kurt = d.central_moments()[4] / (std * std * std * std);
+                            (
+                                d,
+                                format!(
+                                    "the shifted lognormal with the same mean, σ and skewness (its kurtosis {kurt:.4})"
+                                ),
+                            )
+                        }
+                    };
+                notes.push(format!(
+                    "no maximum-entropy density has the surrogate's skewness {:.4} and kurtosis {:.4} (beyond the edge \
                  of the quartic exponent's moment space); Pf is from {what}",
-                q.skewness, q.kurtosis
-            ));
-            (d.cdf(0.0), None, d.name().to_owned())
-        }
-    };
+                    q.skewness, q.kurtosis
+                ));
+                let name = d.name().to_owned();
+                (d.cdf(0.0), None, name, Box::new(move |z| d.pdf(z)))
+            }
+        };
+    // The density of the error e implied by the fitted density of Z (for histograms):
+    // Z₂ = e_max² − e² gives f_e(e) = 2e·f_Z(e_max² − e²); Z = e_max − e gives f_e(e) = f_Z(e_max − e).
+    let e_top =
+        if paper { p.e_max - (q.mean - 8.0 * std) } else { (p.e_max * p.e_max - (q.mean - 8.0 * std)).max(0.0).sqrt() };
+    let curve: Vec<(f64, f64)> = (0..=400)
+        .map(|k| {
+            let e = e_top.max(0.0) * f64::from(k) / 400.0;
+            let f = if paper { pdf(p.e_max - e) } else { 2.0 * e * pdf(p.e_max * p.e_max - e * e) };
+            (e, f)
+        })
+        .collect();
     Ok(MethodResult {
         method: method.into(),
         pf: Some(pf),
         moments: Some(Moments { mean: q.mean, std, skewness: q.skewness, kurtosis: q.kurtosis }),
         lambdas,
         density: Some(density),
+        error_density: Some(curve),
         performance: Some(performance.into()),
         notes,
         evaluations: 2 + 2 * n as u64,
