@@ -480,7 +480,6 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
     }
     let std = q.variance.sqrt();
     let mut notes = Vec::new();
-    type Pdf = Box<dyn Fn(f64) -> f64>;
     let (pf, lambdas, density, pdf): (f64, Option<[f64; 5]>, String, Pdf) =
         match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
             Ok(me) => (me.cdf(0.0), Some(me.lambdas()), "max-entropy".to_owned(), Box::new(move |z| me.pdf(z))),
@@ -543,6 +542,9 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         ..MethodResult::default()
     })
 }
+
+/// A density function.
+type Pdf = Box<dyn Fn(f64) -> f64>;
 
 /// The shifted lognormal (Johnson SL) with the given mean, σ and skewness ≠ 0: `w = exp(1/δ²)`
 /// solves `(w + 2)√(w − 1) = |skewness|` (Cardano on `u = √(w − 1)`: `u³ + 3u = |s|`).
