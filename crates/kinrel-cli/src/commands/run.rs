@@ -11,6 +11,7 @@ use kinrel::analysis::workspace::{Grid, Metric, Plane, Shard};
 use kinrel::mechanism::JacobianKind;
 use kinrel::mechanism::ik::{self, IkOptions, IkTarget};
 use kinrel::propagation::{ErrorKind, ModelKind};
+use kinrel::reliability::problem::SampleFuzzyAs;
 use kinrel::study::sections::MethodsSpec;
 use kinrel::study::{Study, Target};
 use serde::Serialize;
@@ -162,7 +163,18 @@ fn analysis_report(
         let mut s = settings.clone();
         s.mcs.keep_samples = true;
         let r = reliability::analyze(study, &at, methods, &s, &|_, _| {})?;
-        let (_, results) = pose_out(study, &r);
+        let (_, mut results) = pose_out(study, &r);
+        // The fuzzy paper's Table III compares the fuzzy method with MCS; the paper does not say
+        // how it sampled fuzzy inputs, so a fuzzy study gets MCS under both readings.
+        if methods.contains(&Method::Fuzzy) && methods.contains(&Method::Mcs) {
+            let mut other = settings.clone();
+            other.sample_fuzzy_as = match settings.sample_fuzzy_as {
+                SampleFuzzyAs::Triangular => SampleFuzzyAs::Uniform,
+                SampleFuzzyAs::Uniform => SampleFuzzyAs::Triangular,
+            };
+            let r2 = reliability::analyze_pose(study, r.pose.clone(), &[Method::Mcs], &other, &|_, _| {})?;
+            results.extend(pose_out(study, &r2).1);
+        }
         let e_max = e_max_file(study, r.response, r.e_max);
         let unit = if r.response == ErrorKind::Rotation { units.angle.symbol() } else { units.length.symbol() };
         for res in &results {
@@ -356,8 +368,9 @@ fn index(r: &Results, figs: &[Figure]) -> String {
                 let f = |k: &str| res[k].as_f64().map_or_else(String::new, fmt_num);
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    "| {}{} | {} | {} | {} | {} | {} | {} |",
                     res["method"].as_str().unwrap_or(""),
+                    res["sample_fuzzy_as"].as_str().map_or_else(String::new, |s| format!(" ({s})")),
                     f("pf"),
                     f("alpha_f"),
                     f("alpha_f_linear"),

@@ -246,8 +246,13 @@ pub fn run_method(
         return Ok((run_fuzzy(study, model, response, e_max, settings)?, None));
     }
     let p = Problem::new(model, params, response, e_max, settings.sample_fuzzy_as)?;
+    let has_fuzzy = params.iter().any(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy);
     let r = match method {
-        Method::Mcs => return methods::run_mcs(&p, &settings.mcs, progress),
+        Method::Mcs => {
+            let (mut r, s) = methods::run_mcs(&p, &settings.mcs, progress)?;
+            r.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
+            return Ok((r, s));
+        }
         Method::Fosm => methods::run_fosm(&p)?,
         Method::FosmScalar => methods::run_fosm_scalar(&p)?,
         Method::Form => methods::run_form(&p, &settings.form)?,

@@ -138,6 +138,9 @@ pub struct MethodResult {
     /// Fuzzy: evaluations of the whole membership function (`evaluations` is the α = 0 search's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub evaluations_total: Option<u64>,
+    /// MCS with fuzzy inputs: how they were sampled.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_fuzzy_as: Option<super::problem::SampleFuzzyAs>,
     /// The error model used.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model: Option<crate::propagation::ModelKind>,
