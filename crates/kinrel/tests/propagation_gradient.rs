@@ -168,7 +168,7 @@ struct Case {
 
 /// The 3R arm (15 clearance parameters) and the SOFM arm (12 inputs) as in their examples, the
 /// same two robots with every input kind, and random standard and modified DH chains (two
-/// prismatic joints, base and tool) in m and in mm with every input kind.
+/// prismatic joints, base and tool) in m and in mm with every input kind, small and large.
 fn cases() -> Vec<Case> {
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     let mut out = Vec::new();
@@ -185,9 +185,13 @@ fn cases() -> Vec<Case> {
         let scale = scales(&chain, &inputs, len, ang);
         out.push(Case { name: format!("{name} all inputs"), chain, inputs, q: q.clone(), scale });
     }
-    for (conv, unit, size) in
-        [("standard", "m", 0.3), ("modified", "m", 0.3), ("standard", "mm", 300.0), ("modified", "mm", 300.0)]
-    {
+    // angles up to 0.075 rad (short Taylor sin/cos in the model) and up to 0.45 rad (reduction)
+    for (conv, unit, size, ang) in [
+        ("standard", "m", 0.3, 0.05),
+        ("modified", "m", 0.3, 0.05),
+        ("standard", "mm", 300.0, 0.3),
+        ("modified", "mm", 300.0, 0.3),
+    ] {
         let chain = random_dh_chain(&mut rng, conv, unit, size);
         let q: Vec<f64> = chain
             .joints
@@ -198,7 +202,7 @@ fn cases() -> Vec<Case> {
             })
             .collect();
         let inputs = all_inputs(&chain);
-        let scale = scales(&chain, &inputs, 0.01 * size, 0.05);
+        let scale = scales(&chain, &inputs, 0.01 * size, ang);
         out.push(Case { name: format!("random {conv} DH ({unit})"), chain, inputs, q, scale });
     }
     out
@@ -325,5 +329,46 @@ fn gradient_at_zero_equals_the_linear_model() {
                 linear.column(i)
             );
         }
+    }
+}
+
+// Reference: the quaternion composition, on a 9-joint modified DH chain with θ = d = 0 in every
+// row, so that every α/a deviation is an x-axis screw before the motion and every joint error a
+// z rotation after it: 18+ axis rotations, more than the model keeps on the stack. Same
+// tolerances as above; the gradient against central differences as above.
+#[test]
+fn many_axis_rotations_take_the_heap_path() {
+    let mut rows = String::new();
+    for i in 0..9 {
+        rows += &format!(
+            "  {{ kind = \"revolute\", alpha = {:.3}, a = {:.3}, d = 0, theta = 0 }},\n",
+            0.3 * f64::from(i) - 1.0,
+            0.05 * f64::from(i % 4)
+        );
+    }
+    let text = format!(
+        "[robot]\nname = \"long\"\ndh = \"modified\"\nlength_unit = \"m\"\nangle_unit = \"rad\"\njoints = [\n{rows}]\n\
+         tool = {{ alpha = 0.2, a = 0.1, d = 0.05, theta = 0 }}\n"
+    );
+    let path = example("inline.toml");
+    let chain = Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().robot.chain;
+    let inputs = all_inputs(&chain);
+    let scale = scales(&chain, &inputs, 0.01, 0.2);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 4.0 - 2.0).collect();
+    let model = ExactModel::new(&chain, &inputs, &q);
+    let nominal = chain.pose(&q);
+    for _ in 0..20 {
+        let x = random_x(&inputs, &scale, &mut rng);
+        let want = pose_difference(&reference_pose(&chain, &inputs, &q, &x), &nominal);
+        let got = model.pose_error(&x);
+        assert!((got - want).norm() <= 1e-13 * want.norm() + 1e-15 * chain.reach(), "{got} vs {want}");
+    }
+    let x = random_x(&inputs, &scale, &mut rng);
+    let jac = model.jacobian_x(&x);
+    let fd = central_differences(&model, &x, &scale, 1e-4);
+    let big = (0..jac.ncols()).map(|i| jac.column(i).norm() * scale[i]).fold(0.0, f64::max);
+    for i in 0..jac.ncols() {
+        assert!((jac.column(i) - fd.column(i)).norm() * scale[i] <= 1e-7 * big, "{}", inputs.parameters[i].name);
     }
 }
