@@ -238,8 +238,19 @@ fn rotate_columns(r: &mut Matrix3<f64>, i: usize, j: usize, s: f64, c: f64) {
 
 /// `(cos α, sin α, cos φ, sin φ)` if `r = Rx(α) · Rz(φ)` to rounding (every DH joint's
 /// `F · M(q)` has this form: `Rx(α) Tx(a) Rz(θ + q) Tz(d)` or `Tx(a) Rx(α) Rz(θ + q) Tz(d)`).
+/// An `α` within rounding of a multiple of π/2 is snapped to it (`cos(π/2) = 6e-17` in floating
+/// point is an artefact of rounding π/2), so that `Rx(α)` is a signed swap or nothing.
 fn dh_form(r: &Matrix3<f64>) -> Option<[f64; 4]> {
-    let (ca, sa) = (r[(2, 2)], -r[(1, 2)]);
+    let snap = |c: f64, s: f64| {
+        if c.abs() <= 4.0 * f64::EPSILON {
+            (0.0, s.signum())
+        } else if s.abs() <= 4.0 * f64::EPSILON {
+            (c.signum(), 0.0)
+        } else {
+            (c, s)
+        }
+    };
+    let (ca, sa) = snap(r[(2, 2)], -r[(1, 2)]);
     let (cp, sp) = (r[(0, 0)], -r[(0, 1)]);
     let rebuilt = Matrix3::new(cp, -sp, 0.0, ca * sp, ca * cp, -sa, sa * sp, sa * cp, ca);
     ((rebuilt - r).amax() <= 4.0 * f64::EPSILON).then_some([ca, sa, cp, sp])
@@ -430,7 +441,7 @@ impl ExactModel {
     }
 
     /// The sines and cosines of every axis rotation at `x`, in their `slot` order; the three
-    /// buffers are as long as `axis_angles` rounded up to a multiple of 4.
+    /// buffers are as long as `axis_angles` rounded up to a multiple of 2.
     #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
     #[inline(always)]
     fn axis_sin_cos(&self, x: &[f64], angles: &mut [f64], sin: &mut [f64], cos: &mut [f64]) {
@@ -442,9 +453,10 @@ impl ExactModel {
                 k += 1;
             }
         }
-        let m = k.div_ceil(4) * 4;
-        for ((a, s), c) in angles[..m].chunks_exact(4).zip(sin.chunks_exact_mut(4)).zip(cos.chunks_exact_mut(4)) {
-            let (ss, cc) = sin_cos_lanes(&[a[0], a[1], a[2], a[3]]);
+        // Pairs: the width of the SIMD registers of the baseline x86-64 target (SSE2).
+        let m = k.div_ceil(2) * 2;
+        for ((a, s), c) in angles[..m].chunks_exact(2).zip(sin.chunks_exact_mut(2)).zip(cos.chunks_exact_mut(2)) {
+            let (ss, cc) = sin_cos_lanes(&[a[0], a[1]]);
             s.copy_from_slice(&ss);
             c.copy_from_slice(&cc);
         }
@@ -470,7 +482,7 @@ impl ExactModel {
     /// [`Self::forward`] with more axis rotations than fit on the stack.
     #[inline(never)]
     fn forward_heap<const ROT: bool, const TRANS: bool>(&self, x: &[f64]) -> Rt {
-        let n = self.axis_angles.div_ceil(4) * 4;
+        let n = self.axis_angles.div_ceil(2) * 2;
         let (mut angles, mut sin, mut cos) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
         self.forward_with::<ROT, TRANS>(x, &sin, &cos)
@@ -507,7 +519,15 @@ impl ExactModel {
                             } else {
                                 (cp, sp)
                             };
-                            rotate_columns(&mut t.r, 1, 2, sa, ca);
+                            if ca == 0.0 {
+                                // Rx(±π/2): a signed swap of two columns.
+                                let c1 = t.r.column(1).into_owned();
+                                let c2 = t.r.column(2).into_owned();
+                                t.r.set_column(1, &(c2 * sa));
+                                t.r.set_column(2, &(c1 * -sa));
+                            } else if sa != 0.0 {
+                                rotate_columns(&mut t.r, 1, 2, sa, ca);
+                            }
                             rotate_columns(&mut t.r, 0, 1, sp, cp);
                         } else {
                             t.r *= s.fixed_motion.r;
@@ -542,7 +562,13 @@ impl ExactModel {
         if !ROT && self.fixed.tool_op == Op::Identity {
             return Rt { r: t.r, t: t.t + t.r * self.fixed.tool.t };
         }
-        t = t.mul::<TRANS>(&self.fixed.tool);
+        if self.fixed.tool.r == Matrix3::identity() {
+            if TRANS {
+                t.t += t.r * self.fixed.tool.t;
+            }
+        } else {
+            t = t.mul::<TRANS>(&self.fixed.tool);
+        }
         self.fixed.tool_op.apply::<TRANS>(&mut t, x, sc(&self.fixed.tool_op));
         t
     }
