@@ -2,7 +2,7 @@
 //! references: a plain quaternion composition of the perturbed chain (`exp` of each site's twist
 //! as printed in the module docs), four-point central differences of `pose_error`, and the
 //! linear model's derivatives at `x = 0`.
-#![allow(clippy::cast_precision_loss, clippy::format_push_string)]
+#![allow(clippy::cast_precision_loss, clippy::format_push_string, clippy::needless_range_loop)]
 
 use std::path::{Path, PathBuf};
 
