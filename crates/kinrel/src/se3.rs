@@ -329,15 +329,26 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     let c = 0.5 * (r[(0, 0)] + r[(1, 1)] + r[(2, 2)] - 1.0);
     let s2 = a.norm_squared();
     if c > 0.0 && s2 < 0.01 {
-        // asin(s)/s = Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}, nine terms (error < 1e-18 for s ≤ 0.1).
+        // asin(s)/s = Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}, nine terms (error < 1e-18 for s ≤ 0.1),
+        // by Estrin's scheme (short dependency chains).
+        const A: [f64; 9] = [
+            1.0,
+            1.0 / 6.0,
+            3.0 / 40.0,
+            5.0 / 112.0,
+            35.0 / 1152.0,
+            63.0 / 2816.0,
+            231.0 / 13312.0,
+            143.0 / 10240.0,
+            6435.0 / 557056.0,
+        ];
         let t = s2;
-        let ratio = 1.0
-            + t * (1.0 / 6.0
-                + t * (3.0 / 40.0
-                    + t * (5.0 / 112.0
-                        + t * (35.0 / 1152.0
-                            + t * (63.0 / 2816.0
-                                + t * (231.0 / 13312.0 + t * (143.0 / 10240.0 + t * (6435.0 / 557056.0))))))));
+        let t2 = t * t;
+        let t4 = t2 * t2;
+        let ratio = (A[0] + A[1] * t)
+            + t2 * (A[2] + A[3] * t)
+            + t4 * ((A[4] + A[5] * t) + t2 * (A[6] + A[7] * t))
+            + t4 * t4 * A[8];
         return a * ratio;
     }
     if c > -0.5 {
