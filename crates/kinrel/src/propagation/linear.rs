@@ -124,6 +124,24 @@ impl LinearModel {
         &self.clearances
     }
 
+    /// `Σ_j A_j δe_j(λ_j)` over the uncertain clearances (fuzzy paper Eqs. 1 and 6–9), with the
+    /// maps in their folded 3×3 form and the sines and cosines of γ four at a time.
+    fn clearance_error(&self, x: &[f64]) -> Twist {
+        let mut dr = Vector3::zeros();
+        let mut dt = Vector3::zeros();
+        for chunk in self.folded.chunks(4) {
+            let mut g = [0.0; 4];
+            for (gk, c) in g.iter_mut().zip(chunk) {
+                *gk = c.slots[2].get(x);
+            }
+            let (sin, cos) = sin_cos_lanes(&g);
+            for (k, c) in chunk.iter().enumerate() {
+                c.add_to(x, sin[k], cos[k], &mut dr, &mut dt);
+            }
+        }
+        Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+    }
+
     /// The derivatives `∂δp/∂x` (6 × dim) at `x`.
     pub fn jacobian_x(&self, x: &[f64]) -> Matrix6xX<f64> {
         let mut j = Matrix6xX::zeros(self.dim);
@@ -158,18 +176,6 @@ impl PoseErrorModel for LinearModel {
         for (i, col) in &self.columns {
             dp += col * x[*i];
         }
-        let mut dr = Vector3::zeros();
-        let mut dt = Vector3::zeros();
-        for chunk in self.folded.chunks(4) {
-            let mut g = [0.0; 4];
-            for (gk, c) in g.iter_mut().zip(chunk) {
-                *gk = c.slots[2].get(x);
-            }
-            let (sin, cos) = sin_cos_lanes(&g);
-            for (k, c) in chunk.iter().enumerate() {
-                c.add_to(x, sin[k], cos[k], &mut dr, &mut dt);
-            }
-        }
-        dp + Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+        if self.folded.is_empty() { dp } else { dp + self.clearance_error(x) }
     }
 }
