@@ -322,6 +322,9 @@ pub struct ExactModel {
     axis_angles: usize,
     /// The base is folded into the first step's `fixed_motion` (and `base` is the identity).
     folded_base: bool,
+    /// The axis angles as one flat list: `a₀` per angle slot, and `(slot, index into x, α)`.
+    angle_offsets: Vec<f64>,
+    angle_terms: Vec<(usize, usize, f64)>,
     steps: Vec<JointStep>,
     fixed: Box<Fixed>,
 }
@@ -430,11 +433,22 @@ impl ExactModel {
         }
         number(&mut tool_op);
         let nominal = outer * chain.pose(q);
+        let mut angle_offsets = vec![0.0; axis_angles];
+        let mut angle_terms = Vec::new();
+        let ops = steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&tool_op));
+        for op in ops {
+            if let Op::Axis { a0, rot, slot: Some(k), .. } = op {
+                angle_offsets[*k] = *a0;
+                angle_terms.extend(rot.iter().map(|&(i, c)| (*k, i, c)));
+            }
+        }
         Self {
             dim: inputs.dim(),
             columns,
             axis_angles,
             folded_base,
+            angle_offsets,
+            angle_terms,
             steps,
             fixed: Box::new(Fixed { base, tool, tool_op, nominal, nominal_rt: Rt::from_iso(&nominal) }),
         }
@@ -445,13 +459,10 @@ impl ExactModel {
     #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
     #[inline(always)]
     fn axis_sin_cos(&self, x: &[f64], angles: &mut [f64], sin: &mut [f64], cos: &mut [f64]) {
-        let mut k = 0;
-        let ops = self.steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&self.fixed.tool_op));
-        for op in ops {
-            if let Op::Axis { slot: Some(_), .. } = op {
-                angles[k] = op.axis_angle(x);
-                k += 1;
-            }
+        let k = self.angle_offsets.len();
+        angles[..k].copy_from_slice(&self.angle_offsets);
+        for &(slot, i, c) in &self.angle_terms {
+            angles[slot] += c * x[i];
         }
         // Pairs: the width of the SIMD registers of the baseline x86-64 target (SSE2).
         let m = k.div_ceil(2) * 2;
