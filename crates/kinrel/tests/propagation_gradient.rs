@@ -372,3 +372,36 @@ fn many_axis_rotations_take_the_heap_path() {
         assert!((jac.column(i) - fd.column(i)).norm() * scale[i] <= 1e-7 * big, "{}", inputs.parameters[i].name);
     }
 }
+
+// Reference: the linear model written out from its public parts, `constant + Σ col_i x_i +
+// Σ map_j · screw_j(x)` with the full 6×6 maps (fuzzy paper Eqs. 6–9) and the standard library's
+// sin/cos of γ; the folded 3×3 evaluation must agree to 1e-14 relative, for γ anywhere in
+// [−2π, 4π], on the 3R arm and on a 6-joint chain (a chunk of four clearances and two more).
+#[test]
+fn folded_linear_model_equals_the_full_maps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut chains = vec![(load("fuzzy-3r.toml").robot.chain, deg(&[-2.866, -29.023, -14.280]))];
+    let chain = random_dh_chain(&mut rng, "standard", "m", 0.3);
+    let q = vec![0.3; chain.dof()];
+    chains.push((chain, q));
+    for (chain, q) in chains {
+        let inputs = all_inputs(&chain);
+        let scale = scales(&chain, &inputs, 1e-3, 0.02);
+        let model = LinearModel::new(&chain, &inputs, &q);
+        assert_eq!(model.clearance_maps().len(), chain.dof());
+        for _ in 0..100 {
+            let x = random_x(&inputs, &scale, &mut rng);
+            let mut want = *model.constant();
+            for (i, col) in model.columns() {
+                want += col * x[*i];
+            }
+            for c in model.clearance_maps() {
+                let [bz, bxy, g, txy, tz] = c.clearance.slots.map(|s| s.get(&x));
+                let (s, co) = g.sin_cos();
+                want += c.map * Twist::new(bxy * co, bxy * s, bz, txy * co, txy * s, tz);
+            }
+            let got = model.pose_error(&x);
+            assert!((got - want).norm() <= 1e-14 * want.norm(), "{}: {got} vs {want}", chain.name);
+        }
+    }
+}
