@@ -61,6 +61,10 @@ fn propagation(c: &mut Criterion) {
     c.bench_function("exact dp batch of 1024, 6-DOF 12 inputs (per batch)", |b| {
         b.iter(|| ex6.pose_error_batch(black_box(&xs), &mut out));
     });
+    let mut out_t = vec![nalgebra::Vector3::zeros(); n];
+    c.bench_function("exact translation error batch of 1024, 6-DOF 12 inputs (per batch)", |b| {
+        b.iter(|| ex6.translation_error_batch(black_box(&xs), &mut out_t));
+    });
 
     let ex3 = ExactModel::new(&s3.robot.chain, &s3.inputs, &q3);
     let x3f: Vec<f64> = s3.inputs.parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();

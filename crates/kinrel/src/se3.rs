@@ -318,6 +318,27 @@ pub fn exp_twist_matrix(xi: &Twist) -> (Matrix3<f64>, Vector3<f64>) {
     (exp_rotation_matrix(&w), t)
 }
 
+/// `asin(s)/s` for `s² < 0.01`: the series `Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}` (Abramowitz &
+/// Stegun 4.4.40), nine terms (truncation < 1e-18), by Estrin's scheme (short dependency chains).
+#[inline]
+pub(crate) fn asin_ratio_small(s2: f64) -> f64 {
+    const A: [f64; 9] = [
+        1.0,
+        1.0 / 6.0,
+        3.0 / 40.0,
+        5.0 / 112.0,
+        35.0 / 1152.0,
+        63.0 / 2816.0,
+        231.0 / 13312.0,
+        143.0 / 10240.0,
+        6435.0 / 557056.0,
+    ];
+    let t = s2;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    (A[0] + A[1] * t) + t2 * (A[2] + A[3] * t) + t4 * ((A[4] + A[5] * t) + t2 * (A[6] + A[7] * t)) + t4 * t4 * A[8]
+}
+
 /// The rotation vector `log(R)` of a rotation matrix, computed directly from the matrix (no
 /// quaternion): with `s u = vee((R − Rᵀ)/2)` and `cos θ = (tr R − 1)/2`, `log R = u θ` (e.g.
 /// Murray, Li & Sastry 1994, Eqs. 2.17–2.18). For `θ ≤ asin 0.1` the ratio `θ/sin θ` is the
@@ -329,26 +350,7 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     let c = 0.5 * (r[(0, 0)] + r[(1, 1)] + r[(2, 2)] - 1.0);
     let s2 = a.norm_squared();
     if c > 0.0 && s2 < 0.01 {
-        // asin(s)/s = Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}, nine terms (error < 1e-18 for s ≤ 0.1),
-        // by Estrin's scheme (short dependency chains).
-        const A: [f64; 9] = [
-            1.0,
-            1.0 / 6.0,
-            3.0 / 40.0,
-            5.0 / 112.0,
-            35.0 / 1152.0,
-            63.0 / 2816.0,
-            231.0 / 13312.0,
-            143.0 / 10240.0,
-            6435.0 / 557056.0,
-        ];
-        let t = s2;
-        let t2 = t * t;
-        let t4 = t2 * t2;
-        let ratio = (A[0] + A[1] * t)
-            + t2 * (A[2] + A[3] * t)
-            + t4 * ((A[4] + A[5] * t) + t2 * (A[6] + A[7] * t))
-            + t4 * t4 * A[8];
+        let ratio = asin_ratio_small(s2);
         return a * ratio;
     }
     if c > -0.5 {

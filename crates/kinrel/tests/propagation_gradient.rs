@@ -237,9 +237,67 @@ fn exact_model_equals_the_reference_composition() {
             xs.extend_from_slice(&x);
             singles.push(got);
         }
-        let mut batch = vec![Twist::zeros(); singles.len()];
-        model.pose_error_batch(&xs, &mut batch);
-        assert_eq!(batch, singles, "{}", case.name);
+        check_batches(&model, &xs, &singles, reach, &case.name);
+    }
+}
+
+/// The batch paths (two samples side by side where the chain allows) against single
+/// evaluations: 1e-14 relative + 1e-15 · reach; an odd number of samples (a single one at the end).
+fn check_batches(model: &ExactModel, xs: &[f64], singles: &[Twist], reach: f64, name: &str) {
+    let n = singles.len() - 1;
+    let xs = &xs[..n * model.dim()];
+    let mut batch = vec![Twist::zeros(); n];
+    model.pose_error_batch(xs, &mut batch);
+    let mut trans = vec![nalgebra::Vector3::zeros(); n];
+    model.translation_error_batch(xs, &mut trans);
+    for k in 0..n {
+        let tol = 1e-14 * singles[k].norm() + 1e-15 * reach;
+        assert!((batch[k] - singles[k]).norm() <= tol, "{name} sample {k}: {} vs {}", batch[k], singles[k]);
+        assert!((trans[k] - singles[k].fixed_rows::<3>(3)).norm() <= tol, "{name} sample {k}");
+    }
+}
+
+// Reference: single evaluations (themselves checked against the quaternion composition above);
+// batches on chains where the two-sample path applies: the SOFM example and random standard and
+// modified DH chains with joint errors and the DH deviations that act as translations or z
+// screws (no clearances, nothing at the tool); and, for the fallback, the 3R example.
+#[test]
+fn batch_paths_equal_single_evaluations() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut cases = Vec::new();
+    let s6 = load("sofm-6dof-normal.toml");
+    cases.push(("SOFM", s6.robot.chain.clone(), s6.inputs.clone(), deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68])));
+    let s3 = load("fuzzy-3r.toml");
+    cases.push(("3R", s3.robot.chain.clone(), s3.inputs.clone(), deg(&[-2.866, -29.023, -14.280])));
+    for conv in ["standard", "modified"] {
+        let chain = random_dh_chain(&mut rng, conv, "m", 0.3);
+        let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
+        let mut inputs = Inputs::default();
+        for j in 0..chain.dof() {
+            inputs.add_joint_error("", &chain, j, u);
+        }
+        for (k, p) in chain.link_parameters.iter().enumerate() {
+            if p.site != Site::Tool && !p.name.starts_with("alpha") {
+                inputs.add_link_error("", &chain, k, u);
+            }
+        }
+        let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect();
+        cases.push((conv, chain, inputs, q));
+    }
+    for (name, chain, inputs, q) in cases {
+        let model = ExactModel::new(&chain, &inputs, &q);
+        // rotation errors above and below the log's series switch (sin θ = 0.1)
+        for ang in [0.3, 0.005] {
+            let scale = scales(&chain, &inputs, 0.01 * chain.reach(), ang);
+            let mut xs = Vec::new();
+            let mut singles = Vec::new();
+            for _ in 0..41 {
+                let x = random_x(&inputs, &scale, &mut rng);
+                singles.push(model.pose_error(&x));
+                xs.extend_from_slice(&x);
+            }
+            check_batches(&model, &xs, &singles, chain.reach(), name);
+        }
     }
 }
 

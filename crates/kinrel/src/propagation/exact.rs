@@ -30,7 +30,7 @@ use super::PoseErrorModel;
 use super::inputs::{Inputs, JointClearance, SiteTerm, Slot};
 use crate::mechanism::chain::{Chain, Site};
 use crate::se3::{
-    Iso3, Twist, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_lanes,
+    Iso3, Twist, asin_ratio_small, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_lanes,
     so3_left_jacobian_inverse,
 };
 
@@ -688,6 +688,190 @@ impl ExactModel {
     }
 }
 
+/// One value for two samples (lanes): the evaluation of two samples side by side, which the
+/// compiler maps onto the two-lane SIMD registers of the baseline x86-64 target.
+type Pair = [f64; 2];
+
+/// `r ← r · Rot_z` on columns `i`, `j` of two lanes, as [`rotate_columns`].
+#[inline]
+#[allow(clippy::needless_range_loop)] // lane-by-lane index loops are what the vectoriser maps
+fn rotate_pair(r: &mut [[Pair; 3]; 3], i: usize, j: usize, s: Pair, c: Pair) {
+    for row in 0..3 {
+        for l in 0..2 {
+            let (ci, cj) = (r[i][row][l], r[j][row][l]);
+            r[i][row][l] = ci * c[l] + cj * s[l];
+            r[j][row][l] = cj * c[l] - ci * s[l];
+        }
+    }
+}
+
+impl ExactModel {
+    /// Whether the two-sample path applies: the base folded into the first joint, every later
+    /// joint of DH form, translations before and z screws after the motions only, no
+    /// clearances, nothing uncertain at the tool.
+    fn pair_eligible(&self) -> bool {
+        self.folded_base
+            && self.axis_angles <= STACK_ANGLES
+            && self.fixed.tool_op == Op::Identity
+            && self.steps.iter().enumerate().all(|(k, s)| {
+                matches!(s.before, Op::Identity | Op::Translation { .. })
+                    && matches!(s.after, Op::Identity | Op::Axis { axis: 2, .. })
+                    && s.clearance == ClearanceOp::None
+                    && (k == 0 || s.dh.is_some())
+            })
+    }
+
+    /// The perturbed poses of two samples at once (same operations as [`Self::forward`], lane
+    /// by lane) up to the tool translation, without the tool's rotation: `(r[col][row], t)`.
+    /// Only when [`Self::pair_eligible`].
+    #[allow(clippy::type_complexity, clippy::needless_range_loop)] // lanes as index loops
+    fn forward_pair(&self, x: [&[f64]; 2]) -> ([[Pair; 3]; 3], [Pair; 3]) {
+        let mut angles = [0.0; STACK_ANGLES];
+        let mut sin = [[0.0; STACK_ANGLES]; 2];
+        let mut cos = [[0.0; STACK_ANGLES]; 2];
+        for l in 0..2 {
+            self.axis_sin_cos(x[l], &mut angles, &mut sin[l], &mut cos[l]);
+        }
+        let lane_sc = |k: usize| ([sin[0][k], sin[1][k]], [cos[0][k], cos[1][k]]);
+        let mut r = [[[0.0; 2]; 3]; 3];
+        let mut t = [[0.0; 2]; 3];
+        for (k, s) in self.steps.iter().enumerate() {
+            let fm = &s.fixed_motion;
+            let mut g = [[fm.t.x; 2], [fm.t.y; 2], [fm.t.z; 2]];
+            if let Op::Translation { terms, .. } = &s.before {
+                for (i, w) in terms {
+                    for l in 0..2 {
+                        let v = x[l][*i];
+                        for c in 0..3 {
+                            g[c][l] += w[c] * v;
+                        }
+                    }
+                }
+            }
+            if k == 0 {
+                for c in 0..3 {
+                    for row in 0..3 {
+                        r[c][row] = [fm.r[(row, c)]; 2];
+                    }
+                }
+                t = g;
+            } else {
+                for row in 0..3 {
+                    for l in 0..2 {
+                        t[row][l] += r[0][row][l] * g[0][l] + r[1][row][l] * g[1][l] + r[2][row][l] * g[2][l];
+                    }
+                }
+                let [ca, sa, cp, sp] = s.dh.unwrap_or([1.0, 0.0, 1.0, 0.0]);
+                if ca == 0.0 {
+                    let (c1, c2) = (r[1], r[2]);
+                    for row in 0..3 {
+                        for l in 0..2 {
+                            r[1][row][l] = c2[row][l] * sa;
+                            r[2][row][l] = c1[row][l] * -sa;
+                        }
+                    }
+                } else if sa != 0.0 {
+                    rotate_pair(&mut r, 1, 2, [sa; 2], [ca; 2]);
+                }
+                let (sp2, cp2) = match (&s.after, s.merge_z) {
+                    (Op::Axis { slot: Some(a), .. }, true) => {
+                        let (sz, cz) = lane_sc(*a);
+                        (
+                            [sp * cz[0] + cp * sz[0], sp * cz[1] + cp * sz[1]],
+                            [cp * cz[0] - sp * sz[0], cp * cz[1] - sp * sz[1]],
+                        )
+                    }
+                    _ => ([sp; 2], [cp; 2]),
+                };
+                rotate_pair(&mut r, 0, 1, sp2, cp2);
+            }
+            if let Op::Axis { b0, trans, slot, .. } = &s.after {
+                for l in 0..2 {
+                    let b = trans.iter().fold(*b0, |acc, (i, c)| acc + c * x[l][*i]);
+                    for row in 0..3 {
+                        t[row][l] += r[2][row][l] * b;
+                    }
+                }
+                if !s.merge_z
+                    && let Some(a) = slot
+                {
+                    let (sz, cz) = lane_sc(*a);
+                    rotate_pair(&mut r, 0, 1, sz, cz);
+                }
+            }
+        }
+        let tool = &self.fixed.tool;
+        for row in 0..3 {
+            for l in 0..2 {
+                t[row][l] += r[0][row][l] * tool.t.x + r[1][row][l] * tool.t.y + r[2][row][l] * tool.t.z;
+            }
+        }
+        (r, t)
+    }
+
+    /// The pose errors of two samples from [`Self::forward_pair`]: `M = R′ (T_tool,R R_nᵀ)` and
+    /// its log lane by lane (the series of [`log_so3`] when both rotations are small, else
+    /// [`log_so3`] per lane).
+    #[allow(clippy::needless_range_loop)] // lanes as index loops
+    fn pair_difference(&self, r: &[[Pair; 3]; 3], t: &[Pair; 3]) -> [Twist; 2] {
+        let q = self.fixed.tool.r * self.fixed.nominal_rt.r.transpose();
+        let mut m = [[[0.0; 2]; 3]; 3]; // m[row][col]
+        for row in 0..3 {
+            for col in 0..3 {
+                for l in 0..2 {
+                    m[row][col][l] =
+                        r[0][row][l] * q[(0, col)] + r[1][row][l] * q[(1, col)] + r[2][row][l] * q[(2, col)];
+                }
+            }
+        }
+        let p = &self.fixed.nominal_rt.t;
+        let dt = |l: usize| Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
+        let a: [Vector3<f64>; 2] = std::array::from_fn(|l| {
+            Vector3::new(m[2][1][l] - m[1][2][l], m[0][2][l] - m[2][0][l], m[1][0][l] - m[0][1][l]) * 0.5
+        });
+        let c: Pair = std::array::from_fn(|l| 0.5 * (m[0][0][l] + m[1][1][l] + m[2][2][l] - 1.0));
+        let s2: Pair = std::array::from_fn(|l| a[l].norm_squared());
+        let small = (0..2).all(|l| c[l] > 0.0 && s2[l] < 0.01);
+        std::array::from_fn(|l| {
+            let dr = if small {
+                a[l] * asin_ratio_small(s2[l])
+            } else {
+                log_so3(&Matrix3::from_fn(|row, col| m[row][col][l]))
+            };
+            let d = dt(l);
+            Twist::new(dr.x, dr.y, dr.z, d.x, d.y, d.z)
+        })
+    }
+
+    /// Translation errors `p′ − p` of many parameter vectors stored one after another in `xs`
+    /// (as [`ExactModel::translation_error`], two samples at a time where the chain allows).
+    pub fn translation_error_batch(&self, xs: &[f64], out: &mut [Vector3<f64>]) {
+        let d = self.dim.max(1);
+        let mut done = 0;
+        if self.dim > 0 && self.pair_eligible() {
+            for (x, o) in xs.chunks_exact(2 * d).zip(out.chunks_exact_mut(2)) {
+                let (_, t) = self.forward_pair([&x[..d], &x[d..]]);
+                let p = &self.fixed.nominal_rt.t;
+                for l in 0..2 {
+                    o[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
+                }
+                done += 2;
+            }
+        }
+        for (x, o) in xs.chunks_exact(d).zip(out.iter_mut()).skip(done) {
+            *o = self.translation_error(if self.dim == 0 { &[] } else { x });
+        }
+    }
+
+    /// `[log(R′Rᵀ); p′ − p]` from the perturbed pose.
+    #[inline]
+    fn difference(&self, t: &Rt) -> Twist {
+        let dr = log_so3(&(t.r * self.fixed.nominal_rt.r.transpose()));
+        let dt = t.t - self.fixed.nominal_rt.t;
+        Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+    }
+}
+
 impl PoseErrorModel for ExactModel {
     fn dim(&self) -> usize {
         self.dim
@@ -696,16 +880,47 @@ impl PoseErrorModel for ExactModel {
     /// `δp = [log(R′Rᵀ); p′ − p]` of the perturbed forward kinematics (see the module docs).
     #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {
-        let t = self.forward::<true, true>(x);
-        let dr = log_so3(&(t.r * self.fixed.nominal_rt.r.transpose()));
-        let dt = t.t - self.fixed.nominal_rt.t;
-        Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+        self.difference(&self.forward::<true, true>(x))
     }
 
+    /// As [`PoseErrorModel::pose_error`] for each sample, two samples at a time (side by side in
+    /// SIMD lanes) where the chain allows: DH joints with joint errors and link deviations, no
+    /// clearances. Equal to single evaluations to rounding.
     fn pose_error_batch(&self, xs: &[f64], out: &mut [Twist]) {
         let d = self.dim.max(1);
-        for (x, o) in xs.chunks_exact(d).zip(out.iter_mut()) {
+        let mut done = 0;
+        if self.dim > 0 && self.pair_eligible() {
+            for (x, o) in xs.chunks_exact(2 * d).zip(out.chunks_exact_mut(2)) {
+                let (r, t) = self.forward_pair([&x[..d], &x[d..]]);
+                let [a, b] = self.pair_difference(&r, &t);
+                o[0] = a;
+                o[1] = b;
+                done += 2;
+            }
+        }
+        for (x, o) in xs.chunks_exact(d).zip(out.iter_mut()).skip(done) {
             *o = self.pose_error(if self.dim == 0 { &[] } else { x });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Reference: the structure of the examples. The SOFM arm with its 12 inputs takes the
+    // two-sample batch path (so tests/propagation_gradient.rs exercises it); the 3R arm with its
+    // clearances does not.
+    #[test]
+    fn examples_take_the_expected_batch_path() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let s6 = crate::study::Study::load(&dir.join("sofm-6dof-normal.toml")).unwrap();
+        let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
+        let m6 = ExactModel::new(&s6.robot.chain, &s6.inputs, &q6);
+        assert!(m6.pair_eligible());
+        assert!(m6.steps.iter().skip(1).all(|s| s.dh.is_some() && s.merge_z));
+        let s3 = crate::study::Study::load(&dir.join("fuzzy-3r.toml")).unwrap();
+        let m3 = ExactModel::new(&s3.robot.chain, &s3.inputs, &[0.1, 0.2, 0.3]);
+        assert!(!m3.pair_eligible());
     }
 }
