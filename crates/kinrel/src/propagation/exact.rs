@@ -16,7 +16,10 @@
 //!
 //! The sines and cosines of every axis rotation are evaluated together ([`sin_cos_lanes`]), and a
 //! DH joint's `F · M(q)`, whose rotation is `Rx(α) Rz(φ)`, is applied as two rotations of two
-//! columns each, with a z rotation after the motion merged into `Rz(φ)`.
+//! columns each, with a z rotation after the motion merged into `Rz(φ)`. For DH chains whose
+//! inputs are joint errors and link deviations (no clearances, nothing uncertain at the tool),
+//! `pose_error_batch` and [`ExactModel::translation_error_batch`] evaluate two samples side by
+//! side, one per SIMD lane.
 //!
 //! [`ExactModel::pose_error_and_jacobian`] gives the exact derivatives `∂δp/∂x` analytically: a
 //! parameter's unit twist `η` acting at the perturbed frame F right after its factor (through
