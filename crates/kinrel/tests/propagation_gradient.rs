@@ -2,7 +2,7 @@
 //! references: a plain quaternion composition of the perturbed chain (`exp` of each site's twist
 //! as printed in the module docs), four-point central differences of `pose_error`, and the
 //! linear model's derivatives at `x = 0`.
-#![allow(clippy::cast_precision_loss, clippy::format_push_string)]
+#![allow(clippy::cast_precision_loss, clippy::format_push_string, clippy::needless_range_loop)]
 
 use std::path::{Path, PathBuf};
 
@@ -168,7 +168,7 @@ struct Case {
 
 /// The 3R arm (15 clearance parameters) and the SOFM arm (12 inputs) as in their examples, the
 /// same two robots with every input kind, and random standard and modified DH chains (two
-/// prismatic joints, base and tool) in m and in mm with every input kind.
+/// prismatic joints, base and tool) in m and in mm with every input kind, small and large.
 fn cases() -> Vec<Case> {
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     let mut out = Vec::new();
@@ -185,9 +185,13 @@ fn cases() -> Vec<Case> {
         let scale = scales(&chain, &inputs, len, ang);
         out.push(Case { name: format!("{name} all inputs"), chain, inputs, q: q.clone(), scale });
     }
-    for (conv, unit, size) in
-        [("standard", "m", 0.3), ("modified", "m", 0.3), ("standard", "mm", 300.0), ("modified", "mm", 300.0)]
-    {
+    // angles up to 0.075 rad (short Taylor sin/cos in the model) and up to 0.45 rad (reduction)
+    for (conv, unit, size, ang) in [
+        ("standard", "m", 0.3, 0.05),
+        ("modified", "m", 0.3, 0.05),
+        ("standard", "mm", 300.0, 0.3),
+        ("modified", "mm", 300.0, 0.3),
+    ] {
         let chain = random_dh_chain(&mut rng, conv, unit, size);
         let q: Vec<f64> = chain
             .joints
@@ -198,7 +202,7 @@ fn cases() -> Vec<Case> {
             })
             .collect();
         let inputs = all_inputs(&chain);
-        let scale = scales(&chain, &inputs, 0.01 * size, 0.05);
+        let scale = scales(&chain, &inputs, 0.01 * size, ang);
         out.push(Case { name: format!("random {conv} DH ({unit})"), chain, inputs, q, scale });
     }
     out
@@ -233,9 +237,67 @@ fn exact_model_equals_the_reference_composition() {
             xs.extend_from_slice(&x);
             singles.push(got);
         }
-        let mut batch = vec![Twist::zeros(); singles.len()];
-        model.pose_error_batch(&xs, &mut batch);
-        assert_eq!(batch, singles, "{}", case.name);
+        check_batches(&model, &xs, &singles, reach, &case.name);
+    }
+}
+
+/// The batch paths (two samples side by side where the chain allows) against single
+/// evaluations: 1e-14 relative + 1e-15 · reach; an odd number of samples (a single one at the end).
+fn check_batches(model: &ExactModel, xs: &[f64], singles: &[Twist], reach: f64, name: &str) {
+    let n = singles.len() - 1;
+    let xs = &xs[..n * model.dim()];
+    let mut batch = vec![Twist::zeros(); n];
+    model.pose_error_batch(xs, &mut batch);
+    let mut trans = vec![nalgebra::Vector3::zeros(); n];
+    model.translation_error_batch(xs, &mut trans);
+    for k in 0..n {
+        let tol = 1e-14 * singles[k].norm() + 1e-15 * reach;
+        assert!((batch[k] - singles[k]).norm() <= tol, "{name} sample {k}: {} vs {}", batch[k], singles[k]);
+        assert!((trans[k] - singles[k].fixed_rows::<3>(3)).norm() <= tol, "{name} sample {k}");
+    }
+}
+
+// Reference: single evaluations (themselves checked against the quaternion composition above);
+// batches on chains where the two-sample path applies: the SOFM example and random standard and
+// modified DH chains with joint errors and the DH deviations that act as translations or z
+// screws (no clearances, nothing at the tool); and, for the fallback, the 3R example.
+#[test]
+fn batch_paths_equal_single_evaluations() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut cases = Vec::new();
+    let s6 = load("sofm-6dof-normal.toml");
+    cases.push(("SOFM", s6.robot.chain.clone(), s6.inputs.clone(), deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68])));
+    let s3 = load("fuzzy-3r.toml");
+    cases.push(("3R", s3.robot.chain.clone(), s3.inputs.clone(), deg(&[-2.866, -29.023, -14.280])));
+    for conv in ["standard", "modified"] {
+        let chain = random_dh_chain(&mut rng, conv, "m", 0.3);
+        let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
+        let mut inputs = Inputs::default();
+        for j in 0..chain.dof() {
+            inputs.add_joint_error("", &chain, j, u);
+        }
+        for (k, p) in chain.link_parameters.iter().enumerate() {
+            if p.site != Site::Tool && !p.name.starts_with("alpha") {
+                inputs.add_link_error("", &chain, k, u);
+            }
+        }
+        let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect();
+        cases.push((conv, chain, inputs, q));
+    }
+    for (name, chain, inputs, q) in cases {
+        let model = ExactModel::new(&chain, &inputs, &q);
+        // rotation errors above and below the log's series switch (sin θ = 0.1)
+        for ang in [0.3, 0.005] {
+            let scale = scales(&chain, &inputs, 0.01 * chain.reach(), ang);
+            let mut xs = Vec::new();
+            let mut singles = Vec::new();
+            for _ in 0..41 {
+                let x = random_x(&inputs, &scale, &mut rng);
+                singles.push(model.pose_error(&x));
+                xs.extend_from_slice(&x);
+            }
+            check_batches(&model, &xs, &singles, chain.reach(), name);
+        }
     }
 }
 
@@ -324,6 +386,80 @@ fn gradient_at_zero_equals_the_linear_model() {
                 exact.column(i),
                 linear.column(i)
             );
+        }
+    }
+}
+
+// Reference: the quaternion composition, on a 9-joint modified DH chain with θ = d = 0 in every
+// row, so that every α/a deviation is an x-axis screw before the motion and every joint error a
+// z rotation after it: 18+ axis rotations, more than the model keeps on the stack. Same
+// tolerances as above; the gradient against central differences as above.
+#[test]
+fn many_axis_rotations_take_the_heap_path() {
+    let mut rows = String::new();
+    for i in 0..9 {
+        rows += &format!(
+            "  {{ kind = \"revolute\", alpha = {:.3}, a = {:.3}, d = 0, theta = 0 }},\n",
+            0.3 * f64::from(i) - 1.0,
+            0.05 * f64::from(i % 4)
+        );
+    }
+    let text = format!(
+        "[robot]\nname = \"long\"\ndh = \"modified\"\nlength_unit = \"m\"\nangle_unit = \"rad\"\njoints = [\n{rows}]\n\
+         tool = {{ alpha = 0.2, a = 0.1, d = 0.05, theta = 0 }}\n"
+    );
+    let path = example("inline.toml");
+    let chain = Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().robot.chain;
+    let inputs = all_inputs(&chain);
+    let scale = scales(&chain, &inputs, 0.01, 0.2);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 4.0 - 2.0).collect();
+    let model = ExactModel::new(&chain, &inputs, &q);
+    let nominal = chain.pose(&q);
+    for _ in 0..20 {
+        let x = random_x(&inputs, &scale, &mut rng);
+        let want = pose_difference(&reference_pose(&chain, &inputs, &q, &x), &nominal);
+        let got = model.pose_error(&x);
+        assert!((got - want).norm() <= 1e-13 * want.norm() + 1e-15 * chain.reach(), "{got} vs {want}");
+    }
+    let x = random_x(&inputs, &scale, &mut rng);
+    let jac = model.jacobian_x(&x);
+    let fd = central_differences(&model, &x, &scale, 1e-4);
+    let big = (0..jac.ncols()).map(|i| jac.column(i).norm() * scale[i]).fold(0.0, f64::max);
+    for i in 0..jac.ncols() {
+        assert!((jac.column(i) - fd.column(i)).norm() * scale[i] <= 1e-7 * big, "{}", inputs.parameters[i].name);
+    }
+}
+
+// Reference: the linear model written out from its public parts, `constant + Σ col_i x_i +
+// Σ map_j · screw_j(x)` with the full 6×6 maps (fuzzy paper Eqs. 6–9) and the standard library's
+// sin/cos of γ; the folded 3×3 evaluation must agree to 1e-14 relative, for γ anywhere in
+// [−2π, 4π], on the 3R arm and on a 6-joint chain (a chunk of four clearances and two more).
+#[test]
+fn folded_linear_model_equals_the_full_maps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut chains = vec![(load("fuzzy-3r.toml").robot.chain, deg(&[-2.866, -29.023, -14.280]))];
+    let chain = random_dh_chain(&mut rng, "standard", "m", 0.3);
+    let q = vec![0.3; chain.dof()];
+    chains.push((chain, q));
+    for (chain, q) in chains {
+        let inputs = all_inputs(&chain);
+        let scale = scales(&chain, &inputs, 1e-3, 0.02);
+        let model = LinearModel::new(&chain, &inputs, &q);
+        assert_eq!(model.clearance_maps().len(), chain.dof());
+        for _ in 0..100 {
+            let x = random_x(&inputs, &scale, &mut rng);
+            let mut want = *model.constant();
+            for (i, col) in model.columns() {
+                want += col * x[*i];
+            }
+            for c in model.clearance_maps() {
+                let [bz, bxy, g, txy, tz] = c.clearance.slots.map(|s| s.get(&x));
+                let (s, co) = g.sin_cos();
+                want += c.map * Twist::new(bxy * co, bxy * s, bz, txy * co, txy * s, tz);
+            }
+            let got = model.pose_error(&x);
+            assert!((got - want).norm() <= 1e-14 * want.norm(), "{}: {got} vs {want}", chain.name);
         }
     }
 }
