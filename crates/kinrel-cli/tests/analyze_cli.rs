@@ -1,0 +1,209 @@
+//! `kinrel analyze` and `kinrel path` end to end: reproducibility across thread counts, the
+//! series system of a path, and bad input refused with a message naming the problem.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+}
+
+fn kinrel_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_kinrel"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("the binary runs")
+}
+
+fn kinrel(args: &[&str]) -> Output {
+    kinrel_env(args, &[])
+}
+
+fn json_env(args: &[&str], env: &[(&str, &str)]) -> serde_json::Value {
+    let out = kinrel_env(args, env);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("one JSON document")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    json_env(args, &[])
+}
+
+/// Runs `args`, expects a non-zero exit, no panic, no result on stdout, and every needle in stderr.
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = kinrel(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail; stdout: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("pf"), "{args:?} printed a result");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` missing from: {err}");
+    }
+}
+
+/// The temporary folder of this test binary's study variants.
+fn variant_dir() -> PathBuf {
+    std::env::temp_dir().join(format!("kinrel-analyze-cli-{}", std::process::id()))
+}
+
+/// A copy of a study file with one substring replaced, in a temporary folder.
+fn variant(src: &Path, from: &str, to: &str, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(src).unwrap();
+    assert!(text.contains(from), "`{from}` not in {}", src.display());
+    let dir = variant_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(name);
+    std::fs::write(&f, text.replace(from, to)).unwrap();
+    f
+}
+
+const THETA_A: &str = "15.94,-87.43,-2.62,0,90.06,61.68";
+
+// Reference: the MCS design (one random stream per chunk, chunks combined in order): the same
+// seed gives identical results with RAYON_NUM_THREADS = 1 and 2 (300 000 samples: 74 chunks in
+// two waves); compared as JSON numbers, i.e. to the last bit.
+#[test]
+fn mcs_same_bits_with_one_and_two_threads() {
+    let s = example("sofm-6dof-normal.toml");
+    let args =
+        ["analyze", s.to_str().unwrap(), "--q", THETA_A, "--method", "mcs", "--samples", "300000", "--seed", "7"];
+    let run = |threads: &str| {
+        let mut a = args.to_vec();
+        a.push("--json");
+        let v = json_env(&a, &[("RAYON_NUM_THREADS", threads)]);
+        let r = v["results"][0].clone();
+        (r["pf"].clone(), r["failures"].clone(), r["pf_ci95"].clone(), r["cov"].clone())
+    };
+    let one = run("1");
+    assert!(one.0.as_f64().unwrap() > 0.5, "{one:?}");
+    assert_eq!(one, run("2"));
+}
+
+// Reference: the fuzzy method's seeded optimiser: de-paper at the fuzzy paper's pose gives the
+// same membership function and failure possibility on two runs and with 1 or 2 threads.
+#[test]
+fn fuzzy_de_paper_is_reproducible() {
+    let s = example("fuzzy-3r.toml");
+    let args = [
+        "analyze",
+        s.to_str().unwrap(),
+        "--position",
+        "0.2,0,0",
+        "--method",
+        "fuzzy",
+        "--optimizer",
+        "de-paper",
+        "--seed",
+        "5",
+        "--json",
+    ];
+    let run = |threads: &str| {
+        let v = json_env(&args, &[("RAYON_NUM_THREADS", threads)]);
+        let r = v["results"][0].clone();
+        assert_eq!(r["optimizer"], "de-paper");
+        (r["membership"].clone(), r["alpha_f"].clone(), r["e_alpha0"].clone())
+    };
+    let first = run("2");
+    assert_eq!(first.0.as_array().unwrap().len(), 11);
+    assert_eq!(first, run("2"));
+    assert_eq!(first, run("1"));
+}
+
+// Reference: definitions. The SOFM paper's 10-point path: every point has q (6 joint values) and
+// one result per method, in the order asked; the table has A_err (Eq. 31) for fosm and sofm and
+// not for mcs; and a series system fails at least as often as its worst point, so the path-wide
+// MCS pf is ≥ the largest per-point MCS pf minus 3 standard errors of both estimates.
+#[test]
+fn path_on_the_sofm_arm() {
+    let s = example("sofm-6dof-normal.toml");
+    let v = json(&[
+        "path",
+        s.to_str().unwrap(),
+        "--method",
+        "mcs,fosm,sofm",
+        "--samples",
+        "20000",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 10);
+    let mut worst: f64 = 0.0;
+    for p in points {
+        assert_eq!(p["q"].as_array().unwrap().len(), 6, "{p}");
+        let names: Vec<&str> = p["results"].as_array().unwrap().iter().map(|r| r["method"].as_str().unwrap()).collect();
+        assert_eq!(names, ["mcs", "fosm", "sofm"]);
+        let pf = p["results"][0]["pf"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&pf));
+        worst = worst.max(pf);
+    }
+    let table = v["table"].as_array().unwrap();
+    let names: Vec<&str> = table.iter().map(|t| t["method"].as_str().unwrap()).collect();
+    assert_eq!(names, ["mcs", "fosm", "sofm"]);
+    assert!(table[0].get("a_err").is_none());
+    for t in &table[1..] {
+        let a = t["a_err"].as_f64().unwrap();
+        assert!((0.0..0.1).contains(&a), "{t}");
+        assert_eq!(t["pf"].as_array().unwrap().len(), 10);
+    }
+    let path_pf = v["path_mcs"]["pf"].as_f64().unwrap();
+    let n = 20_000.0;
+    let se = |p: f64| (p * (1.0 - p) / n).sqrt();
+    assert!(path_pf >= worst - 3.0 * (se(worst) + se(path_pf)), "path {path_pf} < worst point {worst}");
+    assert_eq!(v["path_mcs"]["samples"], 20_000);
+}
+
+// Bad input, each refused with a non-zero exit, no panic, no result, and a message naming it.
+#[test]
+fn bad_moments_and_sigma_are_refused() {
+    let s = example("sofm-6dof-normal.toml");
+    let normal = "all = { normal = { mean = 0, std = 0.5 } }";
+    // Kurtosis 2 < 1 + skewness² = 3.25: no distribution has these moments.
+    let f = variant(&s, normal, "all = { moments = { mean = 0, std = 0.5, skewness = 1.5, kurtosis = 2 } }", "m.toml");
+    fails_with(&["analyze", f.to_str().unwrap(), "--q", THETA_A, "--method", "mcs"], &["kurtosis"]);
+    for std in ["0", "-0.5"] {
+        let f = variant(&s, normal, &format!("all = {{ normal = {{ mean = 0, std = {std} }} }}"), "s.toml");
+        fails_with(&["analyze", f.to_str().unwrap(), "--q", THETA_A, "--method", "fosm"], &["std", "must be > 0"]);
+    }
+    std::fs::remove_dir_all(variant_dir()).ok();
+}
+
+// The SOFM arm at θ̄ has zero error at the mean inputs, where ε = ‖δp‖ has a cusp: the scalar
+// FOSM and the literal SOFM must refuse (their Taylor expansion of e_max − ε would say Pf = 0).
+#[test]
+fn cusp_methods_refuse_at_a_zero_error_mean() {
+    let s = example("sofm-6dof-normal.toml");
+    for m in ["fosm-scalar", "sofm-paper"] {
+        fails_with(&["analyze", s.to_str().unwrap(), "--q", THETA_A, "--method", m], &[m, "cusp"]);
+    }
+}
+
+#[test]
+fn path_point_out_of_reach_is_named() {
+    let f = data("path-unreachable.toml");
+    fails_with(&["path", f.to_str().unwrap(), "--method", "fosm"], &["path point 2 of 3", "0.9"]);
+}
+
+#[test]
+fn bad_options_are_refused() {
+    let s = example("sofm-6dof-normal.toml");
+    let s = s.to_str().unwrap();
+    let base = ["analyze", s, "--q", THETA_A];
+    let with = |extra: &[&'static str]| -> Vec<&str> { base.iter().copied().chain(extra.iter().copied()).collect() };
+    fails_with(&with(&["--method", "fosm", "--e-max", "0"]), &["e_max", "positive"]);
+    fails_with(&with(&["--method", "fosm", "--e-max", "-1"]), &["e_max", "positive"]);
+    fails_with(&with(&["--method", "fosm,magic"]), &["unknown method `magic`", "fosm-scalar"]);
+    fails_with(&with(&["--method", "fuzzy"]), &["joint 1 error", "fuzzy methods take"]);
+    let r3 = example("fuzzy-3r.toml");
+    let r3 = ["analyze", r3.to_str().unwrap(), "--position", "0.2,0,0", "--method", "fuzzy"];
+    let with3 = |extra: &[&'static str]| -> Vec<&str> { r3.iter().copied().chain(extra.iter().copied()).collect() };
+    fails_with(&with3(&["--alpha-levels", "0,0.5,1.5"]), &["alpha", "1.5"]);
+    fails_with(&with3(&["--optimizer", "genetic"]), &["unknown optimizer `genetic`"]);
+}

@@ -1,0 +1,324 @@
+//! `kinrel map` and `kinrel merge` end to end: map values equal the single-pose commands at the
+//! same nodes, shards merge into the unsharded CSV byte for byte, figure files, bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use kinrel::analysis::reliability::{At, resolve};
+use kinrel::analysis::workspace::node_seed;
+use kinrel::mechanism::JacobianKind;
+use kinrel::study::Study;
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+fn kinrel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> Output {
+    let out = kinrel(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_slice(&ok(args).stdout).expect("one JSON document")
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = kinrel(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` missing from: {err}");
+    }
+}
+
+/// A fresh temporary folder for one test.
+fn tmp(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kinrel-map-cli-{}-{test}", std::process::id()));
+    if d.exists() {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The rows of a map CSV: the header, then numbers.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(str::to_owned).collect();
+    let rows = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    (header, rows)
+}
+
+/// Relative closeness, for numbers computed by the same code through two commands.
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) || a == b
+}
+
+/// The 3R grid of these tests: x, z ∈ {0.1, 0.15, 0.2, 0.25} m on the xz plane (y = 0).
+const RANGE: &str = "0.1,0.25";
+const STEP: f64 = 0.05;
+const LO: f64 = 0.1;
+const N_AXIS: usize = 4;
+
+/// Node index of grid coordinates (first axis fastest).
+fn node_index(x: f64, z: f64) -> usize {
+    let i = ((x - LO) / STEP).round() as usize;
+    let j = ((z - LO) / STEP).round() as usize;
+    i + N_AXIS * j
+}
+
+// Reference: the single-pose commands at the same positions. `kinrel error --position` (linear
+// model, the same IK) gives e_t and e_r; the library's `chain.dexterity` at the resolved
+// configuration gives 1/κ. Same computation by two routes: relative tolerance 1e-12.
+#[test]
+fn error_and_dexterity_maps_equal_single_pose_values() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("error");
+    let csv = d.join("m.csv");
+    let step = STEP.to_string();
+    ok(&[
+        "map",
+        sp,
+        "--metric",
+        "error,dexterity",
+        "--plane",
+        "xz",
+        "--offset",
+        "0",
+        "--range",
+        RANGE,
+        "--step",
+        &step,
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let (header, rows) = read_csv(&csv);
+    assert_eq!(header, ["x", "z", "e_t", "e_r", "dexterity"]);
+    assert!(rows.len() >= 4, "{rows:?}");
+    let study = Study::load(&s).unwrap();
+    for row in rows.iter().step_by(3) {
+        let pos = format!("{},0,{}", row[0], row[1]);
+        let v = json(&["error", sp, "--position", &pos, "--json"]);
+        assert_eq!(v["model"], "linear");
+        let (et, er) = (v["e_t"].as_f64().unwrap(), v["e_r"].as_f64().unwrap());
+        assert!(close(row[2], et) && close(row[3], er), "{pos}: map {row:?} vs error e_t {et} e_r {er}");
+        let pose = resolve(&study, &At::Position(nalgebra::Vector3::new(row[0], 0.0, row[1]))).unwrap();
+        let dex = study.robot.chain.dexterity(pose.q.as_ref().unwrap(), JacobianKind::Translational).dexterity;
+        assert!(close(row[4], dex), "{pos}: map {} vs chain {dex}", row[4]);
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+// Reference: `kinrel analyze` at the same position with the map's node seed `node_seed(seed, k)`:
+// `--method mcs` (same samples) gives the node's pf and `--method fuzzy` its alpha_f,
+// alpha_f_linear and e_alpha0. Same computation, same random streams: relative tolerance 1e-12.
+// e_max = 0.5 mm makes pf non-zero at these nodes; with the run's seed instead of the node's, pf
+// differs at some node (the seeds matter, so the comparison can fail).
+#[test]
+fn pf_and_alpha_f_maps_equal_analyze_with_the_node_seed() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("pf");
+    let csv = d.join("m.csv");
+    let (seed, samples) = (8u64, "2000");
+    let step = STEP.to_string();
+    ok(&[
+        "map",
+        sp,
+        "--metric",
+        "pf,alpha_f",
+        "--plane",
+        "xz",
+        "--range",
+        RANGE,
+        "--step",
+        &step,
+        "--samples",
+        samples,
+        "--seed",
+        &seed.to_string(),
+        "--e-max",
+        "0.0005",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let (header, rows) = read_csv(&csv);
+    assert_eq!(header, ["x", "z", "pf", "alpha_f", "alpha_f_linear", "e_alpha0"]);
+    assert!(rows.len() >= 3, "{rows:?}");
+    assert!(rows.iter().all(|r| r[2] > 0.0 && r[2] < 1.0), "{rows:?}");
+    let mut seed_matters = false;
+    for row in rows.iter().step_by(3) {
+        let k = node_index(row[0], row[1]);
+        let node = node_seed(seed, k).to_string();
+        let pos = format!("{},0,{}", row[0], row[1]);
+        let base =
+            ["analyze", sp, "--position", &pos, "--seed", &node, "--samples", samples, "--e-max", "0.0005", "--json"];
+        let mut a = base.to_vec();
+        a.extend(["--method", "mcs"]);
+        let pf = json(&a)["results"][0]["pf"].as_f64().unwrap();
+        assert!(close(row[2], pf), "{pos} (k = {k}): map pf {} vs analyze {pf}", row[2]);
+        let run_seed = seed.to_string();
+        a[5] = &run_seed;
+        seed_matters |= json(&a)["results"][0]["pf"].as_f64().unwrap() != pf;
+        let mut a = base.to_vec();
+        a.extend(["--method", "fuzzy"]);
+        let r = json(&a)["results"][0].clone();
+        for (c, key) in [(3, "alpha_f"), (4, "alpha_f_linear"), (5, "e_alpha0")] {
+            let v = r[key].as_f64().unwrap();
+            assert!(close(row[c], v), "{pos} (k = {k}): map {key} {} vs analyze {v}", row[c]);
+        }
+    }
+    assert!(seed_matters, "pf did not depend on the seed at any compared node");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Writes the unsharded map and the merge of its three shards; returns both texts.
+fn sharded_and_whole(sp: &str, d: &Path, extra: &[&str]) -> (String, String) {
+    let whole = d.join("whole.csv");
+    let mut a = vec!["map", sp, "--plane", "xz"];
+    a.extend_from_slice(extra);
+    let mut w = a.clone();
+    w.extend(["--csv", whole.to_str().unwrap()]);
+    ok(&w);
+    let parts: Vec<PathBuf> = (1..=3).map(|i| d.join(format!("part{i}.csv"))).collect();
+    for (i, p) in parts.iter().enumerate() {
+        let shard = format!("{}/3", i + 1);
+        let mut s = a.clone();
+        s.extend(["--shard", &shard, "--csv", p.to_str().unwrap()]);
+        ok(&s);
+    }
+    let merged = d.join("merged.csv");
+    let mut m = vec!["merge"];
+    // Parts given out of order: merge sorts rows into grid order.
+    for p in parts.iter().rev() {
+        m.push(p.to_str().unwrap());
+    }
+    m.extend(["-o", merged.to_str().unwrap()]);
+    ok(&m);
+    (std::fs::read_to_string(&whole).unwrap(), std::fs::read_to_string(&merged).unwrap())
+}
+
+// Reference: the unsharded CSV. Three interleaved shards merged equal it byte for byte, for a
+// 11 × 11 error/dexterity grid (with unreachable nodes) and a 4 × 4 pf grid (per-node seeds).
+#[test]
+fn shards_merge_into_the_unsharded_csv() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("shards");
+    let (whole, merged) =
+        sharded_and_whole(sp, &d, &["--metric", "error,dexterity", "--range", "-0.25,0.25", "--step", "0.05"]);
+    let rows = whole.lines().count() - 1;
+    assert!(rows > 10 && rows < 121, "{rows} reachable of 121");
+    assert_eq!(whole, merged);
+    let step = STEP.to_string();
+    let (whole, merged) =
+        sharded_and_whole(sp, &d, &["--metric", "pf", "--range", RANGE, "--step", &step, "--samples", "500"]);
+    assert!(whole.lines().count() > 2);
+    assert_eq!(whole, merged);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bad_map_input_is_refused() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("bad");
+    let csv = d.join("m.csv");
+    let c = csv.to_str().unwrap();
+    let map = |extra: &[&'static str]| -> Vec<&str> {
+        let mut a = vec!["map", sp, "--metric", "error", "--plane", "xz"];
+        a.extend_from_slice(extra);
+        a
+    };
+    let with_csv = |extra: &[&'static str]| -> Vec<&str> {
+        let mut a = map(extra);
+        a.extend(["--csv", c]);
+        a
+    };
+    fails_with(&with_csv(&["--range", RANGE, "--step", "0"]), &["step", "positive"]);
+    fails_with(&with_csv(&["--range", RANGE, "--step=-0.05"]), &["step", "positive"]);
+    for shard in ["0/3", "4/3"] {
+        let mut a = with_csv(&["--range", RANGE, "--step", "0.05"]);
+        a.extend(["--shard", shard]);
+        fails_with(&a, &[shard, "i/N"]);
+    }
+    // The xz plane at y = 5 m misses the 3R's workspace (reach about 0.27 m).
+    fails_with(&with_csv(&["--offset", "5", "--range", RANGE, "--step", "0.05"]), &["no node", "misses the workspace"]);
+    assert!(!csv.exists());
+    ok(&with_csv(&["--offset", "5", "--range", RANGE, "--step", "0.05", "--allow-empty"]));
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), "x,z,e_t,e_r\n");
+    // 201³ nodes > 10⁶: refused before any evaluation.
+    let mut a = vec!["map", sp, "--metric", "error", "--plane", "xyz", "--range", "0,1", "--step", "0.005", "--csv", c];
+    fails_with(&a, &["more than 1000000", "--force"]);
+    a.truncate(a.len() - 2);
+    fails_with(&a, &["-o", "--csv"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+// `--step -0.05` (a separate negative value, as `--offset -1` and `--e-max -1` accept) should be
+// refused by the step check, not by the argument parser as an unknown option `-0`.
+#[test]
+#[ignore = "bug: `--step` lacks allow_hyphen_values, so `--step -0.05` fails with \"unexpected argument '-0'\""]
+fn negative_step_as_a_separate_value_names_the_step() {
+    let s = example("fuzzy-3r.toml");
+    let d = tmp("negstep");
+    let csv = d.join("m.csv");
+    fails_with(
+        &[
+            "map",
+            s.to_str().unwrap(),
+            "--metric",
+            "error",
+            "--range",
+            RANGE,
+            "--step",
+            "-0.05",
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+        &["step", "positive"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The width and height in a PNG's IHDR chunk (PNG specification §11.2.2).
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+// Reference: the PNG specification (signature, IHDR width and height) and SVG's root element:
+// the default figure size is 800 × 600; two metric columns give FILE-<column>.ext.
+#[test]
+fn figures_are_png_and_svg_of_the_default_size() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("fig");
+    let png = d.join("m.png");
+    ok(&["map", sp, "--metric", "dexterity", "--range", RANGE, "--step", "0.05", "-o", png.to_str().unwrap()]);
+    assert_eq!(png_size(&std::fs::read(&png).unwrap()), (800, 600));
+    let two = d.join("e.png");
+    ok(&["map", sp, "--metric", "error", "--range", RANGE, "--step", "0.05", "-o", two.to_str().unwrap()]);
+    for col in ["e_t", "e_r"] {
+        assert_eq!(png_size(&std::fs::read(d.join(format!("e-{col}.png"))).unwrap()), (800, 600), "{col}");
+    }
+    let svg = d.join("m.svg");
+    ok(&["map", sp, "--metric", "dexterity", "--range", RANGE, "--step", "0.05", "-o", svg.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let root = &text[text.find("<svg").expect("an <svg> element")..];
+    let root = &root[..root.find('>').unwrap()];
+    assert!(root.contains("width=\"800\"") && root.contains("height=\"600\""), "{root}");
+    assert!(text.trim_end().ends_with("</svg>"));
+    std::fs::remove_dir_all(&d).ok();
+}

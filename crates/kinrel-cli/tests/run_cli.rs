@@ -1,0 +1,126 @@
+//! `kinrel run` end to end: the folder's files, re-running, and folders kinrel did not make.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+}
+
+fn kinrel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) {
+    let out = kinrel(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn tmp(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kinrel-run-cli-{}-{test}", std::process::id()));
+    if d.exists() {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()))
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+// Reference: the run folder's documented contents (crates/kinrel-cli/src/commands/run.rs): the
+// study's analysis (fuzzy and MCS with 2000 samples, seed 3) and its 4 × 4 map of error and
+// dexterity. results.json parses and has the keys; the CSV has 4 × 4 nodes at most and the header
+// of the metrics; every PNG is 800 × 600; study.toml parses as TOML with a [methods] table that
+// names the methods and the samples; index.md names every figure.
+#[test]
+fn run_writes_the_folder() {
+    let d = tmp("folder");
+    let out = d.join("out");
+    let s = data("run-3r.toml");
+    ok(&["run", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let files = names(&out);
+    for f in ["results.json", "study.toml", "index.md", "tiny.csv", ".kinrel-run"] {
+        assert!(files.iter().any(|n| n == f), "{f} missing from {files:?}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    for key in ["study", "robot", "home", "methods", "analyses", "maps"] {
+        assert!(v.get(key).is_some(), "results.json has no `{key}`");
+    }
+    assert_eq!(v["robot"]["dof"], 3);
+    assert_eq!(v["methods"], serde_json::json!(["fuzzy", "mcs"]));
+    let an = &v["analyses"][0];
+    let methods: Vec<&str> = an["results"].as_array().unwrap().iter().map(|r| r["method"].as_str().unwrap()).collect();
+    assert_eq!(methods, ["fuzzy", "mcs"]);
+    assert_eq!(an["results"][1]["samples"], 2000);
+    let alpha_f = an["results"][0]["alpha_f"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&alpha_f));
+    let map = &v["maps"][0];
+    assert_eq!(map["name"], "tiny");
+    assert_eq!(map["nodes"], 16);
+    let csv = std::fs::read_to_string(out.join("tiny.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "x,z,e_t,e_r,dexterity");
+    assert_eq!(csv.lines().count() - 1, map["reachable"].as_u64().unwrap() as usize);
+
+    let figs: Vec<&String> = files.iter().filter(|f| f.ends_with(".png")).collect();
+    for f in
+        ["tiny-e_t.png", "tiny-e_r.png", "tiny-dexterity.png", "analysis1-membership.png", "analysis1-histogram.png"]
+    {
+        assert!(figs.iter().any(|n| *n == f), "{f} missing from {figs:?}");
+    }
+    let index = std::fs::read_to_string(out.join("index.md")).unwrap();
+    for f in &figs {
+        assert_eq!(png_size(&std::fs::read(out.join(f)).unwrap()), (800, 600), "{f}");
+        assert!(index.contains(&format!("]({f})")), "index.md does not show {f}");
+    }
+    let echo: toml::Table = std::fs::read_to_string(out.join("study.toml")).unwrap().parse().unwrap();
+    let m = echo["methods"].as_table().expect("a [methods] table");
+    assert_eq!(m["samples"].as_integer(), Some(2000));
+    assert_eq!(m["seed"].as_integer(), Some(3));
+    assert_eq!(m["methods"].as_array().unwrap().len(), 2);
+    assert!(echo.contains_key("robot") && echo.contains_key("map"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+// Reference: the folder rules of `kinrel run`: a folder it made (marker `.kinrel-run`) is replaced
+// on a re-run (a file added in between is gone); a non-empty folder without the marker is refused
+// without --force, left untouched, and replaced with --force.
+#[test]
+fn rerun_replaces_and_foreign_folders_need_force() {
+    let d = tmp("force");
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let s = data("run-3r.toml");
+    let sp = s.to_str().unwrap();
+    ok(&["run", sp, "-o", o]);
+    let first = names(&out);
+    std::fs::write(out.join("note.txt"), "left from before").unwrap();
+    ok(&["run", sp, "-o", o]);
+    assert_eq!(names(&out), first, "re-running replaces the whole folder");
+
+    let foreign = d.join("mine");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("thesis.tex"), "precious").unwrap();
+    let f = foreign.to_str().unwrap();
+    let r = kinrel(&["run", sp, "-o", f]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success() && err.contains("not made by kinrel") && err.contains("--force"), "{err}");
+    assert_eq!(names(&foreign), ["thesis.tex"]);
+    ok(&["run", sp, "-o", f, "--force"]);
+    let after = names(&foreign);
+    assert!(!after.contains(&"thesis.tex".to_owned()) && after.contains(&"results.json".to_owned()), "{after:?}");
+    // No temporary folder is left beside the results.
+    assert_eq!(names(&d), ["mine", "out"]);
+    std::fs::remove_dir_all(&d).ok();
+}
