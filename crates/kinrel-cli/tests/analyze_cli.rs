@@ -160,6 +160,46 @@ fn path_on_the_sofm_arm() {
     assert_eq!(v["path_mcs"]["samples"], 20_000);
 }
 
+// Reference: docs (`--e-max` is in the angle unit for a rotation limit) and the closed form of
+// the 1R rotation study: δr = δθ, σ = 0.5°, so `--e-max 1` (degrees) must give the study's own
+// limit of 1° and FOSM's Pf = 2Φ(−2) = 0.0455003 (1e-6, the closed form printed to 7 digits),
+// while `--e-max 1.5` gives 2Φ(−3) = 0.0026998.
+#[test]
+fn rotation_e_max_on_the_command_line_is_in_the_angle_unit() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../kinrel/tests/data/rel-1r-rotation.toml");
+    let f = f.to_str().unwrap();
+    let base = ["analyze", f, "--q", "10", "--method", "fosm", "--model", "linear", "--json"];
+    let pf = |extra: &[&str]| -> (f64, f64) {
+        let a: Vec<&str> = base.iter().chain(extra).copied().collect();
+        let v = json(&a);
+        (v["results"][0]["pf"].as_f64().unwrap(), v["e_max"].as_f64().unwrap())
+    };
+    let (own, e_own) = pf(&[]);
+    let (one, e_one) = pf(&["--e-max", "1"]);
+    assert_eq!((own, e_own), (one, e_one));
+    assert!((e_own - 1.0).abs() < 1e-12 && (own - 0.045_500_3).abs() < 1e-6, "{own} at {e_own} deg");
+    let (wide, e_wide) = pf(&["--e-max", "1.5"]);
+    assert!((e_wide - 1.5).abs() < 1e-12 && (wide - 0.002_699_8).abs() < 1e-6, "{wide}");
+}
+
+// A reader that stops early (`kinrel analyze … --json | head -1`) closes the pipe: the command
+// should end quietly (or with a short error), not panic. The pipe's read end is closed before the
+// command starts, so the write fails every time (Rust ignores SIGPIPE: the write returns EPIPE).
+#[test]
+#[ignore = "bug: printing to a closed stdout panics (`failed printing to stdout: Broken pipe`) in output::print_json"]
+fn closed_stdout_does_not_panic() {
+    let s = example("sofm-6dof-normal.toml");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_kinrel"))
+        .args(["analyze", s.to_str().unwrap(), "--q", THETA_A, "--method", "fosm", "--json"])
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
 // Bad input, each refused with a non-zero exit, no panic, no result, and a message naming it.
 #[test]
 fn bad_moments_and_sigma_are_refused() {

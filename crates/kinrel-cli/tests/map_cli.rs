@@ -218,6 +218,15 @@ fn shards_merge_into_the_unsharded_csv() {
     let rows = whole.lines().count() - 1;
     assert!(rows > 10 && rows < 121, "{rows} reachable of 121");
     assert_eq!(whole, merged);
+    // A part merged twice is refused, as is a part of another map.
+    let p1 = d.join("part1.csv");
+    let p = p1.to_str().unwrap();
+    let out = d.join("dup.csv");
+    fails_with(&["merge", p, p, "-o", out.to_str().unwrap()], &["appears in two parts"]);
+    let other = d.join("other.csv");
+    std::fs::write(&other, "x,z,pf\n0.1,0.1,0\n").unwrap();
+    fails_with(&["merge", p, other.to_str().unwrap(), "-o", out.to_str().unwrap()], &["header", "share"]);
+    assert!(!out.exists());
     let step = STEP.to_string();
     let (whole, merged) =
         sharded_and_whole(sp, &d, &["--metric", "pf", "--range", RANGE, "--step", &step, "--samples", "500"]);

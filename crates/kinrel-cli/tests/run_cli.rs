@@ -73,7 +73,7 @@ fn run_writes_the_folder() {
     assert_eq!(csv.lines().next().unwrap(), "x,z,e_t,e_r,dexterity");
     assert_eq!(csv.lines().count() - 1, map["reachable"].as_u64().unwrap() as usize);
 
-    let figs: Vec<&String> = files.iter().filter(|f| f.ends_with(".png")).collect();
+    let figs: Vec<&String> = files.iter().filter(|f| Path::new(f).extension().is_some_and(|e| e == "png")).collect();
     for f in
         ["tiny-e_t.png", "tiny-e_r.png", "tiny-dexterity.png", "analysis1-membership.png", "analysis1-histogram.png"]
     {
@@ -90,6 +90,20 @@ fn run_writes_the_folder() {
     assert_eq!(m["seed"].as_integer(), Some(3));
     assert_eq!(m["methods"].as_array().unwrap().len(), 2);
     assert!(echo.contains_key("robot") && echo.contains_key("map"));
+    // The echoed study runs and reproduces every number but the timings.
+    let again = d.join("again");
+    ok(&["run", out.join("study.toml").to_str().unwrap(), "-o", again.to_str().unwrap()]);
+    let w: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(again.join("results.json")).unwrap()).unwrap();
+    let strip = |v: &serde_json::Value| {
+        let mut r = v["analyses"][0]["results"].clone();
+        for m in r.as_array_mut().unwrap() {
+            m.as_object_mut().unwrap().remove("seconds");
+        }
+        r
+    };
+    assert_eq!(strip(&v), strip(&w));
+    assert_eq!(std::fs::read_to_string(again.join("tiny.csv")).unwrap(), csv);
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -119,6 +119,35 @@ fn three_dimensional_isotropic_case_is_chi_square() {
     assert!((pf - exact).abs() < three_se(exact, 200_000), "mcs {pf} vs exact {exact}");
 }
 
+// Reference: closed forms. A rotation limit in degrees (e = 1°, σ = 0.5°): δr = δθ about z, so
+// FOSM's Pf is 2Φ(−e/σ) = 2Φ(−2) (1e-8). Z₂ = e² − δθ² is exactly quadratic in the input, so
+// SOFM's surrogate moments are those of e² − σ²χ²₁ (internal units, rad²): mean e² − σ², std
+// √2 σ², skewness −√8, kurtosis 15 (relative 1e-9; the Hessian is a difference of a constant
+// Jacobian). Its Pf comes from a density fitted to four moments, which does not pin the tail
+// down: within 0.005 of the exact value (measured 0.002).
+#[test]
+fn rotation_limit_in_degrees_and_exact_sofm_moments() {
+    let study = Study::load(&data("rel-1r-rotation.toml")).unwrap();
+    let (e, sigma) = (1f64.to_radians(), 0.5f64.to_radians());
+    let exact = 2.0 * phi(-2.0);
+    let s = settings(Some(ModelKind::Linear), 1000, 1);
+    let q = study.robot.chain.q_from_file(&[10.0]).unwrap();
+    let r = analyze(&study, &At::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &|_, _| {}).unwrap();
+    assert!((r.e_max - e).abs() < 1e-15, "e_max {} rad", r.e_max);
+    let fosm = result(&r, "fosm").pf.unwrap();
+    assert!((fosm - exact).abs() < 1e-8, "fosm {fosm} vs {exact}");
+    let sofm = result(&r, "sofm");
+    let m = sofm.moments.unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let s2 = sigma * sigma;
+    assert!(rel(m.mean, e * e - s2) < 1e-9, "mean {} vs {}", m.mean, e * e - s2);
+    assert!(rel(m.std, std::f64::consts::SQRT_2 * s2) < 1e-9, "std {}", m.std);
+    assert!(rel(m.skewness, -8f64.sqrt()) < 1e-9, "skewness {}", m.skewness);
+    assert!(rel(m.kurtosis, 15.0) < 1e-9, "kurtosis {}", m.kurtosis);
+    let pf = sofm.pf.unwrap();
+    assert!((pf - exact).abs() < 0.005, "sofm {pf} vs {exact}");
+}
+
 /// Mean and standard deviation of `Z₂ = e_max² − ε²` over Monte Carlo responses.
 fn z2_mean_std(values: &[f64], e_max: f64) -> (f64, f64) {
     let n = values.len() as f64;
