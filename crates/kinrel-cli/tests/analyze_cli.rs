@@ -182,6 +182,29 @@ fn rotation_e_max_on_the_command_line_is_in_the_angle_unit() {
     assert!((e_wide - 1.5).abs() < 1e-12 && (wide - 0.002_699_8).abs() < 1e-6, "{wide}");
 }
 
+// Reference: the exported Monte Carlo responses of the 1R rotation study (δr = δθ, σ = 0.5°) are
+// in the file's angle unit: one line per sample, the fraction above e_max = 1° is the reported pf
+// exactly, and the mean of ε² estimates σ² = 0.25 deg² (within 3 standard errors, σ²√(2/N)).
+#[test]
+fn exported_samples_are_in_file_units() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../kinrel/tests/data/rel-1r-rotation.toml");
+    let dir = std::env::temp_dir().join(format!("kinrel-analyze-cli-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("samples.txt");
+    let args = ["analyze", f.to_str().unwrap(), "--q", "10", "--method", "mcs", "--samples", "20000", "--seed", "4"];
+    let mut a = args.to_vec();
+    a.extend(["--export-samples", file.to_str().unwrap(), "--json"]);
+    let pf = json(&a)["results"][0]["pf"].as_f64().unwrap();
+    let e: Vec<f64> = std::fs::read_to_string(&file).unwrap().lines().map(|l| l.parse().unwrap()).collect();
+    assert_eq!(e.len(), 20_000);
+    assert!(e.iter().all(|v| *v >= 0.0));
+    let above = e.iter().filter(|v| **v > 1.0).count();
+    assert!((above as f64 / 20_000.0 - pf).abs() < 1e-15, "{above} vs pf {pf}");
+    let m2 = e.iter().map(|v| v * v).sum::<f64>() / 20_000.0;
+    assert!((m2 - 0.25).abs() < 3.0 * 0.25 * (2.0f64 / 20_000.0).sqrt(), "mean ε² = {m2} deg²");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 // A reader that stops early (`kinrel analyze … --json | head -1`) closes the pipe: the command
 // should end quietly (or with a short error), not panic. The pipe's read end is closed before the
 // command starts, so the write fails every time (Rust ignores SIGPIPE: the write returns EPIPE).
