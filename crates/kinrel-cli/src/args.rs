@@ -53,7 +53,7 @@ pub struct MapArgs {
     #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
     pub range: List,
     /// Node spacing (length unit); nodes are lo + k·step up to and including hi.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub step: f64,
     /// Figure file (.png or .svg); with several metric columns, one file per column (FILE-<column>.ext).
     #[arg(short = 'o', long = "output")]

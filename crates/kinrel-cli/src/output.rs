@@ -2,9 +2,38 @@
 
 use serde::Serialize;
 
+/// Writes formatted text to stdout. A closed stdout (a pipe whose reader exited, as in
+/// `kinrel … | head -1`) ends the program quietly with success; another write error ends it
+/// with an error message and exit code 1. `println!` would panic instead.
+pub fn write_stdout(args: std::fmt::Arguments, newline: bool) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let r = out.write_fmt(args).and_then(|()| if newline { out.write_all(b"\n") } else { Ok(()) });
+    if let Err(e) = r {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// `println!` that does not panic on a closed stdout (see [`write_stdout`]).
+#[macro_export]
+macro_rules! outln {
+    () => { $crate::output::write_stdout(format_args!(""), true) };
+    ($($t:tt)*) => { $crate::output::write_stdout(format_args!($($t)*), true) };
+}
+
+/// `print!` that does not panic on a closed stdout (see [`write_stdout`]).
+#[macro_export]
+macro_rules! out {
+    ($($t:tt)*) => { $crate::output::write_stdout(format_args!($($t)*), false) };
+}
+
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json<T: Serialize>(value: &T) -> anyhow::Result<()> {
-    println!("{}", serde_json::to_string_pretty(value)?);
+    crate::outln!("{}", serde_json::to_string_pretty(value)?);
     Ok(())
 }
 

@@ -209,7 +209,6 @@ fn exported_samples_are_in_file_units() {
 // should end quietly (or with a short error), not panic. The pipe's read end is closed before the
 // command starts, so the write fails every time (Rust ignores SIGPIPE: the write returns EPIPE).
 #[test]
-#[ignore = "bug: printing to a closed stdout panics (`failed printing to stdout: Broken pipe`) in output::print_json"]
 fn closed_stdout_does_not_panic() {
     let s = example("sofm-6dof-normal.toml");
     let (reader, writer) = std::io::pipe().unwrap();

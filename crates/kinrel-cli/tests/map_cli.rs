@@ -275,7 +275,6 @@ fn bad_map_input_is_refused() {
 // `--step -0.05` (a separate negative value, as `--offset -1` and `--e-max -1` accept) should be
 // refused by the step check, not by the argument parser as an unknown option `-0`.
 #[test]
-#[ignore = "bug: `--step` lacks allow_hyphen_values, so `--step -0.05` fails with \"unexpected argument '-0'\""]
 fn negative_step_as_a_separate_value_names_the_step() {
     let s = example("fuzzy-3r.toml");
     let d = tmp("negstep");

@@ -62,7 +62,10 @@ fn run_writes_the_folder() {
     assert_eq!(v["methods"], serde_json::json!(["fuzzy", "mcs"]));
     let an = &v["analyses"][0];
     let methods: Vec<&str> = an["results"].as_array().unwrap().iter().map(|r| r["method"].as_str().unwrap()).collect();
-    assert_eq!(methods, ["fuzzy", "mcs"]);
+    // MCS of a fuzzy study runs under both samplings (fuzzy paper Table III leaves it open).
+    assert_eq!(methods, ["fuzzy", "mcs", "mcs"]);
+    assert_eq!(an["results"][1]["sample_fuzzy_as"], "triangular");
+    assert_eq!(an["results"][2]["sample_fuzzy_as"], "uniform");
     assert_eq!(an["results"][1]["samples"], 2000);
     let alpha_f = an["results"][0]["alpha_f"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&alpha_f));
@@ -81,7 +84,9 @@ fn run_writes_the_folder() {
     }
     let index = std::fs::read_to_string(out.join("index.md")).unwrap();
     for f in &figs {
-        assert_eq!(png_size(&std::fs::read(out.join(f)).unwrap()), (800, 600), "{f}");
+        // The end-position scatter has three panels side by side (1500×520), the rest 800×600.
+        let size = if f.ends_with("-scatter.png") { (1500, 520) } else { (800, 600) };
+        assert_eq!(png_size(&std::fs::read(out.join(f)).unwrap()), size, "{f}");
         assert!(index.contains(&format!("]({f})")), "index.md does not show {f}");
     }
     let echo: toml::Table = std::fs::read_to_string(out.join("study.toml")).unwrap().parse().unwrap();

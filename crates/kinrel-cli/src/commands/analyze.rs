@@ -189,14 +189,14 @@ pub fn print_result(r: &MethodResult, unit: &str) {
         line += &format!(" (certified, gap {})", fmt_num(g));
     }
     line += &format!("  ({} evaluations, {} s)", r.evaluations, fmt_num(r.seconds));
-    println!("{line}");
+    crate::outln!("{line}");
     if let Some(dps) = &r.design_points {
         for (i, d) in dps.iter().enumerate() {
-            println!("      design point {}: β = {}, u = {}", i + 1, fmt_num(d.beta), fmt_list(&d.u));
+            crate::outln!("      design point {}: β = {}, u = {}", i + 1, fmt_num(d.beta), fmt_list(&d.u));
         }
     }
     if let Some(m) = &r.moments {
-        println!(
+        crate::outln!(
             "      moments of Z: mean {}, std {}, skewness {}, kurtosis {}",
             fmt_num(m.mean),
             fmt_num(m.std),
@@ -205,7 +205,7 @@ pub fn print_result(r: &MethodResult, unit: &str) {
         );
     }
     for n in &r.notes {
-        println!("      note: {n}");
+        crate::outln!("      note: {n}");
     }
 }
 
@@ -243,11 +243,11 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         return print_json(&out);
     }
     if let Some(q) = &out.pose.q {
-        println!("q        = {}", fmt_list(q));
+        crate::outln!("q        = {}", fmt_list(q));
     }
-    println!("position = {} {}", fmt_list(&out.pose.position), out.length_unit);
+    crate::outln!("position = {} {}", fmt_list(&out.pose.position), out.length_unit);
     let unit = if out.response == ErrorKind::Rotation { out.angle_unit } else { out.length_unit };
-    println!("limit    = {:?} error > {} {unit}", out.response, fmt_num(out.e_max));
+    crate::outln!("limit    = {:?} error > {} {unit}", out.response, fmt_num(out.e_max));
     for r in &out.results {
         print_result(r, unit);
     }
@@ -359,20 +359,20 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
     if a.common.json {
         return print_json(&out);
     }
-    print!("{:<6}", "point");
+    crate::out!("{:<6}", "point");
     for m in &methods {
-        print!(" {:>14}", m.name());
+        crate::out!(" {:>14}", m.name());
     }
-    println!();
+    crate::outln!();
     for p in out["points"].as_array().into_iter().flatten() {
-        print!("{:<6}", p["index"]);
+        crate::out!("{:<6}", p["index"]);
         for r in p["results"].as_array().into_iter().flatten() {
-            print!(" {:>14}", r["pf"].as_f64().map_or_else(|| "-".into(), fmt_num));
+            crate::out!(" {:>14}", r["pf"].as_f64().map_or_else(|| "-".into(), fmt_num));
         }
-        println!();
+        crate::outln!();
     }
     for s in out["table"].as_array().into_iter().flatten() {
-        println!(
+        crate::outln!(
             "{:<12} A_time = {} s{}",
             s["method"].as_str().unwrap_or(""),
             fmt_num(s["a_time"].as_f64().unwrap_or(f64::NAN)),
@@ -380,7 +380,7 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(pf) = out["path_mcs"]["pf"].as_f64() {
-        println!("whole path (series system, MCS): pf = {}", fmt_num(pf));
+        crate::outln!("whole path (series system, MCS): pf = {}", fmt_num(pf));
     }
     Ok(())
 }

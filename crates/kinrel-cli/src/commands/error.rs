@@ -147,22 +147,22 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         return print_json(&out);
     }
     if let Some(q) = &out.q {
-        println!("q        = {}", fmt_list(q));
+        crate::outln!("q        = {}", fmt_list(q));
     }
     if let Some(limbs) = &out.limbs {
         for (i, q) in limbs.iter().enumerate() {
-            println!("limb {} q = {}", i + 1, fmt_list(q));
+            crate::outln!("limb {} q = {}", i + 1, fmt_list(q));
         }
     }
-    println!("position = {} {}", fmt_list(&out.position), out.length_unit);
-    println!("model    = {:?}", out.model);
-    println!("dp       = {} ([δr] {}, [δt] {})", fmt_list(&out.dp), out.angle_unit, out.length_unit);
-    println!("e_t      = {} {}", fmt_num(out.e_t), out.length_unit);
-    println!("e_r      = {} {}", fmt_num(out.e_r), out.angle_unit);
+    crate::outln!("position = {} {}", fmt_list(&out.position), out.length_unit);
+    crate::outln!("model    = {:?}", out.model);
+    crate::outln!("dp       = {} ([δr] {}, [δt] {})", fmt_list(&out.dp), out.angle_unit, out.length_unit);
+    crate::outln!("e_t      = {} {}", fmt_num(out.e_t), out.length_unit);
+    crate::outln!("e_r      = {} {}", fmt_num(out.e_r), out.angle_unit);
     if !out.contributions.is_empty() {
-        println!("contributions ({:?}):", out.contribution_basis);
+        crate::outln!("contributions ({:?}):", out.contribution_basis);
         for c in &out.contributions {
-            println!("  {:<28} {}", c.name, fmt_num(c.contribution));
+            crate::outln!("  {:<28} {}", c.name, fmt_num(c.contribution));
         }
     }
     Ok(())

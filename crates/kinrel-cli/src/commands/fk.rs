@@ -43,10 +43,10 @@ pub fn pose_report(chain: &kinrel::mechanism::Chain, q: &[f64]) -> PoseReport {
 
 /// Prints a pose report as a table.
 pub fn print_pose(r: &PoseReport) {
-    println!("q        = {} ({} / {})", fmt_list(&r.q), r.angle_unit, r.length_unit);
-    println!("position = {} {}", fmt_list(&r.position), r.length_unit);
+    crate::outln!("q        = {} ({} / {})", fmt_list(&r.q), r.angle_unit, r.length_unit);
+    crate::outln!("position = {} {}", fmt_list(&r.position), r.length_unit);
     for (i, row) in r.rotation.iter().enumerate() {
-        println!("{} {}", if i == 0 { "rotation =" } else { "          " }, fmt_list(row));
+        crate::outln!("{} {}", if i == 0 { "rotation =" } else { "          " }, fmt_list(row));
     }
 }
 

@@ -78,7 +78,7 @@ fn solution_report(chain: &Chain, s: &IkSolution) -> SolutionReport {
 
 fn print_table(report: &IkReport, pose: &PoseReport) {
     let n = report.solutions.len();
-    println!(
+    crate::outln!(
         "{n} solution{} within the joint limits (starts {}, seed {})",
         if n == 1 { "" } else { "s" },
         report.starts,
@@ -88,7 +88,7 @@ fn print_table(report: &IkReport, pose: &PoseReport) {
         let rot = s
             .rotation_residual
             .map_or_else(String::new, |r| format!(", rotation residual {} {}", fmt_num(r), report.angle_unit));
-        println!(
+        crate::outln!(
             "#{:<3} q = {}  residual {} {}{rot}{}",
             i + 1,
             fmt_list(&s.q),
@@ -97,7 +97,7 @@ fn print_table(report: &IkReport, pose: &PoseReport) {
             if s.converged { "" } else { " (not converged)" }
         );
     }
-    println!("first solution:");
+    crate::outln!("first solution:");
     print_pose(pose);
 }
 

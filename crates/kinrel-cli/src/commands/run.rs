@@ -340,7 +340,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         return print_json(&results);
     }
     print_summary(&results);
-    println!("wrote {}/ (results.json, index.md, study.toml, {} figures)", target.display(), figs.len());
+    crate::outln!("wrote {}/ (results.json, index.md, study.toml, {} figures)", target.display(), figs.len());
     Ok(())
 }
 
@@ -391,21 +391,24 @@ fn index(r: &Results, figs: &[Figure]) -> String {
 }
 
 fn print_summary(results: &Results) {
-    println!(
+    crate::outln!(
         "{} — {} joints ({} / {})",
-        results.robot.name, results.robot.dof, results.robot.length_unit, results.robot.angle_unit
+        results.robot.name,
+        results.robot.dof,
+        results.robot.length_unit,
+        results.robot.angle_unit
     );
-    println!("home q = {}", fmt_list(&results.home.pose.q));
-    println!("  position = {} {}", fmt_list(&results.home.pose.position), results.robot.length_unit);
-    println!("  dexterity 1/κ(J_t) = {}", fmt_num(results.home.dexterity.dexterity));
+    crate::outln!("home q = {}", fmt_list(&results.home.pose.q));
+    crate::outln!("  position = {} {}", fmt_list(&results.home.pose.position), results.robot.length_unit);
+    crate::outln!("  dexterity 1/κ(J_t) = {}", fmt_num(results.home.dexterity.dexterity));
     for an in &results.analyses {
-        println!("{}:", an["name"].as_str().unwrap_or("analysis"));
+        crate::outln!("{}:", an["name"].as_str().unwrap_or("analysis"));
         if let Some(q) = an["q"].as_array() {
             let q: Vec<f64> = q.iter().filter_map(serde_json::Value::as_f64).collect();
-            println!("  q = {}", fmt_list(&q));
+            crate::outln!("  q = {}", fmt_list(&q));
         }
         if let Some(e) = an.get("error") {
-            println!(
+            crate::outln!(
                 "  e_t = {} {}, e_r = {} {} (nominal inputs, linear model)",
                 fmt_num(e["e_t"].as_f64().unwrap_or(f64::NAN)),
                 results.robot.length_unit,
@@ -429,11 +432,11 @@ fn print_summary(results: &Results) {
                 if let Some(v) = f("e_alpha0") {
                     line += &format!(" e_alpha0 = {v}");
                 }
-                println!("{line}");
+                crate::outln!("{line}");
             }
         }
     }
     for m in &results.maps {
-        println!("map {}: {} of {} nodes reachable ({:.2} s)", m.name, m.reachable, m.nodes, m.seconds);
+        crate::outln!("map {}: {} of {} nodes reachable ({:.2} s)", m.name, m.reachable, m.nodes, m.seconds);
     }
 }
