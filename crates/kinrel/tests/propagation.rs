@@ -236,14 +236,53 @@ fn link_error_columns_equal_central_differences() {
     }
 }
 
+/// Exact model = forward kinematics of the chain rebuilt from a DH table with every parameter
+/// moved at once by a finite amount, and the joint values moved by the joint errors (reference:
+/// the rebuilt chain's FK; tolerance 1e-12 relative to the reach). Several deviations then act
+/// at one site (the tool site takes row n's a, α and the tool row's θ, d, a, α).
+#[test]
+fn exact_model_equals_the_rebuilt_dh_chain() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for conv in ["standard", "modified"] {
+        for _ in 0..3 {
+            let base = random_dh_chain(&mut rng, conv);
+            let q = random_q(&base, &mut rng);
+            let mut inputs = Inputs::default();
+            for k in 0..base.link_parameters.len() {
+                inputs.add_link_error("", &base, k, Uncertain::Normal { mean: 0.0, std: 1.0 });
+            }
+            for j in 0..base.dof() {
+                inputs.add_joint_error("", &base, j, Uncertain::Normal { mean: 0.0, std: 1.0 });
+            }
+            let x: Vec<f64> = (0..inputs.dim()).map(|_| 0.2 * (rng.random::<f64>() - 0.5)).collect();
+            let nl = base.link_parameters.len();
+            let deltas: Vec<(String, f64)> =
+                base.link_parameters.iter().zip(&x[..nl]).map(|(p, &v)| (p.name.clone(), v)).collect();
+            let rebuilt = perturbed_chain_by(&base, conv, &deltas);
+            let qp: Vec<f64> = q.iter().zip(&x[nl..]).map(|(a, b)| a + b).collect();
+            let want = rebuilt.pose(&qp);
+            let got = ExactModel::new(&base, &inputs, &q).perturbed_pose(&x);
+            let reach = 1.0 + want.translation.vector.norm();
+            let dt = (got.translation.vector - want.translation.vector).norm();
+            let dr = got.rotation.angle_to(&want.rotation);
+            assert!(dt <= 1e-12 * reach && dr <= 1e-12, "{conv}: translation off by {dt:e}, rotation by {dr:e}");
+        }
+    }
+}
+
 /// The chain of the same TOML with DH parameter `name` moved by `h` (internal units).
 fn perturbed_chain(chain: &Chain, conv: &str, name: &str, h: f64) -> Chain {
+    perturbed_chain_by(chain, conv, &[(name.to_owned(), h)])
+}
+
+/// The chain with each named DH parameter moved by its amount (internal units).
+fn perturbed_chain_by(chain: &Chain, conv: &str, deltas: &[(String, f64)]) -> Chain {
     use kinrel::mechanism::dh::{DhConvention, DhJoint, DhRow, chain_from_dh};
     // Recover the DH rows from the link parameters' nominal values (4 per row, in build order).
     let lp = &chain.link_parameters;
     let value = |n: &str| {
         let v = lp.iter().find(|p| p.name == n).unwrap().nominal;
-        if n == name { v + h } else { v }
+        v + deltas.iter().filter(|(m, _)| m == n).map(|(_, h)| h).sum::<f64>()
     };
     let n = chain.dof();
     let modified = conv == "modified";

@@ -32,29 +32,31 @@ fn deg(q: &[f64]) -> Vec<f64> {
 }
 
 /// The perturbed chain composed factor by factor in quaternions with `exp_twist`, exactly as the
-/// model is defined: `B · Π_j (F_j · exp(ξ_B) · M_j · exp(ξ_A) · exp(δe_j)) · T_tool · exp(ξ_T)`.
+/// model is defined: `B · Π_j (F_j · P_B · M_j · P_A · exp(δe_j)) · T_tool · P_T`, where each site's
+/// `P = Π exp(x_i ξ_i)` is the product of its terms in order (the exactly perturbed DH chain).
 fn reference_pose(chain: &Chain, inputs: &Inputs, q: &[f64], x: &[f64]) -> Iso3 {
     let site_twist = |site: Site| {
         let terms: Vec<_> = inputs.terms.iter().filter(|t| t.site == site).collect();
-        (!terms.is_empty()).then(|| terms.iter().fold(Twist::zeros(), |acc, t| acc + t.twist * t.slot.get(x)))
+        (!terms.is_empty())
+            .then(|| terms.iter().fold(Iso3::identity(), |acc, t| acc * exp_twist(&(t.twist * t.slot.get(x)))))
     };
     let mut t = chain.base;
     for (j, (joint, &v)) in chain.joints.iter().zip(q).enumerate() {
         t *= joint.fixed;
-        if let Some(xi) = site_twist(Site::BeforeMotion(j)) {
-            t *= exp_twist(&xi);
+        if let Some(p) = site_twist(Site::BeforeMotion(j)) {
+            t *= p;
         }
         t *= joint.motion(v);
-        if let Some(xi) = site_twist(Site::AfterMotion(j)) {
-            t *= exp_twist(&xi);
+        if let Some(p) = site_twist(Site::AfterMotion(j)) {
+            t *= p;
         }
         for c in inputs.clearances.iter().filter(|c| c.joint == j) {
             t *= exp_twist(&c.screw(x));
         }
     }
     t *= chain.tool;
-    if let Some(xi) = site_twist(Site::Tool) {
-        t *= exp_twist(&xi);
+    if let Some(p) = site_twist(Site::Tool) {
+        t *= p;
     }
     t
 }

@@ -3,8 +3,11 @@
 //! The perturbed chain is `T′ = B · Π_j (F_j · P_j^B · M_j(q_j) · P_j^A · D_j) · T_tool · P^T`
 //! where `D_j = exp(δe_j^)` is joint j's clearance screw in its frame (CONVENTIONS: right after
 //! `S_j`), `P^A`, `P^B`, `P^T` are the exact displacements of joint errors and DH deviations at
-//! their sites (`exp` of the summed unit twists of the site), and the pose error is
-//! `[log(R′Rᵀ); p′ − p]` in the base frame.
+//! their sites (the product `Π exp(x_i ξ_i)` of the site's terms in order, which is `exp` of
+//! their sum where they commute: at every joint site of a DH chain; the tool site of a chain with
+//! a tool row is split into commuting runs), and the pose error is `[log(R′Rᵀ); p′ − p]` in the
+//! base frame. This is exactly the forward kinematics of the chain rebuilt from the perturbed DH
+//! table (tested at finite deviations in `tests/propagation.rs`).
 //!
 //! Evaluation works in rotation matrices. Each site's displacement is classified once:
 //! - constant (no uncertain parameter): folded into the fixed transforms;
@@ -277,6 +280,25 @@ fn insert_twist(jac: &mut Matrix6xX<f64>, i: usize, f: &Rt, eta: &Twist) {
     add_column(jac, i, &w, &v);
 }
 
+/// Splits a site's terms into consecutive runs whose twists commute (zero Lie bracket
+/// `[ω₁ × ω₂; ω₁ × v₂ − ω₂ × v₁]`), so that `exp` of each run's sum is exact and the runs are
+/// applied in order: the product `Π exp(x_i ξ_i)` of the perturbed chain.
+fn commuting_runs(terms: &[SiteTerm]) -> Vec<Vec<SiteTerm>> {
+    let commute = |a: &Twist, b: &Twist| {
+        let (wa, va, wb, vb) = (rot(a), trans(a), rot(b), trans(b));
+        let scale = 1e-12 * (a.norm() * b.norm()).max(f64::MIN_POSITIVE);
+        wa.cross(&wb).norm() <= scale && (wa.cross(&vb) - wb.cross(&va)).norm() <= scale
+    };
+    let mut runs: Vec<Vec<SiteTerm>> = Vec::new();
+    for t in terms {
+        match runs.last_mut() {
+            Some(run) if run.iter().all(|u| commute(&u.twist, &t.twist)) => run.push(*t),
+            _ => runs.push(vec![*t]),
+        }
+    }
+    runs
+}
+
 /// A joint's clearance screw: constant (folded) or uncertain.
 #[derive(Debug, Clone, PartialEq)]
 enum ClearanceOp {
@@ -311,6 +333,9 @@ struct Fixed {
     base: Rt,
     tool: Rt,
     tool_op: Op,
+    /// Further displacements after the tool, in order: the terms of the tool site that do not
+    /// commute with the ones before them (e.g. row n's a, α and the tool row's θ, d of a DH chain).
+    tool_extra: Vec<Op>,
     nominal: Iso3,
     nominal_rt: Rt,
 }
@@ -429,16 +454,22 @@ impl ExactModel {
             _ => false,
         };
         let mut tool = Rt::from_iso(&chain.tool);
-        let mut tool_op = Op::new(&tool_terms, false);
-        if tool_op.is_constant() {
+        let groups = commuting_runs(&tool_terms);
+        let mut tool_op = Op::new(groups.first().map_or(&[][..], Vec::as_slice), false);
+        if tool_op.is_constant() && groups.len() <= 1 {
             tool = tool.mul::<true>(&Rt::from_iso(&exp_twist(&tool_op.twist(&[]))));
             tool_op = Op::Identity;
         }
         number(&mut tool_op);
+        let mut tool_extra: Vec<Op> = groups.iter().skip(1).map(|g| Op::new(g, false)).collect();
+        for op in &mut tool_extra {
+            number(op);
+        }
         let nominal = outer * chain.pose(q);
         let mut angle_offsets = vec![0.0; axis_angles];
         let mut angle_terms = Vec::new();
-        let ops = steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&tool_op));
+        let ops =
+            steps.iter().flat_map(|s| [&s.before, &s.after]).chain(std::iter::once(&tool_op)).chain(tool_extra.iter());
         for op in ops {
             if let Op::Axis { a0, rot, slot: Some(k), .. } = op {
                 angle_offsets[*k] = *a0;
@@ -453,7 +484,7 @@ impl ExactModel {
             angle_offsets,
             angle_terms,
             steps,
-            fixed: Box::new(Fixed { base, tool, tool_op, nominal, nominal_rt: Rt::from_iso(&nominal) }),
+            fixed: Box::new(Fixed { base, tool, tool_op, tool_extra, nominal, nominal_rt: Rt::from_iso(&nominal) }),
         }
     }
 
@@ -573,7 +604,7 @@ impl ExactModel {
                 }
             }
         }
-        if !ROT && self.fixed.tool_op == Op::Identity {
+        if !ROT && self.fixed.tool_op == Op::Identity && self.fixed.tool_extra.is_empty() {
             return Rt { r: t.r, t: t.t + t.r * self.fixed.tool.t };
         }
         if self.fixed.tool.r == Matrix3::identity() {
@@ -584,6 +615,9 @@ impl ExactModel {
             t = t.mul::<TRANS>(&self.fixed.tool);
         }
         self.fixed.tool_op.apply::<TRANS>(&mut t, x, sc(&self.fixed.tool_op));
+        for op in &self.fixed.tool_extra {
+            op.apply::<TRANS>(&mut t, x, sc(op));
+        }
         t
     }
 
@@ -669,6 +703,10 @@ impl ExactModel {
         t = t.mul::<true>(&self.fixed.tool);
         self.fixed.tool_op.apply::<true>(&mut t, x, sc(&self.fixed.tool_op, x));
         self.fixed.tool_op.record(&t, x, &mut jac);
+        for op in &self.fixed.tool_extra {
+            op.apply::<true>(&mut t, x, sc(op, x));
+            op.record(&t, x, &mut jac);
+        }
         let dr = log_so3(&(t.r * self.fixed.nominal_rt.r.transpose()));
         let dt = t.t - self.fixed.nominal_rt.t;
         let jinv = so3_left_jacobian_inverse(&dr);
@@ -716,6 +754,7 @@ impl ExactModel {
         self.folded_base
             && self.axis_angles <= STACK_ANGLES
             && self.fixed.tool_op == Op::Identity
+            && self.fixed.tool_extra.is_empty()
             && self.steps.iter().enumerate().all(|(k, s)| {
                 matches!(s.before, Op::Identity | Op::Translation { .. })
                     && matches!(s.after, Op::Identity | Op::Axis { axis: 2, .. })
