@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::path::path_configurations;
 use super::pose::configuration_for;
 use crate::error::{Error, Result, invalid};
+use crate::mechanism::chain::JointKind;
 use crate::propagation::exact::ExactModel;
 use crate::propagation::inputs::{InputParameter, Role};
 use crate::propagation::linear::LinearModel;
@@ -183,6 +184,16 @@ pub fn resolve(study: &Study, at: &At) -> Result<Pose> {
     }
     match at {
         At::Position(p) => {
+            // Beyond the reach bound no configuration exists: skip the multi-start search (most of
+            // a workspace map's cost lies in nodes out of reach).
+            let bounded = chain.joints.iter().all(|j| j.kind == JointKind::Revolute || j.limits.is_some());
+            let distance = (p - chain.base.translation.vector).norm();
+            if bounded && distance > chain.reach() * (1.0 + 1e-9) {
+                return Err(Error::Unreachable {
+                    target: format!("position [{}, {}, {}]", p.x, p.y, p.z),
+                    message: format!("it lies {distance} from the base, beyond the chain's reach {}", chain.reach()),
+                });
+            }
             let (q, res) = configuration_for(chain, &study.robot.home, p)?;
             Ok(Pose { position: chain.pose(&q).translation.vector, q: Some(q), ik_residual: Some(res), limbs: None })
         }
