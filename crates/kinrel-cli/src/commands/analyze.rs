@@ -15,16 +15,24 @@ use serde::Serialize;
 use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, Where};
 use crate::output::{fmt_list, fmt_num, print_json};
 
-/// Parses `--method a,b,c`.
-pub fn parse_methods(s: &str) -> anyhow::Result<Vec<Method>> {
+/// Parses a comma-separated list of names (`--method a,b`, `--metric a,b`), dropping repeats.
+pub fn parse_names<T>(s: &str) -> anyhow::Result<Vec<T>>
+where
+    T: std::str::FromStr<Err = kinrel::Error> + PartialEq,
+{
     let mut out = Vec::new();
     for item in s.split(',') {
-        let m: Method = item.trim().parse()?;
+        let m: T = item.trim().parse()?;
         if !out.contains(&m) {
             out.push(m);
         }
     }
     Ok(out)
+}
+
+/// Parses `--method a,b,c`.
+pub fn parse_methods(s: &str) -> anyhow::Result<Vec<Method>> {
+    parse_names(s)
 }
 
 /// The default methods of a study: its `[methods]` list; else fuzzy (and MCS on the fuzzy

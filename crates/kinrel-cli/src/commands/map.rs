@@ -23,14 +23,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// Parses `--metric a,b`.
 pub fn parse_metrics(s: &str) -> anyhow::Result<Vec<Metric>> {
-    let mut out = Vec::new();
-    for item in s.split(',') {
-        let m: Metric = item.trim().parse()?;
-        if !out.contains(&m) {
-            out.push(m);
-        }
-    }
-    Ok(out)
+    crate::commands::analyze::parse_names(s)
 }
 
 /// The CSV text of a map: header (axes, then metric columns), one row per reachable node in

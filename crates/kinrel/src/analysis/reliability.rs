@@ -447,21 +447,16 @@ fn path_mcs(
     };
     let r = mcs::run(&settings.mcs, e_max, || vec![0.0; d], sample, progress)?;
     Ok(MethodResult {
-        method: "mcs".into(),
-        pf: Some(r.pf),
-        pf_ci95: Some(r.pf_ci95),
-        cov: Some(r.cov),
-        samples: Some(r.samples),
-        failures: Some(r.failures),
-        evaluations: r.samples * qs.len() as u64,
-        seconds: t0.elapsed().as_secs_f64(),
         model: Some(kind),
         performance: Some(format!(
             "max over the {} points of the path; link errors drawn once per path, joint clearances and errors {}",
             qs.len(),
             if draw == Draw::PerPoint { "at each point" } else { "once per path" }
         )),
-        ..MethodResult::default()
+        notes: vec![
+            "evaluations is the upper bound samples × points: a sample stops at its first failing point".into(),
+        ],
+        ..MethodResult::from_mcs(&r, r.samples * qs.len() as u64, t0)
     })
 }
 

@@ -157,6 +157,21 @@ pub struct MethodResult {
 }
 
 impl MethodResult {
+    /// The result of a Monte Carlo run that evaluated the model `evaluations` times.
+    pub fn from_mcs(r: &mcs::McsResult, evaluations: u64, t0: Instant) -> Self {
+        Self {
+            method: "mcs".into(),
+            pf: Some(r.pf),
+            pf_ci95: Some(r.pf_ci95),
+            cov: Some(r.cov),
+            samples: Some(r.samples),
+            failures: Some(r.failures),
+            evaluations,
+            seconds: t0.elapsed().as_secs_f64(),
+            ..Self::default()
+        }
+    }
+
     /// Converts the result from internal units (radians) to the study's file units: design points
     /// per input dimension; for a rotation response, errors and their moments to the angle unit.
     pub fn to_file_units(
@@ -243,19 +258,9 @@ pub fn run_mcs(
         }
         p.response_at(x)
     };
-    let r = mcs::run(opts, p.e_max, || vec![0.0; d], sample, progress)?;
-    let res = MethodResult {
-        method: "mcs".into(),
-        pf: Some(r.pf),
-        pf_ci95: Some(r.pf_ci95),
-        cov: Some(r.cov),
-        samples: Some(r.samples),
-        failures: Some(r.failures),
-        evaluations: r.samples,
-        seconds: t0.elapsed().as_secs_f64(),
-        ..MethodResult::default()
-    };
-    Ok((res, r.values))
+    let mut r = mcs::run(opts, p.e_max, || vec![0.0; d], sample, progress)?;
+    let values = r.values.take();
+    Ok((MethodResult::from_mcs(&r, r.samples, t0), values))
 }
 
 /// First-order propagation of the pose-error vector: `δp ≈ δp(μ) + J (x − μ)` is Gaussian with
