@@ -324,11 +324,48 @@ fn gk15<const N: usize, F: FnMut(f64) -> [f64; N]>(f: &mut F, a: f64, b: f64) ->
     (k, err)
 }
 
+/// A subinterval of the adaptive quadrature, ordered by its normalized error `key`.
+struct Piece<const N: usize> {
+    lo: f64,
+    hi: f64,
+    value: [f64; N],
+    error: [f64; N],
+    key: f64,
+}
+
+impl<const N: usize> PartialEq for Piece<N> {
+    fn eq(&self, o: &Self) -> bool {
+        self.key.total_cmp(&o.key).is_eq()
+    }
+}
+impl<const N: usize> Eq for Piece<N> {}
+impl<const N: usize> PartialOrd for Piece<N> {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl<const N: usize> Ord for Piece<N> {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.key.total_cmp(&o.key)
+    }
+}
+
+/// `max_i error_i / scale_i`.
+#[inline]
+fn normalized<const N: usize>(error: &[f64; N], scale: &[f64; N]) -> f64 {
+    (0..N).map(|i| error[i] / scale[i]).fold(0.0, f64::max)
+}
+
 /// Adaptive Gauss–Kronrod (G7/K15) quadrature of N integrands over the finite interval [a, b],
 /// with global subdivision of the interval of largest error (Piessens et al. 1983, QUADPACK
 /// `qag`). Stops when every component i has error ≤ max(abs_tol, rel_tol·|I_i|) or after
 /// `max_intervals` subintervals (then `converged` is false). The error estimate is the plain
 /// |K15 − G7| (pessimistic for smooth integrands).
+///
+/// The subintervals sit in a max-heap keyed by their error normalized by the tolerances at the
+/// time they were made (the keys are refreshed whenever the running sums are re-added exactly,
+/// which happens whenever they suggest convergence and whenever the count doubles), so a step
+/// costs O(log n) instead of the O(n) scan of QUADPACK's list.
 pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
     mut f: F,
     a: f64,
@@ -337,40 +374,70 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
     abs_tol: f64,
     max_intervals: usize,
 ) -> Quadrature<N> {
-    let mut intervals: Vec<(f64, f64, [f64; N], [f64; N])> = Vec::new();
+    use std::collections::BinaryHeap;
+    let scale_of = |total: &[f64; N]| -> [f64; N] {
+        std::array::from_fn(|i| abs_tol.max(rel_tol * total[i].abs()).max(f64::MIN_POSITIVE))
+    };
     let (v0, e0) = gk15(&mut f, a, b);
-    intervals.push((a, b, v0, e0));
+    let mut total = v0;
+    let mut error = e0;
+    let mut scale = scale_of(&total);
+    let mut heap: BinaryHeap<Piece<N>> = BinaryHeap::new();
+    heap.push(Piece { lo: a, hi: b, value: v0, error: e0, key: normalized(&e0, &scale) });
     let mut evaluations = 15;
+    let mut next_refresh = 16;
     loop {
-        let mut total = [0.0; N];
-        let mut error = [0.0; N];
-        for iv in &intervals {
-            for i in 0..N {
-                total[i] += iv.2[i];
-                error[i] += iv.3[i];
+        let looks_done = (0..N).all(|i| error[i] <= scale[i]);
+        if looks_done || heap.len() >= next_refresh || heap.len() >= max_intervals {
+            // Exact sums (no drift from the running updates) and fresh keys.
+            total = [0.0; N];
+            error = [0.0; N];
+            for p in &heap {
+                for i in 0..N {
+                    total[i] += p.value[i];
+                    error[i] += p.error[i];
+                }
             }
-        }
-        let scale: [f64; N] = std::array::from_fn(|i| abs_tol.max(rel_tol * total[i].abs()).max(f64::MIN_POSITIVE));
-        let done = (0..N).all(|i| error[i] <= scale[i]);
-        if done || intervals.len() >= max_intervals || !total.iter().all(|t| t.is_finite()) {
-            return Quadrature { value: total, error, converged: done, evaluations };
-        }
-        // Bisect the interval with the largest normalized error.
-        let (worst, _) = intervals
-            .iter()
-            .enumerate()
-            .map(|(j, iv)| (j, (0..N).map(|i| iv.3[i] / scale[i]).fold(0.0, f64::max)))
-            .fold((0, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
-        let (lo, hi, _, _) = intervals.swap_remove(worst);
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
+            scale = scale_of(&total);
+            let pieces = std::mem::take(&mut heap).into_vec();
+            heap = pieces
+                .into_iter()
+                .map(|mut p| {
+                    p.key = normalized(&p.error, &scale);
+                    p
+                })
+                .collect();
+            next_refresh = 2 * heap.len().max(8);
+            let done = (0..N).all(|i| error[i] <= scale[i]);
+            if done || heap.len() >= max_intervals || !total.iter().all(|t| t.is_finite()) {
+                return Quadrature { value: total, error, converged: done, evaluations };
+            }
+        } else if !total.iter().all(|t| t.is_finite()) {
             return Quadrature { value: total, error, converged: false, evaluations };
         }
-        let (v1, e1) = gk15(&mut f, lo, mid);
-        let (v2, e2) = gk15(&mut f, mid, hi);
+        // Bisect the interval with the largest normalized error.
+        let worst = heap.pop().expect("at least one interval");
+        let mid = 0.5 * (worst.lo + worst.hi);
+        if mid <= worst.lo || mid >= worst.hi {
+            heap.push(worst);
+            let (mut t, mut e) = ([0.0; N], [0.0; N]);
+            for p in &heap {
+                for i in 0..N {
+                    t[i] += p.value[i];
+                    e[i] += p.error[i];
+                }
+            }
+            return Quadrature { value: t, error: e, converged: false, evaluations };
+        }
+        let (v1, e1) = gk15(&mut f, worst.lo, mid);
+        let (v2, e2) = gk15(&mut f, mid, worst.hi);
         evaluations += 30;
-        intervals.push((lo, mid, v1, e1));
-        intervals.push((mid, hi, v2, e2));
+        for i in 0..N {
+            total[i] += v1[i] + v2[i] - worst.value[i];
+            error[i] += e1[i] + e2[i] - worst.error[i];
+        }
+        heap.push(Piece { lo: worst.lo, hi: mid, value: v1, error: e1, key: normalized(&e1, &scale) });
+        heap.push(Piece { lo: mid, hi: worst.hi, value: v2, error: e2, key: normalized(&e2, &scale) });
     }
 }
 

@@ -107,6 +107,16 @@ pub struct FuzzyOptions {
     pub e_max: f64,
     /// Which error.
     pub response: ErrorKind,
+    /// Whether the left branch `e_left(α)` (the minima) is computed (default true). With
+    /// `false` only the maxima run: `e_alpha0`, `alpha_f` and `alpha_f_linear` are unchanged
+    /// (they depend on `e_right` alone), every `e_left` in the membership is reported as NaN, and
+    /// the cost falls to the certified or searched maxima (what α_f maps need).
+    #[serde(default = "default_left_branch")]
+    pub left_branch: bool,
+}
+
+fn default_left_branch() -> bool {
+    true
 }
 
 impl FuzzyOptions {
@@ -119,6 +129,7 @@ impl FuzzyOptions {
             seed: 0,
             e_max,
             response,
+            left_branch: true,
         }
     }
 
@@ -147,7 +158,8 @@ pub struct FuzzyResult {
     pub alpha_f: f64,
     /// The linear estimate of Eq. 17.
     pub alpha_f_linear: f64,
-    /// `[α, e_left, e_right]` for each level, α ascending.
+    /// `[α, e_left, e_right]` for each level, α ascending (`e_left` NaN when
+    /// [`FuzzyOptions::left_branch`] is false).
     pub membership: Vec<[f64; 3]>,
     /// Points evaluated by the α = 0 search of the maximum.
     pub evaluations: usize,
@@ -451,7 +463,7 @@ fn drive(
             Some(l) => (Some(l.max.x.as_slice()), l.min.as_ref().map(|m| m.x.as_slice())),
             None => (None, None),
         };
-        let l = solver.solve(&lo, &hi, pmax, pmin, true)?;
+        let l = solver.solve(&lo, &hi, pmax, pmin, opts.left_branch)?;
         total += l.max.evaluations + l.min.as_ref().map_or(0, |m| m.evaluations);
         results[k] = Some(l);
     }
@@ -471,8 +483,11 @@ fn drive(
             m.value = a.value;
         }
     }
-    let membership: Vec<[f64; 3]> =
-        levels.iter().zip(&results).map(|(&a, l)| [a, l.min.as_ref().map_or(0.0, |m| m.value), l.max.value]).collect();
+    let membership: Vec<[f64; 3]> = levels
+        .iter()
+        .zip(&results)
+        .map(|(&a, l)| [a, l.min.as_ref().map_or(f64::NAN, |m| m.value), l.max.value])
+        .collect();
     let e_alpha0 = results[0].max.value;
     let mut bisect_evals = 0;
     let mut seed_x: Vec<f64> = Vec::new();
@@ -561,5 +576,33 @@ pub fn fuzzy_serial_linear(model: &LinearModel, inputs: &Inputs, opts: &FuzzyOpt
             drive(&mut Certified { model, response, robust }, &numbers, &magnitude, opts)
         }
         _ => fuzzy_general(&f, &numbers, &magnitude, opts),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn right_branch_alone_matches_the_full_membership() {
+        // Reference: the full run (both branches) of the fuzzy paper's 3R arm with its clearances
+        // (§4); the certified maxima do not depend on the minima, so e_right, e_α0 and α_f must
+        // agree bit for bit, and every e_left must be NaN.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+        let s = crate::study::Study::load(&path).unwrap();
+        let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
+        let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+        let full = FuzzyOptions::new(1e-3, ErrorKind::Translation);
+        let right = FuzzyOptions { left_branch: false, ..full.clone() };
+        let a = fuzzy_serial_linear(&model, &s.inputs, &full).unwrap();
+        let b = fuzzy_serial_linear(&model, &s.inputs, &right).unwrap();
+        assert_eq!(a.optimizer, "certified");
+        assert_eq!((a.e_alpha0, a.alpha_f, a.alpha_f_linear), (b.e_alpha0, b.alpha_f, b.alpha_f_linear));
+        assert!(a.alpha_f > 0.0 && a.alpha_f < 1.0, "{}", a.alpha_f);
+        for (x, y) in a.membership.iter().zip(&b.membership) {
+            assert_eq!((x[0], x[2]), (y[0], y[2]));
+            assert!(x[1].is_finite() && y[1].is_nan());
+        }
+        assert!(b.evaluations_total < a.evaluations_total);
     }
 }

@@ -166,8 +166,16 @@ impl<'a> Problem<'a> {
                 "the study has no uncertain inputs: give [clearance], [joint_error] or [link_error] values that are not crisp",
             ));
         }
-        let marginals =
-            parameters.iter().map(|p| distribution_of(&p.value, &p.name, fuzzy_as)).collect::<Result<Vec<_>>>()?;
+        // Inputs that share a value share its distribution: a moment fit (Johnson SB near the
+        // lognormal line, max-entropy) runs once per distinct value.
+        let mut marginals: Vec<Distribution> = Vec::with_capacity(parameters.len());
+        for (k, p) in parameters.iter().enumerate() {
+            let d = match parameters[..k].iter().position(|q| q.value == p.value) {
+                Some(j) => marginals[j].clone(),
+                None => distribution_of(&p.value, &p.name, fuzzy_as)?,
+            };
+            marginals.push(d);
+        }
         Ok(Self { model, parameters, marginals, response, e_max })
     }
 

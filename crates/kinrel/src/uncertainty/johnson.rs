@@ -624,12 +624,48 @@ impl Johnson {
     /// (x(z) − mean)^k φ(z) over z (two passes, no raw-moment cancellation). The z range covers the
     /// maximum of the integrand of order 8 (at z ≈ 8/δ for SU and SL). NaN entries if a moment does
     /// not exist in double precision (SU/SL with very small δ).
+    ///
+    /// The moments of the shape `g((z − γ)/δ)` (ξ = 0, λ = 1) are computed once per (kind, γ, δ)
+    /// in the process and scaled by λ^k (central moments are location-free and scale as λ^k), so
+    /// inputs that share a distribution, at every pose of a path or map, pay the quadrature once.
     pub fn central_moments(&self) -> [f64; 9] {
+        type Key = (u8, u64, u64);
+        static CACHE: std::sync::LazyLock<std::sync::Mutex<std::collections::HashMap<Key, [f64; 9]>>> =
+            std::sync::LazyLock::new(Default::default);
+        let key: Key = (self.kind as u8, self.gamma.to_bits(), self.delta.to_bits());
+        let cached = CACHE.lock().ok().and_then(|c| c.get(&key).copied());
+        let shape = if let Some(m) = cached {
+            m
+        } else {
+            let m = self.shape_central_moments();
+            if let Ok(mut c) = CACHE.lock() {
+                if c.len() >= 4096 {
+                    c.clear();
+                }
+                c.insert(key, m);
+            }
+            m
+        };
+        let mut out = [0.0; 9];
+        let mut scale = 1.0;
+        for (o, m) in out.iter_mut().zip(shape) {
+            *o = m * scale;
+            scale *= self.lambda;
+        }
+        out[0] = 1.0;
+        out[1] = 0.0;
+        out
+    }
+
+    /// The central moments of the shape with ξ = 0, λ = 1 (SL: the increasing branch), by
+    /// quadrature (see [`Johnson::central_moments`]).
+    fn shape_central_moments(&self) -> [f64; 9] {
+        let shape = Self { xi: 0.0, lambda: 1.0, ..*self };
         let reach = match self.kind {
             JohnsonKind::SU | JohnsonKind::SL => 40.0 + 8.0 / self.delta + self.gamma.abs(),
             JohnsonKind::SB | JohnsonKind::Normal => 40.0 + self.gamma.abs(),
         };
-        match transform_moments::<9>(|z| self.x_of_z(z), -reach, reach) {
+        match transform_moments::<9>(|z| shape.x_of_z(z), -reach, reach) {
             Some((_, sd, m)) => {
                 let mut out = [0.0; 9];
                 for (k, o) in out.iter_mut().enumerate() {

@@ -1,0 +1,108 @@
+//! Benchmarks of the reliability methods at the papers' poses: Monte Carlo of the SOFM 6-DOF arm
+//! (exact model, 10⁶ samples, both cores), FORM and SOFM there, and their building blocks (the
+//! inputs' sampling, Johnson fits and central moments, the maximum-entropy fit); the fuzzy method
+//! on the 3R arm at [0.2, 0, 0] (certified e_α0 alone, the whole membership, the paper's DE,
+//! the α_f-only run of maps) and on the CPM at its reference pose.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kinrel::analysis::reliability::{At, Method, Settings, limit, model_at, parameters, resolve, run_method};
+use kinrel::propagation::ModelKind;
+use kinrel::reliability::fuzzy::OptimizerKind;
+use kinrel::reliability::mcs::chunk_rng;
+use kinrel::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
+use kinrel::study::Study;
+use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
+use kinrel::uncertainty::maxent::MaxEntropy;
+use nalgebra::Vector3;
+
+fn load(name: &str) -> Study {
+    Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).expect("example loads")
+}
+
+fn model(study: &Study, at: &At, kind: ModelKind) -> PointModel {
+    let pose = resolve(study, at).expect("pose resolves");
+    model_at(study, &pose, kind).expect("model builds")
+}
+
+fn run(method: Method, study: &Study, m: &PointModel, settings: &Settings) -> f64 {
+    let (response, e_max) = limit(study, None).expect("limit");
+    let (r, _) = run_method(method, study, m, response, e_max, settings, &|_, _| {}).expect("method runs");
+    r.pf.or(r.alpha_f).unwrap_or(f64::NAN)
+}
+
+fn sofm_arm(c: &mut Criterion) {
+    let s = load("sofm-6dof-arbitrary.toml");
+    let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
+    let at = At::Configuration(q);
+    let exact = model(&s, &at, ModelKind::Exact);
+    let mut settings = Settings::from_study(&s).expect("settings");
+    settings.mcs.samples = 1_000_000;
+    let mut g = c.benchmark_group("sofm-6dof");
+    g.sample_size(10);
+    g.bench_function("mcs exact 1e6 samples", |b| b.iter(|| run(Method::Mcs, &s, &exact, &settings)));
+    g.finish();
+    c.bench_function("sofm-6dof form", |b| b.iter(|| run(Method::Form, &s, &exact, &settings)));
+    c.bench_function("sofm-6dof sofm", |b| b.iter(|| run(Method::Sofm, &s, &exact, &settings)));
+
+    let (response, e_max) = limit(&s, None).expect("limit");
+    let p = Problem::new(&exact, parameters(&s), response, e_max, SampleFuzzyAs::Triangular).expect("problem");
+    let mut x = vec![0.0; p.dim()];
+    let mut rng = chunk_rng(1, 0);
+    c.bench_function("sofm-6dof sample 12 inputs", |b| {
+        b.iter(|| {
+            for (xi, m) in x.iter_mut().zip(&p.marginals) {
+                *xi = m.sample(&mut rng);
+            }
+            black_box(x[0])
+        });
+    });
+    c.bench_function("sofm-6dof sample and exact e_t", |b| {
+        b.iter(|| {
+            for (xi, m) in x.iter_mut().zip(&p.marginals) {
+                *xi = m.sample(&mut rng);
+            }
+            p.response_at(black_box(&x))
+        });
+    });
+    let sd = 0.5f64.to_radians();
+    c.bench_function("johnson fit + central moments (joint error)", |b| {
+        b.iter(|| {
+            Distribution::from_moments(0.0, black_box(sd), 0.45, 4.36, MomentFamily::Johnson)
+                .expect("fit")
+                .central_moments()
+        });
+    });
+    c.bench_function("max-entropy fit (skewness 0.5, kurtosis 3.5)", |b| {
+        b.iter(|| MaxEntropy::fit(0.0, 1.0, black_box(0.5), 3.5).map_or(f64::NAN, |m| m.cdf(-1.0)));
+    });
+}
+
+fn fuzzy(c: &mut Criterion) {
+    let s = load("fuzzy-3r.toml");
+    let at = At::Position(Vector3::new(0.2, 0.0, 0.0));
+    let lin = model(&s, &at, ModelKind::Linear);
+    let settings = Settings::from_study(&s).expect("settings");
+    c.bench_function("fuzzy-3r certified full membership", |b| b.iter(|| run(Method::Fuzzy, &s, &lin, &settings)));
+    let mut only0 = settings.clone();
+    only0.fuzzy.alpha_levels = vec![0.0];
+    c.bench_function("fuzzy-3r certified levels 0 and 1", |b| b.iter(|| run(Method::Fuzzy, &s, &lin, &only0)));
+    let mut paper = settings.clone();
+    paper.fuzzy.optimizer = OptimizerKind::DePaper;
+    paper.fuzzy.alpha_levels = vec![0.0];
+    c.bench_function("fuzzy-3r de-paper levels 0 and 1", |b| b.iter(|| run(Method::Fuzzy, &s, &lin, &paper)));
+
+    let cpm = load("fuzzy-cpm.toml");
+    let at = At::Position(Vector3::new(0.069, 0.089, 0.089));
+    let m = model(&cpm, &at, ModelKind::Linear);
+    let settings = Settings::from_study(&cpm).expect("settings");
+    let mut g = c.benchmark_group("fuzzy-cpm");
+    g.sample_size(10);
+    g.bench_function("default search full membership", |b| b.iter(|| run(Method::Fuzzy, &cpm, &m, &settings)));
+    g.finish();
+}
+
+criterion_group!(benches, sofm_arm, fuzzy);
+criterion_main!(benches);
