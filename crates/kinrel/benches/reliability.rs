@@ -89,6 +89,11 @@ fn fuzzy(c: &mut Criterion) {
     let mut only0 = settings.clone();
     only0.fuzzy.alpha_levels = vec![0.0];
     c.bench_function("fuzzy-3r certified levels 0 and 1", |b| b.iter(|| run(Method::Fuzzy, &s, &lin, &only0)));
+    let mut right = settings.clone();
+    right.fuzzy.left_branch = false;
+    c.bench_function("fuzzy-3r certified right branch only (alpha_f maps)", |b| {
+        b.iter(|| run(Method::Fuzzy, &s, &lin, &right));
+    });
     let mut paper = settings.clone();
     paper.fuzzy.optimizer = OptimizerKind::DePaper;
     paper.fuzzy.alpha_levels = vec![0.0];

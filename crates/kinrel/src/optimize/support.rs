@@ -203,11 +203,16 @@ pub struct CertifiedSettings {
     pub rel_tol: f64,
     /// The most directions evaluated.
     pub max_directions: usize,
+    /// A decision threshold (default none): stop as soon as whether `max ‖s‖ > threshold` is
+    /// certain, i.e. a realised value exceeds it or the global upper bound is at or below it
+    /// (then `converged` is false unless the tolerance was met as well). Bisections on the
+    /// crossing of a limit need only that answer.
+    pub threshold: Option<f64>,
 }
 
 impl Default for CertifiedSettings {
     fn default() -> Self {
-        Self { rel_tol: 1e-7, max_directions: 200_000 }
+        Self { rel_tol: 1e-7, max_directions: 200_000, threshold: None }
     }
 }
 
@@ -475,6 +480,13 @@ impl SupportSet {
         while let Some(t) = heap.pop() {
             if t.bound <= best_value + tol(best_value) {
                 top = t.bound;
+                break;
+            }
+            if let Some(th) = settings.threshold
+                && (best_value > th || t.bound.max(discarded) <= th)
+            {
+                converged = false;
+                heap.push(t);
                 break;
             }
             if evaluations >= settings.max_directions {

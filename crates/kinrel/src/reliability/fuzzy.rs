@@ -265,6 +265,7 @@ trait LevelSolver {
         prev_max: Option<&[f64]>,
         prev_min: Option<&[f64]>,
         need_min: bool,
+        threshold: Option<f64>,
     ) -> Result<Level>;
 }
 
@@ -343,6 +344,7 @@ impl LevelSolver for Robust<'_> {
         pmax: Option<&[f64]>,
         pmin: Option<&[f64]>,
         need_min: bool,
+        _: Option<f64>,
     ) -> Result<Level> {
         let max = self.extreme(lo, hi, Goal::Maximize, pmax)?;
         let min = if need_min { Some(self.extreme(lo, hi, Goal::Minimize, pmin)?) } else { None };
@@ -362,7 +364,15 @@ impl LevelSolver for Paper<'_> {
         "de-paper"
     }
 
-    fn solve(&mut self, lo: &[f64], hi: &[f64], _: Option<&[f64]>, _: Option<&[f64]>, need_min: bool) -> Result<Level> {
+    fn solve(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        _: Option<&[f64]>,
+        _: Option<&[f64]>,
+        need_min: bool,
+        _: Option<f64>,
+    ) -> Result<Level> {
         let settings = DeSettings::paper(lo.len());
         // The α = 0 maximum of a run with seed s uses exactly seed s (reproducible on its own).
         let seed = self.seed.wrapping_add(self.calls);
@@ -398,11 +408,12 @@ impl LevelSolver for Certified<'_> {
         _: Option<&[f64]>,
         pmin: Option<&[f64]>,
         need_min: bool,
+        threshold: Option<f64>,
     ) -> Result<Level> {
         let Some(set) = SupportSet::from_linear(self.model, self.response, lo, hi)? else {
             return Err(invalid("optimizer", "the linear model's parameters are not separable; no certificate"));
         };
-        let c = set.maximum_norm(&CertifiedSettings::default());
+        let c = set.maximum_norm(&CertifiedSettings { threshold, ..CertifiedSettings::default() });
         let value = self.response.of(&self.model.pose_error(&c.x));
         let max = Optimum { x: c.x, value, evaluations: c.evaluations + 1 };
         let upper_bound = Some(c.upper_bound.max(value));
@@ -463,7 +474,7 @@ fn drive(
             Some(l) => (Some(l.max.x.as_slice()), l.min.as_ref().map(|m| m.x.as_slice())),
             None => (None, None),
         };
-        let l = solver.solve(&lo, &hi, pmax, pmin, opts.left_branch)?;
+        let l = solver.solve(&lo, &hi, pmax, pmin, opts.left_branch, None)?;
         total += l.max.evaluations + l.min.as_ref().map_or(0, |m| m.evaluations);
         results[k] = Some(l);
     }
@@ -496,7 +507,8 @@ fn drive(
         // The upper end of the bracket's maximiser is feasible at every α below it.
         let k = levels.iter().position(|&l| l > alpha).unwrap_or(n - 1);
         let prev = if seed_x.is_empty() { results[k].max.x.clone() } else { seed_x.clone() };
-        let l = solver.solve(&lo, &hi, Some(&prev), None, false)?;
+        // Only `e_right(α) > e_max` matters here: the certified search stops once that is sure.
+        let l = solver.solve(&lo, &hi, Some(&prev), None, false, Some(opts.e_max))?;
         bisect_evals += l.max.evaluations;
         let v = l.max.value;
         if v <= opts.e_max {
@@ -604,5 +616,28 @@ mod tests {
             assert!(x[1].is_finite() && y[1].is_nan());
         }
         assert!(b.evaluations_total < a.evaluations_total);
+    }
+
+    #[test]
+    fn threshold_decision_agrees_with_the_full_certified_maximum() {
+        // Reference: the full branch and bound (rel_tol 1e-7) over the 3R arm's α = 0 box; a
+        // threshold 0.1 % below the maximum must be exceeded by a realised value, one 0.1 % above
+        // must be certified out by the upper bound, each with fewer directions.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+        let s = crate::study::Study::load(&path).unwrap();
+        let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
+        let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+        let (numbers, magnitude) = fuzzy_inputs(&s.inputs.parameters).unwrap();
+        let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();
+        let set = SupportSet::from_linear(&model, ErrorKind::Translation, &lo, &hi).unwrap().unwrap();
+        let full = set.maximum_norm(&CertifiedSettings::default());
+        assert!(full.converged);
+        let below = full.value * (1.0 - 1e-3);
+        let a = set.maximum_norm(&CertifiedSettings { threshold: Some(below), ..CertifiedSettings::default() });
+        assert!(a.value > below && a.evaluations < full.evaluations, "{a:?}");
+        let above = full.upper_bound * (1.0 + 1e-3);
+        let b = set.maximum_norm(&CertifiedSettings { threshold: Some(above), ..CertifiedSettings::default() });
+        assert!(b.upper_bound <= above && b.upper_bound >= full.value, "{b:?}");
+        assert!(b.evaluations < full.evaluations);
     }
 }
