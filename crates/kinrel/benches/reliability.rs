@@ -11,12 +11,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use kinrel::analysis::reliability::{At, Method, Settings, limit, model_at, parameters, resolve, run_method};
 use kinrel::propagation::ModelKind;
 use kinrel::reliability::fuzzy::OptimizerKind;
-use kinrel::reliability::mcs::chunk_rng;
+use kinrel::reliability::mcs::{self, CHUNK, chunk_rng};
 use kinrel::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
 use kinrel::study::Study;
 use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
 use kinrel::uncertainty::maxent::MaxEntropy;
 use nalgebra::Vector3;
+use rand_chacha::ChaCha8Rng;
 
 fn load(name: &str) -> Study {
     Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).expect("example loads")
@@ -65,6 +66,42 @@ fn sofm_arm(c: &mut Criterion) {
                 *xi = m.sample(&mut rng);
             }
             p.response_at(black_box(&x))
+        });
+    });
+    // The block form of the same simulation (what `methods::run_mcs` can use): each input drawn
+    // for the whole chunk with `sample_into`, then the model per sample.
+    let d = p.dim();
+    let opts = settings.mcs;
+    // Sub-blocks of 256 samples keep the columns (12 × 2 KiB) in the first-level cache.
+    let block = |rng: &mut ChaCha8Rng, st: &mut (Vec<f64>, Vec<f64>), out: &mut [f64]| {
+        let (cols, x) = st;
+        for part in out.chunks_mut(256) {
+            let n = part.len();
+            cols.resize(d * n, 0.0);
+            for (k, m) in p.marginals.iter().enumerate() {
+                m.sample_into(rng, &mut cols[k * n..(k + 1) * n]);
+            }
+            for (i, e) in part.iter_mut().enumerate() {
+                for (k, xk) in x.iter_mut().enumerate() {
+                    *xk = cols[k * n + i];
+                }
+                *e = p.response_at(x);
+            }
+        }
+    };
+    let mut g = c.benchmark_group("sofm-6dof");
+    g.sample_size(10);
+    g.bench_function("mcs exact 1e6 samples, block sampling", |b| {
+        b.iter(|| mcs::run_blocks(&opts, e_max, || (Vec::new(), vec![0.0; d]), block, &|_, _| {}).expect("runs").pf);
+    });
+    g.finish();
+    let mut cols = vec![0.0; d * CHUNK];
+    c.bench_function("sofm-6dof sample 12 inputs x 4096, block", |b| {
+        b.iter(|| {
+            for (k, m) in p.marginals.iter().enumerate() {
+                m.sample_into(&mut rng, &mut cols[k * CHUNK..(k + 1) * CHUNK]);
+            }
+            black_box(cols[0])
         });
     });
     let sd = 0.5f64.to_radians();

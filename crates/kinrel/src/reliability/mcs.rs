@@ -101,6 +101,32 @@ where
     I: Fn() -> S + Sync,
     F: Fn(&mut ChaCha8Rng, &mut S) -> f64 + Sync,
 {
+    let block = |rng: &mut ChaCha8Rng, state: &mut S, out: &mut [f64]| {
+        for e in out.iter_mut() {
+            *e = sample(rng, state);
+        }
+    };
+    run_blocks(opts, e_max, init, block, progress)
+}
+
+/// Runs a Monte Carlo simulation chunk by chunk: `block(rng, state, out)` draws `out.len()`
+/// (≤ [`CHUNK`]) samples from the chunk's stream and writes their responses to `out`, in
+/// sample order. This lets a caller draw each input for the whole block at once (one
+/// distribution dispatch per block, transforms in tight loops: see
+/// [`crate::uncertainty::distribution::Distribution::sample_into`]) and evaluate the model on the
+/// block. Same streams, counting, stopping rule and determinism as [`run`] (which is this with
+/// one sample at a time).
+pub fn run_blocks<S, I, F>(
+    opts: &McsOptions,
+    e_max: f64,
+    init: I,
+    block: F,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<McsResult>
+where
+    I: Fn() -> S + Sync,
+    F: Fn(&mut ChaCha8Rng, &mut S, &mut [f64]) + Sync,
+{
     if opts.samples == 0 {
         return Err(invalid("samples", "the number of Monte Carlo samples must be at least 1"));
     }
@@ -124,18 +150,16 @@ where
                 let mut rng = chunk_rng(opts.seed, k);
                 let mut state = init();
                 let (mut nf, mut bad) = (0u64, 0u64);
-                let mut kept = Vec::with_capacity(if opts.keep_samples { n as usize } else { 0 });
-                for _ in 0..n {
-                    let e = sample(&mut rng, &mut state);
+                let mut out = vec![0.0; n as usize];
+                block(&mut rng, &mut state, &mut out);
+                for &e in &out {
                     if e > e_max {
                         nf += 1;
                     } else if e.is_nan() {
                         bad += 1;
                     }
-                    if opts.keep_samples {
-                        kept.push(e);
-                    }
                 }
+                let kept = if opts.keep_samples { out } else { Vec::new() };
                 (n, nf, bad, kept)
             })
             .collect();
@@ -240,5 +264,21 @@ mod tests {
         assert!(run(&opts, 1.0, || (), |_, ()| f64::NAN, &|_, _| {}).is_err());
         let opts = McsOptions { samples: 0, ..McsOptions::default() };
         assert!(run(&opts, 1.0, || (), |_, ()| 0.0, &|_, _| {}).is_err());
+    }
+
+    #[test]
+    fn blocks_give_the_bits_of_single_samples() {
+        // Reference: `run` on the same streams; a block sampler that draws the same numbers in the
+        // same order must give an identical result (counts, running estimates, kept values).
+        let opts = McsOptions { samples: 20_001, seed: 9, target_cov: None, keep_samples: true };
+        let a = run(&opts, 0.7, || (), |rng, ()| rng.random::<f64>(), &|_, _| {}).unwrap();
+        let block = |rng: &mut ChaCha8Rng, (): &mut (), out: &mut [f64]| {
+            for e in out.iter_mut() {
+                *e = rng.random::<f64>();
+            }
+        };
+        let b = run_blocks(&opts, 0.7, || (), block, &|_, _| {}).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(b.values.as_ref().map(Vec::len), Some(20_001));
     }
 }

@@ -821,6 +821,37 @@ impl Distribution {
         }
     }
 
+    /// Fills `out` with independent draws, in order: the same draws as calling
+    /// [`Distribution::sample`] `out.len()` times, except that the normal and Johnson kinds first
+    /// fill the block with ziggurat normals and then transform it in one tight loop (affine map;
+    /// Johnson's translation, SU's sinh from one exponential as in [`Johnson::x_of_z_fast`]), so
+    /// the dispatch on the kind happens once per block. Deterministic given the generator's state.
+    ///
+    /// [`Johnson::x_of_z_fast`]: crate::uncertainty::johnson::Johnson::x_of_z_fast
+    pub fn sample_into<R: rand::Rng + ?Sized>(&self, rng: &mut R, out: &mut [f64]) {
+        match *self {
+            Self::Normal { mean, std } => {
+                for v in out.iter_mut() {
+                    *v = standard_normal(rng);
+                }
+                for v in out.iter_mut() {
+                    *v = mean + std * *v;
+                }
+            }
+            Self::Johnson(ref j) => {
+                for v in out.iter_mut() {
+                    *v = standard_normal(rng);
+                }
+                j.transform_fast(out);
+            }
+            _ => {
+                for v in out.iter_mut() {
+                    *v = self.sample(rng);
+                }
+            }
+        }
+    }
+
     /// x(u) = F⁻¹(Φ(u)), the inverse marginal (Rosenblatt) transform; tail-accurate on both
     /// sides (through 1 − Φ(u) and the upper quantile for u > 0). Exact affine map for the
     /// normal, the translation x(z) for Johnson.
@@ -862,6 +893,34 @@ impl Distribution {
                 let f = self.pdf(x);
                 if f > 0.0 { norm_pdf(u) / f } else { f64::INFINITY }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn block_sampling_gives_the_draws_of_single_samples() {
+        // Reference: `sample` called once per value on an identically seeded stream; the block
+        // form must reproduce every draw bit for bit (normal, Johnson SU and SB, triangular).
+        let dists = [
+            Distribution::normal(0.1, 0.3).unwrap(),
+            Distribution::from_moments(0.0, 0.5, 0.45, 4.36, MomentFamily::Johnson).unwrap(),
+            Distribution::from_moments(1.0, 0.2, 0.3, 2.6, MomentFamily::Johnson).unwrap(),
+            Distribution::triangular(0.0, 0.05, 0.1).unwrap(),
+        ];
+        assert_eq!(dists[1].name(), "johnson-su");
+        assert_eq!(dists[2].name(), "johnson-sb");
+        for d in &dists {
+            let mut a = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+            let mut b = a.clone();
+            let single: Vec<f64> = (0..1000).map(|_| d.sample(&mut a)).collect();
+            let mut block = vec![0.0; 1000];
+            d.sample_into(&mut b, &mut block);
+            assert_eq!(single, block, "{}", d.name());
         }
     }
 }

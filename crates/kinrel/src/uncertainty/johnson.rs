@@ -538,6 +538,22 @@ impl Johnson {
         }
     }
 
+    /// [`Johnson::x_of_z_fast`] applied in place to a block of standard normal values (the
+    /// kind is matched once; SU's loop is one exponential and one division per value).
+    pub fn transform_fast(&self, z: &mut [f64]) {
+        if self.kind == JohnsonKind::SU {
+            let (g, d, xi, half) = (self.gamma, self.delta, self.xi, self.lambda * 0.5);
+            for v in z.iter_mut() {
+                let e = ((*v - g) / d).exp();
+                *v = xi + half * (e - 1.0 / e);
+            }
+        } else {
+            for v in z.iter_mut() {
+                *v = self.x_of_z(*v);
+            }
+        }
+    }
+
     /// dx/dz at z, in closed form (derivative of the translation formulas), > 0.
     #[inline]
     pub fn dx_dz(&self, z: f64) -> f64 {
