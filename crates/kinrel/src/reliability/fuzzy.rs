@@ -5,8 +5,9 @@
 //! `[e_left(α), e_right(α)] = [min e(x), max e(x)]` over that box (Eqs. 13–15, 18). The failure
 //! possibility is reported two ways (CONVENTIONS, "Fuzzy numbers and the failure possibility"):
 //! - `alpha_f_linear` by Eq. 17: `(e_α0 − e_max)/e_α0` if `e_α0 > e_max`, else 0;
-//! - `alpha_f`, the exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16), by bisection on α to
-//!   1e-6 (`e_right` is non-increasing because the cuts are nested).
+//! - `alpha_f`, the exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16), to a bracket of 1e-6
+//!   in α by safeguarded false position ([`alpha_f_crossing`]; `e_right` is non-increasing
+//!   because the cuts are nested).
 //!
 //! Optimisers ([`OptimizerKind`]): `auto` (default) certifies the maximum where the structure
 //! allows it (the linear serial model: [`crate::optimize::support`]) and otherwise runs the
@@ -183,9 +184,12 @@ pub fn alpha_f_linear(e_alpha0: f64, e_max: f64) -> f64 {
 }
 
 /// The exact crossing `sup{α : e_right(α) > e_max}` of a non-increasing `e_right`, given its
-/// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), by
-/// bisection to `1e-6` in α between the bracketing levels: 0 when `e_right(0) ≤ e_max`, 1 when
-/// `e_right(1) > e_max`. `e_right` is called at the bisection points.
+/// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), to a
+/// bracket of `1e-6` in α between the bracketing levels (the midpoint is returned): 0 when
+/// `e_right(0) ≤ e_max`, 1 when `e_right(1) > e_max`. The bracket shrinks by the Illinois
+/// variant of false position (Dowell & Jarratt 1971), every point at least 0.45·10⁻⁶ from the
+/// bracket's ends, then by bisection after 12 steps; `e_right` is called at those points (about
+/// 5 instead of bisection's 17 for a smooth `e_right`).
 pub fn alpha_f_crossing(
     membership: &[[f64; 3]],
     e_max: f64,
@@ -203,14 +207,40 @@ pub fn alpha_f_crossing(
     if last[2] > e_max {
         return Ok(1.0);
     }
+    const TOL: f64 = 1e-6;
     let k = membership.iter().rposition(|m| m[2] > e_max).unwrap_or(0);
     let (mut lo, mut hi) = (membership[k][0], membership[k + 1][0]);
-    while hi - lo > 1e-6 {
-        let mid = 0.5 * (lo + hi);
-        if e_right(mid)? > e_max {
-            lo = mid;
+    // g(α) = e_right(α) − e_max: g(lo) > 0 ≥ g(hi).
+    let (mut g_lo, mut g_hi) = (membership[k][2] - e_max, membership[k + 1][2] - e_max);
+    let mut last_side = 0i8;
+    let mut steps = 0;
+    while hi - lo > TOL {
+        let w = hi - lo;
+        // Illinois false position (Dowell & Jarratt 1971) for the first steps, then bisection;
+        // every point keeps 0.45·TOL from the ends, so an accurate estimate closes the bracket
+        // with the next point.
+        let mut m = if steps < 12 { hi - g_hi * w / (g_hi - g_lo) } else { 0.5 * (lo + hi) };
+        if !m.is_finite() {
+            m = 0.5 * (lo + hi);
+        }
+        let margin = (0.45 * TOL).min(0.5 * w);
+        m = m.clamp(lo + margin, hi - margin);
+        steps += 1;
+        let g = e_right(m)? - e_max;
+        if g > 0.0 {
+            lo = m;
+            g_lo = g;
+            if last_side == 1 {
+                g_hi *= 0.5;
+            }
+            last_side = 1;
         } else {
-            hi = mid;
+            hi = m;
+            g_hi = g;
+            if last_side == -1 {
+                g_lo *= 0.5;
+            }
+            last_side = -1;
         }
     }
     Ok(0.5 * (lo + hi))
