@@ -183,6 +183,9 @@ pub fn alpha_f_linear(e_alpha0: f64, e_max: f64) -> f64 {
     if e_alpha0 > e_max { (e_alpha0 - e_max) / e_alpha0 } else { 0.0 }
 }
 
+/// The bracket width in α at which [`alpha_f_crossing`] stops.
+const TOL: f64 = 1e-6;
+
 /// The exact crossing `sup{α : e_right(α) > e_max}` of a non-increasing `e_right`, given its
 /// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), to a
 /// bracket of `1e-6` in α between the bracketing levels (the midpoint is returned): 0 when
@@ -207,7 +210,6 @@ pub fn alpha_f_crossing(
     if last[2] > e_max {
         return Ok(1.0);
     }
-    const TOL: f64 = 1e-6;
     let k = membership.iter().rposition(|m| m[2] > e_max).unwrap_or(0);
     let (mut lo, mut hi) = (membership[k][0], membership[k + 1][0]);
     // g(α) = e_right(α) − e_max: g(lo) > 0 ≥ g(hi).
