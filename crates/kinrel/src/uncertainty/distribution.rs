@@ -824,8 +824,9 @@ impl Distribution {
     /// Fills `out` with independent draws, in order: the same draws as calling
     /// [`Distribution::sample`] `out.len()` times, except that the normal and Johnson kinds first
     /// fill the block with ziggurat normals and then transform it in one tight loop (affine map;
-    /// Johnson's translation, SU's sinh from one exponential as in [`Johnson::x_of_z_fast`]), so
-    /// the dispatch on the kind happens once per block. Deterministic given the generator's state.
+    /// Johnson's translation, SU's sinh from one exponential as in [`Johnson::x_of_z_fast`]), and
+    /// the uniform and triangular kinds run their inverse cdf in a loop, so the dispatch on the
+    /// kind happens once per block. Deterministic given the generator's state.
     ///
     /// [`Johnson::x_of_z_fast`]: crate::uncertainty::johnson::Johnson::x_of_z_fast
     pub fn sample_into<R: rand::Rng + ?Sized>(&self, rng: &mut R, out: &mut [f64]) {
@@ -843,6 +844,22 @@ impl Distribution {
                     *v = standard_normal(rng);
                 }
                 j.transform_fast(out);
+            }
+            Self::Uniform { lo, hi } => {
+                for v in out.iter_mut() {
+                    *v = lo + (hi - lo) * unit_f64(rng);
+                }
+            }
+            Self::Triangular { lo, mode, hi } => {
+                let fc = (mode - lo) / (hi - lo);
+                for v in out.iter_mut() {
+                    let u = unit_f64(rng);
+                    *v = if u < fc {
+                        lo + (u * (hi - lo) * (mode - lo)).sqrt()
+                    } else {
+                        hi - ((1.0 - u) * (hi - lo) * (hi - mode)).sqrt()
+                    };
+                }
             }
             _ => {
                 for v in out.iter_mut() {
@@ -905,12 +922,15 @@ mod tests {
     #[test]
     fn block_sampling_gives_the_draws_of_single_samples() {
         // Reference: `sample` called once per value on an identically seeded stream; the block
-        // form must reproduce every draw bit for bit (normal, Johnson SU and SB, triangular).
+        // form must reproduce every draw bit for bit (normal, Johnson SU and SB, triangular, uniform,
+        // trapezoidal).
         let dists = [
             Distribution::normal(0.1, 0.3).unwrap(),
             Distribution::from_moments(0.0, 0.5, 0.45, 4.36, MomentFamily::Johnson).unwrap(),
             Distribution::from_moments(1.0, 0.2, 0.3, 2.6, MomentFamily::Johnson).unwrap(),
             Distribution::triangular(0.0, 0.05, 0.1).unwrap(),
+            Distribution::uniform(-1.0, 2.5).unwrap(),
+            Distribution::trapezoidal(0.0, 1.0, 2.0, 4.0).unwrap(),
         ];
         assert_eq!(dists[1].name(), "johnson-su");
         assert_eq!(dists[2].name(), "johnson-sb");
