@@ -5,8 +5,9 @@
 //! `[e_left(α), e_right(α)] = [min e(x), max e(x)]` over that box (Eqs. 13–15, 18). The failure
 //! possibility is reported two ways (CONVENTIONS, "Fuzzy numbers and the failure possibility"):
 //! - `alpha_f_linear` by Eq. 17: `(e_α0 − e_max)/e_α0` if `e_α0 > e_max`, else 0;
-//! - `alpha_f`, the exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16), by bisection on α to
-//!   1e-6 (`e_right` is non-increasing because the cuts are nested).
+//! - `alpha_f`, the exact crossing `sup{α : e_right(α) > e_max}` (Eq. 16), to a bracket of 1e-6
+//!   in α by safeguarded false position ([`alpha_f_crossing`]; `e_right` is non-increasing
+//!   because the cuts are nested).
 //!
 //! Optimisers ([`OptimizerKind`]): `auto` (default) certifies the maximum where the structure
 //! allows it (the linear serial model: [`crate::optimize::support`]) and otherwise runs the
@@ -107,6 +108,16 @@ pub struct FuzzyOptions {
     pub e_max: f64,
     /// Which error.
     pub response: ErrorKind,
+    /// Whether the left branch `e_left(α)` (the minima) is computed (default true). With
+    /// `false` only the maxima run: `e_alpha0`, `alpha_f` and `alpha_f_linear` are unchanged
+    /// (they depend on `e_right` alone), every `e_left` in the membership is reported as NaN, and
+    /// the cost falls to the certified or searched maxima (what α_f maps need).
+    #[serde(default = "default_left_branch")]
+    pub left_branch: bool,
+}
+
+fn default_left_branch() -> bool {
+    true
 }
 
 impl FuzzyOptions {
@@ -119,6 +130,7 @@ impl FuzzyOptions {
             seed: 0,
             e_max,
             response,
+            left_branch: true,
         }
     }
 
@@ -147,7 +159,8 @@ pub struct FuzzyResult {
     pub alpha_f: f64,
     /// The linear estimate of Eq. 17.
     pub alpha_f_linear: f64,
-    /// `[α, e_left, e_right]` for each level, α ascending.
+    /// `[α, e_left, e_right]` for each level, α ascending (`e_left` NaN when
+    /// [`FuzzyOptions::left_branch`] is false).
     pub membership: Vec<[f64; 3]>,
     /// Points evaluated by the α = 0 search of the maximum.
     pub evaluations: usize,
@@ -170,10 +183,16 @@ pub fn alpha_f_linear(e_alpha0: f64, e_max: f64) -> f64 {
     if e_alpha0 > e_max { (e_alpha0 - e_max) / e_alpha0 } else { 0.0 }
 }
 
+/// The bracket width in α at which [`alpha_f_crossing`] stops.
+const TOL: f64 = 1e-6;
+
 /// The exact crossing `sup{α : e_right(α) > e_max}` of a non-increasing `e_right`, given its
-/// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), by
-/// bisection to `1e-6` in α between the bracketing levels: 0 when `e_right(0) ≤ e_max`, 1 when
-/// `e_right(1) > e_max`. `e_right` is called at the bisection points.
+/// values at sorted levels `membership` (`[α, e_left, e_right]`, including α = 0 and 1), to a
+/// bracket of `1e-6` in α between the bracketing levels (the midpoint is returned): 0 when
+/// `e_right(0) ≤ e_max`, 1 when `e_right(1) > e_max`. The bracket shrinks by the Illinois
+/// variant of false position (Dowell & Jarratt 1971), every point at least 0.45·10⁻⁶ from the
+/// bracket's ends, then by bisection after 12 steps; `e_right` is called at those points (about
+/// 5 instead of bisection's 17 for a smooth `e_right`).
 pub fn alpha_f_crossing(
     membership: &[[f64; 3]],
     e_max: f64,
@@ -193,12 +212,37 @@ pub fn alpha_f_crossing(
     }
     let k = membership.iter().rposition(|m| m[2] > e_max).unwrap_or(0);
     let (mut lo, mut hi) = (membership[k][0], membership[k + 1][0]);
-    while hi - lo > 1e-6 {
-        let mid = 0.5 * (lo + hi);
-        if e_right(mid)? > e_max {
-            lo = mid;
+    // g(α) = e_right(α) − e_max: g(lo) > 0 ≥ g(hi).
+    let (mut g_lo, mut g_hi) = (membership[k][2] - e_max, membership[k + 1][2] - e_max);
+    let mut last_side = 0i8;
+    let mut steps = 0;
+    while hi - lo > TOL {
+        let w = hi - lo;
+        // Illinois false position (Dowell & Jarratt 1971) for the first steps, then bisection;
+        // every point keeps 0.45·TOL from the ends, so an accurate estimate closes the bracket
+        // with the next point.
+        let mut m = if steps < 12 { hi - g_hi * w / (g_hi - g_lo) } else { 0.5 * (lo + hi) };
+        if !m.is_finite() {
+            m = 0.5 * (lo + hi);
+        }
+        let margin = (0.45 * TOL).min(0.5 * w);
+        m = m.clamp(lo + margin, hi - margin);
+        steps += 1;
+        let g = e_right(m)? - e_max;
+        if g > 0.0 {
+            lo = m;
+            g_lo = g;
+            if last_side == 1 {
+                g_hi *= 0.5;
+            }
+            last_side = 1;
         } else {
-            hi = mid;
+            hi = m;
+            g_hi = g;
+            if last_side == -1 {
+                g_lo *= 0.5;
+            }
+            last_side = -1;
         }
     }
     Ok(0.5 * (lo + hi))
@@ -253,6 +297,7 @@ trait LevelSolver {
         prev_max: Option<&[f64]>,
         prev_min: Option<&[f64]>,
         need_min: bool,
+        threshold: Option<f64>,
     ) -> Result<Level>;
 }
 
@@ -331,6 +376,7 @@ impl LevelSolver for Robust<'_> {
         pmax: Option<&[f64]>,
         pmin: Option<&[f64]>,
         need_min: bool,
+        _: Option<f64>,
     ) -> Result<Level> {
         let max = self.extreme(lo, hi, Goal::Maximize, pmax)?;
         let min = if need_min { Some(self.extreme(lo, hi, Goal::Minimize, pmin)?) } else { None };
@@ -350,7 +396,15 @@ impl LevelSolver for Paper<'_> {
         "de-paper"
     }
 
-    fn solve(&mut self, lo: &[f64], hi: &[f64], _: Option<&[f64]>, _: Option<&[f64]>, need_min: bool) -> Result<Level> {
+    fn solve(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        _: Option<&[f64]>,
+        _: Option<&[f64]>,
+        need_min: bool,
+        _: Option<f64>,
+    ) -> Result<Level> {
         let settings = DeSettings::paper(lo.len());
         // The α = 0 maximum of a run with seed s uses exactly seed s (reproducible on its own).
         let seed = self.seed.wrapping_add(self.calls);
@@ -386,11 +440,12 @@ impl LevelSolver for Certified<'_> {
         _: Option<&[f64]>,
         pmin: Option<&[f64]>,
         need_min: bool,
+        threshold: Option<f64>,
     ) -> Result<Level> {
         let Some(set) = SupportSet::from_linear(self.model, self.response, lo, hi)? else {
             return Err(invalid("optimizer", "the linear model's parameters are not separable; no certificate"));
         };
-        let c = set.maximum_norm(&CertifiedSettings::default());
+        let c = set.maximum_norm(&CertifiedSettings { threshold, ..CertifiedSettings::default() });
         let value = self.response.of(&self.model.pose_error(&c.x));
         let max = Optimum { x: c.x, value, evaluations: c.evaluations + 1 };
         let upper_bound = Some(c.upper_bound.max(value));
@@ -451,7 +506,7 @@ fn drive(
             Some(l) => (Some(l.max.x.as_slice()), l.min.as_ref().map(|m| m.x.as_slice())),
             None => (None, None),
         };
-        let l = solver.solve(&lo, &hi, pmax, pmin, true)?;
+        let l = solver.solve(&lo, &hi, pmax, pmin, opts.left_branch, None)?;
         total += l.max.evaluations + l.min.as_ref().map_or(0, |m| m.evaluations);
         results[k] = Some(l);
     }
@@ -471,8 +526,11 @@ fn drive(
             m.value = a.value;
         }
     }
-    let membership: Vec<[f64; 3]> =
-        levels.iter().zip(&results).map(|(&a, l)| [a, l.min.as_ref().map_or(0.0, |m| m.value), l.max.value]).collect();
+    let membership: Vec<[f64; 3]> = levels
+        .iter()
+        .zip(&results)
+        .map(|(&a, l)| [a, l.min.as_ref().map_or(f64::NAN, |m| m.value), l.max.value])
+        .collect();
     let e_alpha0 = results[0].max.value;
     let mut bisect_evals = 0;
     let mut seed_x: Vec<f64> = Vec::new();
@@ -481,7 +539,8 @@ fn drive(
         // The upper end of the bracket's maximiser is feasible at every α below it.
         let k = levels.iter().position(|&l| l > alpha).unwrap_or(n - 1);
         let prev = if seed_x.is_empty() { results[k].max.x.clone() } else { seed_x.clone() };
-        let l = solver.solve(&lo, &hi, Some(&prev), None, false)?;
+        // Only `e_right(α) > e_max` matters here: the certified search stops once that is sure.
+        let l = solver.solve(&lo, &hi, Some(&prev), None, false, Some(opts.e_max))?;
         bisect_evals += l.max.evaluations;
         let v = l.max.value;
         if v <= opts.e_max {
@@ -561,5 +620,56 @@ pub fn fuzzy_serial_linear(model: &LinearModel, inputs: &Inputs, opts: &FuzzyOpt
             drive(&mut Certified { model, response, robust }, &numbers, &magnitude, opts)
         }
         _ => fuzzy_general(&f, &numbers, &magnitude, opts),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn right_branch_alone_matches_the_full_membership() {
+        // Reference: the full run (both branches) of the fuzzy paper's 3R arm with its clearances
+        // (§4); the certified maxima do not depend on the minima, so e_right, e_α0 and α_f must
+        // agree bit for bit, and every e_left must be NaN.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+        let s = crate::study::Study::load(&path).unwrap();
+        let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
+        let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+        let full = FuzzyOptions::new(1e-3, ErrorKind::Translation);
+        let right = FuzzyOptions { left_branch: false, ..full.clone() };
+        let a = fuzzy_serial_linear(&model, &s.inputs, &full).unwrap();
+        let b = fuzzy_serial_linear(&model, &s.inputs, &right).unwrap();
+        assert_eq!(a.optimizer, "certified");
+        assert_eq!((a.e_alpha0, a.alpha_f, a.alpha_f_linear), (b.e_alpha0, b.alpha_f, b.alpha_f_linear));
+        assert!(a.alpha_f > 0.0 && a.alpha_f < 1.0, "{}", a.alpha_f);
+        for (x, y) in a.membership.iter().zip(&b.membership) {
+            assert_eq!((x[0], x[2]), (y[0], y[2]));
+            assert!(x[1].is_finite() && y[1].is_nan());
+        }
+        assert!(b.evaluations_total < a.evaluations_total);
+    }
+
+    #[test]
+    fn threshold_decision_agrees_with_the_full_certified_maximum() {
+        // Reference: the full branch and bound (rel_tol 1e-7) over the 3R arm's α = 0 box; a
+        // threshold 0.1 % below the maximum must be exceeded by a realised value, one 0.1 % above
+        // must be certified out by the upper bound, each with fewer directions.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+        let s = crate::study::Study::load(&path).unwrap();
+        let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
+        let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+        let (numbers, magnitude) = fuzzy_inputs(&s.inputs.parameters).unwrap();
+        let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();
+        let set = SupportSet::from_linear(&model, ErrorKind::Translation, &lo, &hi).unwrap().unwrap();
+        let full = set.maximum_norm(&CertifiedSettings::default());
+        assert!(full.converged);
+        let below = full.value * (1.0 - 1e-3);
+        let a = set.maximum_norm(&CertifiedSettings { threshold: Some(below), ..CertifiedSettings::default() });
+        assert!(a.value > below && a.evaluations < full.evaluations, "{a:?}");
+        let above = full.upper_bound * (1.0 + 1e-3);
+        let b = set.maximum_norm(&CertifiedSettings { threshold: Some(above), ..CertifiedSettings::default() });
+        assert!(b.upper_bound <= above && b.upper_bound >= full.value, "{b:?}");
+        assert!(b.evaluations < full.evaluations);
     }
 }
