@@ -332,6 +332,8 @@ pub fn metrics_at(
                 let mut s = settings.clone();
                 s.mcs.seed = node_seed(settings.mcs.seed, k);
                 s.fuzzy.seed = node_seed(settings.fuzzy.seed, k);
+                // A map shows α_f and e_α0: the right branch alone decides them.
+                s.fuzzy.left_branch = false;
                 let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
                 let r = analyze_pose(study, pose.clone(), &[method], &s, &|_, _| {})?;
                 let mut res = r.results[0].clone();

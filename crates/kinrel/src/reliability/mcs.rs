@@ -145,23 +145,27 @@ where
         let end = (next + WAVE as u64).min(chunks);
         let wave: Vec<(u64, u64, u64, Vec<f64>)> = (next..end)
             .into_par_iter()
-            .map(|k| {
-                let n = (total - k * CHUNK as u64).min(CHUNK as u64);
-                let mut rng = chunk_rng(opts.seed, k);
-                let mut state = init();
-                let (mut nf, mut bad) = (0u64, 0u64);
-                let mut out = vec![0.0; n as usize];
-                block(&mut rng, &mut state, &mut out);
-                for &e in &out {
-                    if e > e_max {
-                        nf += 1;
-                    } else if e.is_nan() {
-                        bad += 1;
+            // Scratch (the caller's state and the response buffer) is made once per worker and
+            // reused across its chunks: it carries no randomness, so results stay the same bits.
+            .map_init(
+                || (init(), vec![0.0; CHUNK]),
+                |(state, buf), k| {
+                    let n = (total - k * CHUNK as u64).min(CHUNK as u64);
+                    let mut rng = chunk_rng(opts.seed, k);
+                    let (mut nf, mut bad) = (0u64, 0u64);
+                    let out = &mut buf[..n as usize];
+                    block(&mut rng, state, out);
+                    for &e in out.iter() {
+                        if e > e_max {
+                            nf += 1;
+                        } else if e.is_nan() {
+                            bad += 1;
+                        }
                     }
-                }
-                let kept = if opts.keep_samples { out } else { Vec::new() };
-                (n, nf, bad, kept)
-            })
+                    let kept = if opts.keep_samples { out.to_vec() } else { Vec::new() };
+                    (n, nf, bad, kept)
+                },
+            )
             .collect();
         for (n, nf, bad, kept) in wave {
             done += n;
