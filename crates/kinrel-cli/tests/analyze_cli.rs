@@ -247,6 +247,17 @@ fn cusp_methods_refuse_at_a_zero_error_mean() {
     }
 }
 
+// The paper's Eqs. 14–17 on the 3R at [0.2, 0, 0] give kurtosis 0.80 < 1 + skewness² = 1.18:
+// no distribution has such moments, so sofm-paper refuses instead of fitting something.
+#[test]
+fn sofm_paper_refuses_impossible_moments() {
+    let s = example("fuzzy-3r.toml");
+    fails_with(
+        &["analyze", s.to_str().unwrap(), "--position", "0.2,0,0", "--method", "sofm-paper"],
+        &["sofm-paper", "1 + skewness²", "Eqs. 14–17"],
+    );
+}
+
 #[test]
 fn path_point_out_of_reach_is_named() {
     let f = data("path-unreachable.toml");

@@ -519,6 +519,22 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         });
     }
     let std = q.variance.sqrt();
+    if q.kurtosis < 1.0 + q.skewness * q.skewness {
+        return Err(Error::NotApplicable {
+            method: method.into(),
+            message: format!(
+                "the moments of the performance function (skewness {:.4}, kurtosis {:.4}) have kurtosis below \
+                 1 + skewness², which no distribution has{}",
+                q.skewness,
+                q.kurtosis,
+                if paper {
+                    ": the paper's Eqs. 14–17 drop terms of the moments; use sofm (exact moments)"
+                } else {
+                    ""
+                }
+            ),
+        });
+    }
     let mut notes = Vec::new();
     let (pf, lambdas, density, pdf): (f64, Option<[f64; 5]>, String, Pdf) =
         match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
