@@ -131,6 +131,11 @@ fn fuzzy(c: &mut Criterion) {
     c.bench_function("fuzzy-3r certified right branch only (alpha_f maps)", |b| {
         b.iter(|| run(Method::Fuzzy, &s, &lin, &right));
     });
+    let mut map = right.clone();
+    map.fuzzy.alpha_levels = vec![0.0];
+    c.bench_function("fuzzy-3r certified right branch, levels 0 and 1 (alpha_f maps)", |b| {
+        b.iter(|| run(Method::Fuzzy, &s, &lin, &map));
+    });
     let mut paper = settings.clone();
     paper.fuzzy.optimizer = OptimizerKind::DePaper;
     paper.fuzzy.alpha_levels = vec![0.0];

@@ -648,6 +648,13 @@ mod tests {
             assert!(x[1].is_finite() && y[1].is_nan());
         }
         assert!(b.evaluations_total < a.evaluations_total);
+        // Levels 0 and 1 alone bracket the same crossing (e_right is non-increasing): α_f to the
+        // crossing's 1e-6 bracket.
+        let ends = FuzzyOptions { alpha_levels: vec![], ..right };
+        let c = fuzzy_serial_linear(&model, &s.inputs, &ends).unwrap();
+        assert_eq!(c.membership.len(), 2);
+        assert_eq!(c.e_alpha0, a.e_alpha0);
+        assert!((c.alpha_f - a.alpha_f).abs() <= 1e-6, "{} vs {}", c.alpha_f, a.alpha_f);
     }
 
     #[test]
