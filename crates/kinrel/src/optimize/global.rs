@@ -11,7 +11,8 @@
 //!
 //! Stopping rule: after at least `min_restarts` restarts, stop as soon as two restarts' polished
 //! values agree with the best value to `agree` (relative), or when `max_restarts` restarts or
-//! `max_evaluations` points are spent. The result says which rule ended the search. The search
+//! `max_evaluations` points are spent; with a `target` (a value known to be optimal, e.g. a
+//! certified bound), as soon as a restart reaches it. The result says which rule ended the search. The search
 //! is a heuristic: it gives no bound.
 
 use rand::SeedableRng;
@@ -44,6 +45,10 @@ pub struct RobustSettings {
     pub max_evaluations: usize,
     /// The polish.
     pub polish: CompassSettings,
+    /// A value known to be optimal if reached (default none): stop after the first restart
+    /// whose best value reaches it (minimum ≤ target, maximum ≥ target), e.g. a certified lower
+    /// bound of a minimum with its tolerance.
+    pub target: Option<f64>,
 }
 
 impl Default for RobustSettings {
@@ -58,6 +63,7 @@ impl Default for RobustSettings {
             agree: 1e-9,
             max_evaluations: 200_000,
             polish: CompassSettings::default(),
+            target: None,
         }
     }
 }
@@ -72,6 +78,8 @@ pub enum Stop {
     Restarts,
     /// The evaluation budget was spent.
     Budget,
+    /// A restart reached the target value.
+    Target,
 }
 
 /// The result of a robust search.
@@ -147,6 +155,11 @@ pub fn robust_search(
             best = Some(Optimum { x: p.x, value: p.value, evaluations: 0 });
         }
         let b = best.as_ref().map_or(0.0, |b| b.value);
+        if let Some(t) = settings.target
+            && goal.internal(b) <= goal.internal(t)
+        {
+            break Stop::Target;
+        }
         let agreeing =
             finals.iter().filter(|&&v| (v - b).abs() <= settings.agree * b.abs().max(f64::MIN_POSITIVE)).count();
         if restarts >= settings.min_restarts && agreeing >= 2 {
@@ -162,4 +175,24 @@ pub fn robust_search(
     let mut optimum = best.unwrap_or(Optimum { x: lo.to_vec(), value: f64::NAN, evaluations: 0 });
     optimum.evaluations = evaluations;
     Ok(RobustOptimum { optimum, restarts, stop })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reached_target_ends_the_search() {
+        // Reference: the sphere Σ x² has its minimum 0 at the origin (inside the box); with the
+        // target 1e-12 the first restart that reaches it ends the search, and never later than
+        // the agreement rule.
+        let f = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+        let (lo, hi) = ([-1.0; 4], [2.0; 4]);
+        let plain = robust_search(&f, &lo, &hi, Goal::Minimize, &[], &RobustSettings::default(), 4).unwrap();
+        let st = RobustSettings { target: Some(1e-12), ..RobustSettings::default() };
+        let r = robust_search(&f, &lo, &hi, Goal::Minimize, &[], &st, 4).unwrap();
+        assert_eq!(r.stop, Stop::Target, "{r:?}");
+        assert_eq!(r.restarts, 1);
+        assert!(r.optimum.value <= 1e-12 && r.optimum.evaluations < plain.optimum.evaluations, "{r:?} {plain:?}");
+    }
 }

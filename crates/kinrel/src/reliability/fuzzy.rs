@@ -343,6 +343,10 @@ fn seeds(lo: &[f64], hi: &[f64], magnitude: &[bool], goal: Goal, seed: u64) -> V
     out
 }
 
+/// A minimum of the (non-negative) error at most this fraction of the level's maximum counts as
+/// zero and ends the robust search for it.
+pub const ZERO_TOLERANCE: f64 = 1e-12;
+
 /// The robust search for both extremes.
 struct Robust<'a> {
     f: &'a (dyn Fn(&[f64]) -> f64 + Sync),
@@ -353,14 +357,23 @@ struct Robust<'a> {
 }
 
 impl Robust<'_> {
-    fn extreme(&mut self, lo: &[f64], hi: &[f64], goal: Goal, prev: Option<&[f64]>) -> Result<Optimum> {
+    /// The search for one extreme; `target`: a value known to be optimal if reached.
+    fn extreme(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        goal: Goal,
+        prev: Option<&[f64]>,
+        target: Option<f64>,
+    ) -> Result<Optimum> {
         let mut s = seeds(lo, hi, &self.magnitude, goal, self.seed.wrapping_add(self.calls));
         if let Some(p) = prev {
             s.insert(0, p.to_vec());
         }
         self.calls += 1;
         let seed = self.seed.wrapping_add(self.calls.wrapping_mul(0xA076_1D64_78BD_642F));
-        Ok(robust_search(self.f, lo, hi, goal, &s, &self.settings, seed)?.optimum)
+        let settings = RobustSettings { target, ..self.settings };
+        Ok(robust_search(self.f, lo, hi, goal, &s, &settings, seed)?.optimum)
     }
 }
 
@@ -378,8 +391,11 @@ impl LevelSolver for Robust<'_> {
         need_min: bool,
         _: Option<f64>,
     ) -> Result<Level> {
-        let max = self.extreme(lo, hi, Goal::Maximize, pmax)?;
-        let min = if need_min { Some(self.extreme(lo, hi, Goal::Minimize, pmin)?) } else { None };
+        let max = self.extreme(lo, hi, Goal::Maximize, pmax, None)?;
+        // The error is a norm (≥ 0): a minimum within ZERO_TOLERANCE × the maximum of zero is
+        // optimal to that tolerance and ends the search.
+        let target = Some(ZERO_TOLERANCE * max.value.abs());
+        let min = if need_min { Some(self.extreme(lo, hi, Goal::Minimize, pmin, target)?) } else { None };
         Ok(Level { max, min, upper_bound: None })
     }
 }
@@ -472,8 +488,10 @@ impl LevelSolver for Certified<'_> {
                         best = q;
                     }
                 }
-                if best.value > b.lower_bound * (1.0 + 1e-6) + 1e-9 * set.radius_bound() {
-                    let r = self.robust.extreme(lo, hi, Goal::Minimize, Some(&best.x))?;
+                let target = b.lower_bound * (1.0 + 1e-6) + 1e-9 * set.radius_bound();
+                if best.value > target {
+                    // The search may stop once it meets the certified bound (a zero minimum).
+                    let r = self.robust.extreme(lo, hi, Goal::Minimize, Some(&best.x), Some(target))?;
                     evaluations += r.evaluations;
                     if r.value < best.value {
                         best = r;
@@ -567,7 +585,9 @@ fn drive(
 /// The fuzzy method for any model given as a function `x ↦ e` (serial or parallel, linear or
 /// exact; fuzzy paper §3.3, Eqs. 13–18): `numbers` are the inputs in `x` order, `magnitude`
 /// flags which of them shrink to zero in the null-core reading (all but clearance angles).
-/// `auto` and `de` run the robust global search, `de-paper` the paper's DE.
+/// `auto` and `de` run the robust global search, `de-paper` the paper's DE. `f` must be
+/// non-negative (an error norm): the robust search for a minimum stops once it finds a value
+/// within [`ZERO_TOLERANCE`] × the level's maximum of zero.
 pub fn fuzzy_general(
     f: &(dyn Fn(&[f64]) -> f64 + Sync),
     numbers: &[FuzzyNumber],
