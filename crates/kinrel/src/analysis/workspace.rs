@@ -334,6 +334,10 @@ pub fn metrics_at(
                 s.fuzzy.seed = node_seed(settings.fuzzy.seed, k);
                 // A map shows α_f and e_α0: the right branch alone decides them.
                 s.fuzzy.left_branch = false;
+                if m == Metric::AlphaF {
+                    // Levels 0 and 1 (always present) bracket the crossing; no intermediate levels.
+                    s.fuzzy.alpha_levels = Vec::new();
+                }
                 let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
                 let r = analyze_pose(study, pose.clone(), &[method], &s, &|_, _| {})?;
                 let mut res = r.results[0].clone();
