@@ -173,7 +173,10 @@ fn pf_and_alpha_f_maps_equal_analyze_with_the_node_seed() {
         let r = json(&a)["results"][0].clone();
         for (c, key) in [(3, "alpha_f"), (4, "alpha_f_linear"), (5, "e_alpha0")] {
             let v = r[key].as_f64().unwrap();
-            assert!(close(row[c], v), "{pos} (k = {k}): map {key} {} vs analyze {v}", row[c]);
+            // A map brackets the crossing from levels 0 and 1 only (analyze: 0, 0.1, …, 1), so
+            // alpha_f agrees to the crossing's tolerance in α (1e-6); the maxima agree exactly.
+            let ok = if key == "alpha_f" { (row[c] - v).abs() <= 2e-6 } else { close(row[c], v) };
+            assert!(ok, "{pos} (k = {k}): map {key} {} vs analyze {v}", row[c]);
         }
     }
     assert!(seed_matters, "pf did not depend on the seed at any compared node");
