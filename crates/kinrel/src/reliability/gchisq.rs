@@ -23,92 +23,14 @@ use nalgebra::{Complex, DMatrix, SymmetricEigen};
 
 use crate::error::{Result, invalid};
 
-/// 15-point Kronrod nodes (non-negative half) and weights, and the embedded 7-point Gauss weights
-/// (QUADPACK, Piessens et al. 1983).
-#[allow(clippy::excessive_precision)] // the published table, digits as printed
-const XGK: [f64; 8] = [
-    0.991455371120812639206854697526329,
-    0.949107912342758524526189684047851,
-    0.864864423359769072789712788640926,
-    0.741531185599394439863864773280788,
-    0.586087235467691130294144845693013,
-    0.405845151377397166906606412076961,
-    0.207784955007898467600689403773245,
-    0.0,
-];
-#[allow(clippy::excessive_precision)] // the published table, digits as printed
-const WGK: [f64; 8] = [
-    0.022935322010529224963732008058970,
-    0.063092092629978553290700663189204,
-    0.104790010322250183839876322541518,
-    0.140653259715525918745189590510238,
-    0.169004726639267902826583426598550,
-    0.190350578064785409913256402421014,
-    0.204432940075298892414161999234649,
-    0.209482141084727828012999174891714,
-];
-#[allow(clippy::excessive_precision)] // the published table, digits as printed
-const WG: [f64; 4] = [
-    0.129484966168869693270611432679082,
-    0.279705391489276667901467771423780,
-    0.381830050505118944950369775488975,
-    0.417959183673469387755102040816327,
-];
-
-/// One Gauss–Kronrod 7–15 panel: (Kronrod value, error estimate). The estimate is QUADPACK's
-/// `s·min(1, (200·|K15 − G7|/s)^1.5)` with `s` the Kronrod estimate of `∫|f − mean|`.
-fn gk15(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
-    let h = 0.5 * (b - a);
-    let m = 0.5 * (a + b);
-    let fc = f(m);
-    let mut values = [0.0; 15];
-    values[7] = fc;
-    let mut k = WGK[7] * fc;
-    let mut g = WG[3] * fc;
-    for j in 0..7 {
-        let x = h * XGK[j];
-        let (lo, hi) = (f(m - x), f(m + x));
-        values[j] = lo;
-        values[14 - j] = hi;
-        k += WGK[j] * (lo + hi);
-        if j % 2 == 1 {
-            g += WG[j / 2] * (lo + hi);
-        }
-    }
-    let mean = 0.5 * k;
-    let mut spread = WGK[7] * (fc - mean).abs();
-    for j in 0..7 {
-        spread += WGK[j] * ((values[j] - mean).abs() + (values[14 - j] - mean).abs());
-    }
-    let spread = spread * h.abs();
-    let diff = ((k - g) * h).abs();
-    let error = if spread > 0.0 && diff > 0.0 { spread * (200.0 * diff / spread).powf(1.5).min(1.0) } else { diff };
-    (k * h, error)
-}
-
-/// `∫_a^b f` by globally adaptive Gauss–Kronrod 7–15 quadrature (Piessens et al. 1983, QUADPACK
-/// QAG): bisect the panel of largest error until the summed error estimate `Σ|K15 − G7|` is below
-/// `max(abs_tol, rel_tol·|I|)` or 1000 panels are used.
+/// Adaptive Gauss–Kronrod quadrature of a scalar integrand on [a, b] to
+/// `max(abs_tol, rel_tol·|I|)`: [`crate::special::integrate`] with one component and at most 1000
+/// subintervals.
 pub(crate) fn integrate(f: &dyn Fn(f64) -> f64, a: f64, b: f64, abs_tol: f64, rel_tol: f64) -> f64 {
     if a == b {
         return 0.0;
     }
-    let mut panels = vec![(a, b, gk15(f, a, b))];
-    loop {
-        let total: f64 = panels.iter().map(|p| p.2.0).sum();
-        let error: f64 = panels.iter().map(|p| p.2.1).sum();
-        if error <= abs_tol.max(rel_tol * total.abs()) || panels.len() >= 1000 {
-            return total;
-        }
-        let worst = panels.iter().enumerate().max_by(|x, y| x.1.2.1.total_cmp(&y.1.2.1)).map_or(0, |(i, _)| i);
-        let (lo, hi, _) = panels.swap_remove(worst);
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo.min(hi) || mid >= lo.max(hi) {
-            return total; // the panel cannot be split further in floating point
-        }
-        panels.push((lo, mid, gk15(f, lo, mid)));
-        panels.push((mid, hi, gk15(f, mid, hi)));
-    }
+    crate::special::integrate::<1, _>(|x| [f(x)], a, b, rel_tol, abs_tol, 1000).value[0]
 }
 
 /// Terms with positive weights, after scaling; the core of [`gchisq_sf`] for `x > 0`.
