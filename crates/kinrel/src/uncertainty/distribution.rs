@@ -853,12 +853,15 @@ impl Distribution {
             Self::Triangular { lo, mode, hi } => {
                 let fc = (mode - lo) / (hi - lo);
                 for v in out.iter_mut() {
-                    let u = unit_f64(rng);
-                    *v = if u < fc {
-                        lo + (u * (hi - lo) * (mode - lo)).sqrt()
-                    } else {
-                        hi - ((1.0 - u) * (hi - lo) * (hi - mode)).sqrt()
-                    };
+                    *v = unit_f64(rng);
+                }
+                // Both branches, then a select: a loop without branches, which the compiler
+                // vectorises (square roots are exact, so the values are those of `sample`).
+                for v in out.iter_mut() {
+                    let u = *v;
+                    let left = lo + (u * (hi - lo) * (mode - lo)).sqrt();
+                    let right = hi - ((1.0 - u) * (hi - lo) * (hi - mode)).sqrt();
+                    *v = if u < fc { left } else { right };
                 }
             }
             _ => {
