@@ -92,7 +92,7 @@ pub struct MethodArgs {
     #[arg(long)]
     pub samples: Option<u64>,
     /// Stop Monte Carlo once the coefficient of variation of Pf is at most this.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub target_cov: Option<f64>,
     /// Seed of the random streams (same seed, same bits, whatever the thread count).
     #[arg(long)]
