@@ -385,18 +385,158 @@ pub fn analyze_path(
     })?;
     let chain = &study.robot.chain;
     let qs = path_configurations(chain, path)?;
+    // With a fixed sample count, one Monte Carlo pass gives every point's Pf and the path's: each
+    // sample draws the link errors once and the joint clearances and errors at each point, and
+    // is evaluated at every point (a point's inputs then have exactly their marginal
+    // distribution; the points' estimates share the link-error draws).
+    let joint_mcs = methods.contains(&Method::Mcs) && settings.mcs.target_cov.is_none();
+    let per_point: Vec<Method> = methods.iter().copied().filter(|m| !(joint_mcs && *m == Method::Mcs)).collect();
     let mut points = Vec::with_capacity(qs.len());
     for q in &qs {
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
-        points.push(analyze_pose(study, pose, methods, settings, &|_, _| {})?);
+        points.push(analyze_pose(study, pose, &per_point, settings, &|_, _| {})?);
     }
-    let series = if methods.contains(&Method::Mcs) {
+    let series = if joint_mcs {
+        let (series, each) = path_mcs_all_points(study, &qs, path.clearances, settings, progress)?;
+        let k = methods.iter().position(|m| *m == Method::Mcs).unwrap_or(0);
+        for (pt, r) in points.iter_mut().zip(each) {
+            pt.results.insert(k.min(pt.results.len()), r);
+        }
+        Some(series)
+    } else if methods.contains(&Method::Mcs) {
         Some(path_mcs(study, &qs, path.clearances, settings, progress)?)
     } else {
         None
     };
     Ok(PathReliability { points, series })
+}
+
+/// Scratch of one chunk of the path-wide Monte Carlo.
+struct PathBlock {
+    columns: Vec<f64>,
+    xs: Vec<f64>,
+    e: Vec<f64>,
+    t: Vec<Vector3<f64>>,
+    failures: Vec<u64>,
+}
+
+/// The path-wide Monte Carlo evaluated at every point: the series-system result and one MCS
+/// result per point (same samples, exactly `samples` of them at every point).
+fn path_mcs_all_points(
+    study: &Study,
+    qs: &[Vec<f64>],
+    draw: Draw,
+    settings: &Settings,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<(MethodResult, Vec<MethodResult>)> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let t0 = std::time::Instant::now();
+    let (response, e_max) = limit(study, settings.e_max)?;
+    let kind = settings.model.unwrap_or(ModelKind::Exact);
+    let models: Vec<PointModel> = qs
+        .iter()
+        .map(|q| {
+            let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
+            model_at(study, &pose, kind)
+        })
+        .collect::<Result<_>>()?;
+    let params = parameters(study);
+    let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
+    let marginals = &p.marginals;
+    let d = params.len();
+    let redraw: Vec<bool> =
+        params.iter().map(|par| draw == Draw::PerPoint && !matches!(par.role, Role::LinkError { .. })).collect();
+    let counts: Vec<AtomicU64> = (0..qs.len()).map(|_| AtomicU64::new(0)).collect();
+    let c = mcs::CHUNK;
+    let init = || PathBlock {
+        columns: vec![0.0; d * c],
+        xs: vec![0.0; d * c],
+        e: vec![0.0; c],
+        t: vec![Vector3::zeros(); c],
+        failures: vec![0; qs.len()],
+    };
+    let block = |rng: &mut rand_chacha::ChaCha8Rng, st: &mut PathBlock, out: &mut [f64]| {
+        let n = out.len();
+        out.fill(0.0);
+        st.failures.fill(0);
+        for (i, m) in models.iter().enumerate() {
+            for (k, marginal) in marginals.iter().enumerate() {
+                if i == 0 || redraw[k] {
+                    marginal.sample_into(rng, &mut st.columns[k * c..k * c + n]);
+                }
+            }
+            for j in 0..n {
+                for k in 0..d {
+                    st.xs[j * d + k] = st.columns[k * c + j];
+                }
+            }
+            let xs = &st.xs[..n * d];
+            match (m, response) {
+                (PointModel::Exact(em), ErrorKind::Translation) if d > 0 => {
+                    em.translation_error_batch(xs, &mut st.t[..n]);
+                    for (e, t) in st.e.iter_mut().zip(&st.t[..n]) {
+                        *e = t.norm();
+                    }
+                }
+                _ => {
+                    for (j, e) in st.e[..n].iter_mut().enumerate() {
+                        *e = m.response(response, &xs[j * d..(j + 1) * d]);
+                    }
+                }
+            }
+            let mut nf = 0;
+            for (o, &e) in out.iter_mut().zip(&st.e[..n]) {
+                if e > e_max {
+                    nf += 1;
+                }
+                // The worst point decides the path; a NaN anywhere makes the sample NaN.
+                *o = if e.is_nan() || o.is_nan() { f64::NAN } else { o.max(e) };
+            }
+            st.failures[i] = nf;
+        }
+        for (a, &f) in counts.iter().zip(&st.failures) {
+            a.fetch_add(f, Ordering::Relaxed);
+        }
+    };
+    let mut opts = settings.mcs;
+    opts.keep_samples = false;
+    let r = mcs::run_blocks(&opts, e_max, init, block, progress)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let each = counts
+        .iter()
+        .map(|a| {
+            let failures = a.load(Ordering::Relaxed);
+            let pt = mcs::McsResult {
+                pf: failures as f64 / r.samples as f64,
+                pf_ci95: mcs::wilson_interval(failures, r.samples, mcs::Z975),
+                cov: mcs::cov(failures, r.samples),
+                samples: r.samples,
+                failures,
+                running: Vec::new(),
+                values: None,
+            };
+            let mut m = MethodResult::from_mcs(&pt, r.samples, t0);
+            m.seconds = seconds / qs.len() as f64;
+            m.model = Some(kind);
+            m.notes.push(
+                "from the path-wide Monte Carlo: the same samples at every point, link errors shared along the path; \
+                 seconds is the pass's time divided by the number of points"
+                    .into(),
+            );
+            m
+        })
+        .collect();
+    let series = MethodResult {
+        model: Some(kind),
+        performance: Some(format!(
+            "max over the {} points of the path; link errors drawn once per path, joint clearances and errors {}",
+            qs.len(),
+            if draw == Draw::PerPoint { "at each point" } else { "once per path" }
+        )),
+        ..MethodResult::from_mcs(&r, r.samples * qs.len() as u64, t0)
+    };
+    Ok((series, each))
 }
 
 fn path_mcs(
