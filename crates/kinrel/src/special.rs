@@ -206,17 +206,22 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut x = vec![0.0; n];
     let mut w = vec![0.0; n];
     let nf = n as f64;
+    // P_n(z) and P_{n−1}(z) by the three-term recurrence.
+    let legendre = |z: f64| {
+        let (mut p0, mut p1) = (1.0, 0.0);
+        for j in 0..n {
+            let p2 = p1;
+            p1 = p0;
+            let jf = j as f64;
+            p0 = ((2.0 * jf + 1.0) * z * p1 - jf * p2) / (jf + 1.0);
+        }
+        (p0, p1)
+    };
     for i in 0..n.div_ceil(2) {
         let mut z = (PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
         let mut dp = 1.0;
         for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, 0.0);
-            for j in 0..n {
-                let p2 = p1;
-                p1 = p0;
-                let jf = j as f64;
-                p0 = ((2.0 * jf + 1.0) * z * p1 - jf * p2) / (jf + 1.0);
-            }
+            let (p0, p1) = legendre(z);
             dp = nf * (z * p0 - p1) / (z * z - 1.0);
             let dz = p0 / dp;
             z -= dz;
@@ -225,13 +230,7 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
             }
         }
         // Recompute the derivative at the converged node for the weight.
-        let (mut p0, mut p1) = (1.0, 0.0);
-        for j in 0..n {
-            let p2 = p1;
-            p1 = p0;
-            let jf = j as f64;
-            p0 = ((2.0 * jf + 1.0) * z * p1 - jf * p2) / (jf + 1.0);
-        }
+        let (p0, p1) = legendre(z);
         if z * z < 1.0 {
             dp = nf * (z * p0 - p1) / (z * z - 1.0);
         }

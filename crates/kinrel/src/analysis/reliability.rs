@@ -16,7 +16,7 @@ use crate::reliability::form::FormOptions;
 use crate::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
 use crate::reliability::mcs::{self, McsOptions};
 use crate::reliability::methods::{self, MethodResult};
-use crate::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
+use crate::reliability::problem::{PointModel, Problem, SampleBlock, SampleFuzzyAs};
 use crate::study::Study;
 use crate::study::path::Draw;
 use crate::uncertainty::fuzzy::FuzzyNumber;
@@ -412,13 +412,47 @@ pub fn analyze_path(
     Ok(PathReliability { points, series })
 }
 
+/// The error model at every configuration of a path, and its kind.
+fn path_models(study: &Study, qs: &[Vec<f64>], settings: &Settings) -> Result<(ModelKind, Vec<PointModel>)> {
+    let kind = settings.model.unwrap_or(ModelKind::Exact);
+    let models = qs
+        .iter()
+        .map(|q| {
+            let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
+            model_at(study, &pose, kind)
+        })
+        .collect::<Result<_>>()?;
+    Ok((kind, models))
+}
+
+/// Whether a path-wide Monte Carlo draws input `par` again at each point: joint clearances and
+/// joint errors with `Draw::PerPoint`; link errors are drawn once per path.
+fn drawn_per_point(par: &InputParameter, draw: Draw) -> bool {
+    draw == Draw::PerPoint && !matches!(par.role, Role::LinkError { .. })
+}
+
+/// The series-system result of a path-wide Monte Carlo over `points` points.
+fn series_result(
+    r: &mcs::McsResult,
+    points: usize,
+    draw: Draw,
+    kind: ModelKind,
+    t0: std::time::Instant,
+) -> MethodResult {
+    MethodResult {
+        model: Some(kind),
+        performance: Some(format!(
+            "max over the {points} points of the path; link errors drawn once per path, joint clearances and errors {}",
+            if draw == Draw::PerPoint { "at each point" } else { "once per path" }
+        )),
+        ..MethodResult::from_mcs(r, r.samples * points as u64, t0)
+    }
+}
+
 /// Scratch of one chunk of the path-wide Monte Carlo.
 struct PathBlock {
-    columns: Vec<f64>,
-    xs: Vec<f64>,
+    samples: SampleBlock,
     e: Vec<f64>,
-    t: Vec<Vector3<f64>>,
-    failures: Vec<u64>,
 }
 
 /// The path-wide Monte Carlo evaluated at every point: the series-system result and one MCS
@@ -433,58 +467,19 @@ fn path_mcs_all_points(
     use std::sync::atomic::{AtomicU64, Ordering};
     let t0 = std::time::Instant::now();
     let (response, e_max) = limit(study, settings.e_max)?;
-    let kind = settings.model.unwrap_or(ModelKind::Exact);
-    let models: Vec<PointModel> = qs
-        .iter()
-        .map(|q| {
-            let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
-            model_at(study, &pose, kind)
-        })
-        .collect::<Result<_>>()?;
+    let (kind, models) = path_models(study, qs, settings)?;
     let params = parameters(study);
     let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
     let marginals = &p.marginals;
-    let d = params.len();
-    let redraw: Vec<bool> =
-        params.iter().map(|par| draw == Draw::PerPoint && !matches!(par.role, Role::LinkError { .. })).collect();
+    let redraw: Vec<bool> = params.iter().map(|par| drawn_per_point(par, draw)).collect();
     let counts: Vec<AtomicU64> = (0..qs.len()).map(|_| AtomicU64::new(0)).collect();
-    let c = mcs::CHUNK;
-    let init = || PathBlock {
-        columns: vec![0.0; d * c],
-        xs: vec![0.0; d * c],
-        e: vec![0.0; c],
-        t: vec![Vector3::zeros(); c],
-        failures: vec![0; qs.len()],
-    };
+    let init = || PathBlock { samples: SampleBlock::new(params.len()), e: vec![0.0; mcs::CHUNK] };
     let block = |rng: &mut rand_chacha::ChaCha8Rng, st: &mut PathBlock, out: &mut [f64]| {
         let n = out.len();
         out.fill(0.0);
-        st.failures.fill(0);
         for (i, m) in models.iter().enumerate() {
-            for (k, marginal) in marginals.iter().enumerate() {
-                if i == 0 || redraw[k] {
-                    marginal.sample_into(rng, &mut st.columns[k * c..k * c + n]);
-                }
-            }
-            for j in 0..n {
-                for k in 0..d {
-                    st.xs[j * d + k] = st.columns[k * c + j];
-                }
-            }
-            let xs = &st.xs[..n * d];
-            match (m, response) {
-                (PointModel::Exact(em), ErrorKind::Translation) if d > 0 => {
-                    em.translation_error_batch(xs, &mut st.t[..n]);
-                    for (e, t) in st.e.iter_mut().zip(&st.t[..n]) {
-                        *e = t.norm();
-                    }
-                }
-                _ => {
-                    for (j, e) in st.e[..n].iter_mut().enumerate() {
-                        *e = m.response(response, &xs[j * d..(j + 1) * d]);
-                    }
-                }
-            }
+            st.samples.draw(rng, marginals, n, |k| i == 0 || redraw[k]);
+            st.samples.responses(m, response, &mut st.e[..n]);
             let mut nf = 0;
             for (o, &e) in out.iter_mut().zip(&st.e[..n]) {
                 if e > e_max {
@@ -493,10 +488,7 @@ fn path_mcs_all_points(
                 // The worst point decides the path; a NaN anywhere makes the sample NaN.
                 *o = if e.is_nan() || o.is_nan() { f64::NAN } else { o.max(e) };
             }
-            st.failures[i] = nf;
-        }
-        for (a, &f) in counts.iter().zip(&st.failures) {
-            a.fetch_add(f, Ordering::Relaxed);
+            counts[i].fetch_add(nf, Ordering::Relaxed);
         }
     };
     let mut opts = settings.mcs;
@@ -506,16 +498,7 @@ fn path_mcs_all_points(
     let each = counts
         .iter()
         .map(|a| {
-            let failures = a.load(Ordering::Relaxed);
-            let pt = mcs::McsResult {
-                pf: failures as f64 / r.samples as f64,
-                pf_ci95: mcs::wilson_interval(failures, r.samples, mcs::Z975),
-                cov: mcs::cov(failures, r.samples),
-                samples: r.samples,
-                failures,
-                running: Vec::new(),
-                values: None,
-            };
+            let pt = mcs::McsResult::from_counts(a.load(Ordering::Relaxed), r.samples);
             let mut m = MethodResult::from_mcs(&pt, r.samples, t0);
             m.seconds = seconds / qs.len() as f64;
             m.model = Some(kind);
@@ -527,15 +510,7 @@ fn path_mcs_all_points(
             m
         })
         .collect();
-    let series = MethodResult {
-        model: Some(kind),
-        performance: Some(format!(
-            "max over the {} points of the path; link errors drawn once per path, joint clearances and errors {}",
-            qs.len(),
-            if draw == Draw::PerPoint { "at each point" } else { "once per path" }
-        )),
-        ..MethodResult::from_mcs(&r, r.samples * qs.len() as u64, t0)
-    };
+    let series = series_result(&r, qs.len(), draw, kind, t0);
     Ok((series, each))
 }
 
@@ -548,23 +523,11 @@ fn path_mcs(
 ) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
     let (response, e_max) = limit(study, settings.e_max)?;
-    let kind = settings.model.unwrap_or(ModelKind::Exact);
-    let models: Vec<PointModel> = qs
-        .iter()
-        .map(|q| {
-            let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
-            model_at(study, &pose, kind)
-        })
-        .collect::<Result<_>>()?;
+    let (kind, models) = path_models(study, qs, settings)?;
     let params = parameters(study);
     let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
     let marginals = &p.marginals;
-    let redraw: Vec<usize> = params
-        .iter()
-        .enumerate()
-        .filter(|(_, par)| draw == Draw::PerPoint && !matches!(par.role, Role::LinkError { .. }))
-        .map(|(k, _)| k)
-        .collect();
+    let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
     let d = params.len();
     let sample = |rng: &mut rand_chacha::ChaCha8Rng, x: &mut Vec<f64>| {
         for (xi, m) in x.iter_mut().zip(marginals) {
@@ -586,18 +549,11 @@ fn path_mcs(
         worst
     };
     let r = mcs::run(&settings.mcs, e_max, || vec![0.0; d], sample, progress)?;
-    Ok(MethodResult {
-        model: Some(kind),
-        performance: Some(format!(
-            "max over the {} points of the path; link errors drawn once per path, joint clearances and errors {}",
-            qs.len(),
-            if draw == Draw::PerPoint { "at each point" } else { "once per path" }
-        )),
-        notes: vec![
-            "evaluations is the upper bound samples × points: a sample stops at its first failing point".into(),
-        ],
-        ..MethodResult::from_mcs(&r, r.samples * qs.len() as u64, t0)
-    })
+    let mut result = series_result(&r, qs.len(), draw, kind, t0);
+    result
+        .notes
+        .push("evaluations is the upper bound samples × points: a sample stops at its first failing point".into());
+    Ok(result)
 }
 
 /// `n` end-effector positions drawn with the study's input distributions at a pose (exact

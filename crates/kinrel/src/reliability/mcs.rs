@@ -63,6 +63,21 @@ pub struct McsResult {
     pub values: Option<Vec<f64>>,
 }
 
+impl McsResult {
+    /// The estimate from `failures` of `samples` (no running estimates, no kept responses).
+    pub fn from_counts(failures: u64, samples: u64) -> Self {
+        Self {
+            pf: failures as f64 / samples as f64,
+            pf_ci95: wilson_interval(failures, samples, Z975),
+            cov: cov(failures, samples),
+            samples,
+            failures,
+            running: Vec::new(),
+            values: None,
+        }
+    }
+}
+
 /// The Wilson score interval of a binomial proportion (Wilson 1927), at `z` standard deviations.
 pub fn wilson_interval(failures: u64, n: u64, z: f64) -> [f64; 2] {
     if n == 0 {
@@ -194,15 +209,7 @@ where
             ),
         });
     }
-    Ok(McsResult {
-        pf: failures as f64 / done as f64,
-        pf_ci95: wilson_interval(failures, done, Z975),
-        cov: cov(failures, done),
-        samples: done,
-        failures,
-        running,
-        values,
-    })
+    Ok(McsResult { running, values, ..McsResult::from_counts(failures, done) })
 }
 
 /// The coefficient of variation of a crude Monte Carlo estimate.

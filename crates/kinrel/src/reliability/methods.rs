@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::form::{self, FormOptions, LimitStateU};
 use super::gchisq;
 use super::mcs::{self, McsOptions};
-use super::problem::{PointModel, Problem};
+use super::problem::{Problem, SampleBlock};
 use super::quadratic;
 use crate::error::{Error, Result};
 use crate::propagation::PoseErrorModel;
@@ -243,14 +243,6 @@ impl MethodResult {
     }
 }
 
-/// Scratch of one Monte Carlo chunk: the inputs drawn column by column, the samples row by row,
-/// the translation errors.
-struct McsBlock {
-    columns: Vec<f64>,
-    xs: Vec<f64>,
-    t: Vec<Vector3<f64>>,
-}
-
 /// Monte Carlo (SOFM paper Eq. 10) with the problem's marginals; `progress(done, total)`.
 pub fn run_mcs(
     p: &Problem,
@@ -260,36 +252,13 @@ pub fn run_mcs(
     let t0 = Instant::now();
     let d = p.dim();
     let marginals = &p.marginals;
-    // Block sampling: each input is drawn for the whole block at once (one dispatch per input
-    // and block), then the samples are assembled row by row and the model evaluated on the block
-    // (the exact model's translation error two samples at a time where the chain allows).
-    let init = || McsBlock { columns: vec![0.0; d * mcs::CHUNK], xs: vec![0.0; d * mcs::CHUNK], t: Vec::new() };
-    let block = |rng: &mut ChaCha8Rng, st: &mut McsBlock, out: &mut [f64]| {
-        let n = out.len();
-        for (k, m) in marginals.iter().enumerate() {
-            m.sample_into(rng, &mut st.columns[k * mcs::CHUNK..k * mcs::CHUNK + n]);
-        }
-        for i in 0..n {
-            for k in 0..d {
-                st.xs[i * d + k] = st.columns[k * mcs::CHUNK + i];
-            }
-        }
-        let xs = &st.xs[..n * d];
-        match (p.model, p.response) {
-            (PointModel::Exact(m), crate::propagation::ErrorKind::Translation) if d > 0 => {
-                st.t.resize(n, Vector3::zeros());
-                m.translation_error_batch(xs, &mut st.t[..n]);
-                for (e, t) in out.iter_mut().zip(&st.t) {
-                    *e = t.norm();
-                }
-            }
-            _ => {
-                for (i, e) in out.iter_mut().enumerate() {
-                    *e = p.response_at(&xs[i * d..(i + 1) * d]);
-                }
-            }
-        }
+    // Block sampling: each input is drawn for the whole block at once, then the samples are
+    // assembled row by row and the model evaluated on the block.
+    let block = |rng: &mut ChaCha8Rng, st: &mut SampleBlock, out: &mut [f64]| {
+        st.draw(rng, marginals, out.len(), |_| true);
+        st.responses(p.model, p.response, out);
     };
+    let init = || SampleBlock::new(d);
     let mut r = mcs::run_blocks(opts, p.e_max, init, block, progress)?;
     let values = r.values.take();
     Ok((MethodResult::from_mcs(&r, r.samples, t0), values))

@@ -93,6 +93,70 @@ impl PointModel {
     }
 }
 
+/// Scratch for block Monte Carlo: inputs drawn column by column (one distribution dispatch per
+/// input and block), assembled into rows, and evaluated on the block.
+#[derive(Debug, Clone)]
+pub struct SampleBlock {
+    /// Input k's draws for the block at `columns[k·CHUNK ..]`.
+    columns: Vec<f64>,
+    /// The samples, one row of `dim` inputs each.
+    xs: Vec<f64>,
+    /// Translation errors of the exact model's batch path.
+    t: Vec<Vector3<f64>>,
+    dim: usize,
+}
+
+impl SampleBlock {
+    /// Scratch for blocks of up to [`crate::reliability::mcs::CHUNK`] samples of `dim` inputs.
+    pub fn new(dim: usize) -> Self {
+        let c = crate::reliability::mcs::CHUNK;
+        Self { columns: vec![0.0; dim * c], xs: vec![0.0; dim * c], t: vec![Vector3::zeros(); c], dim }
+    }
+
+    /// Draws `n` values of every input `k` with `redraw(k)` (the others keep their previous
+    /// draws), then assembles the `n` sample rows.
+    pub fn draw<R: rand::Rng + ?Sized>(
+        &mut self,
+        rng: &mut R,
+        marginals: &[Distribution],
+        n: usize,
+        redraw: impl Fn(usize) -> bool,
+    ) {
+        let c = crate::reliability::mcs::CHUNK;
+        for (k, m) in marginals.iter().enumerate() {
+            if redraw(k) {
+                m.sample_into(rng, &mut self.columns[k * c..k * c + n]);
+            }
+        }
+        let d = self.dim;
+        for i in 0..n {
+            for k in 0..d {
+                self.xs[i * d + k] = self.columns[k * c + i];
+            }
+        }
+    }
+
+    /// The response of each of the `out.len()` assembled samples under `model` (the exact
+    /// model's translation error two samples at a time where the chain allows).
+    pub fn responses(&mut self, model: &PointModel, kind: ErrorKind, out: &mut [f64]) {
+        let (n, d) = (out.len(), self.dim);
+        let xs = &self.xs[..n * d];
+        match (model, kind) {
+            (PointModel::Exact(m), ErrorKind::Translation) if d > 0 => {
+                m.translation_error_batch(xs, &mut self.t[..n]);
+                for (e, t) in out.iter_mut().zip(&self.t) {
+                    *e = t.norm();
+                }
+            }
+            _ => {
+                for (i, e) in out.iter_mut().enumerate() {
+                    *e = model.response(kind, &xs[i * d..(i + 1) * d]);
+                }
+            }
+        }
+    }
+}
+
 /// How probabilistic methods treat a fuzzy input (CONVENTIONS: the paper does not say).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
