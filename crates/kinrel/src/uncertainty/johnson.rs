@@ -16,11 +16,12 @@
 //! The type is chosen by the point (β₁ = skewness², β₂ = kurtosis) relative to the lognormal line
 //! β₂ = ω⁴ + 2ω³ + 3ω² − 3, β₁ = (ω − 1)(ω + 2)²: SU above it, SB between it and the two-point
 //! boundary β₂ = 1 + β₁, SL on it (within [`LOGNORMAL_LINE_TOLERANCE`] in kurtosis), the normal at
-//! (0, 3) (within [`NORMAL_TOLERANCE`]). The fit solves the moment equations by nested bracketed
-//! root finding, which is the moment-matching fit of Hill, Hill & Holder (1976, Applied Statistics
-//! 25, AS 99) made globally convergent: SU uses the closed-form moments in (ω = exp(1/δ²),
-//! Ω = γ/δ) of Johnson (1949, eqs. for SU), SB computes its moments by adaptive Gauss–Kronrod
-//! quadrature over z. Every fit is verified: the fitted four moments must reproduce the targets
+//! (0, 3) (within [`NORMAL_TOLERANCE`]). The fit is the moment-matching fit of Hill, Hill & Holder
+//! (1976, Applied Statistics 25, AS 99), made globally convergent: SU solves its closed-form
+//! moments in (ω = exp(1/δ²), Ω = γ/δ) of Johnson (1949, eqs. for SU) by nested bracketed root
+//! finding; SB computes its moments and their derivatives by adaptive Gauss–Kronrod quadrature
+//! over z and runs AS 99's Newton iteration from AS 99's start, damped, falling back to nested
+//! bracketed root finding where it fails. Every fit is verified: the fitted four moments must reproduce the targets
 //! to 1e-9 (relative on σ, absolute on skewness and kurtosis) or the fit is refused.
 
 use std::cell::RefCell;
@@ -76,25 +77,7 @@ pub(crate) fn transform_moments<const N: usize>(
     zlo: f64,
     zhi: f64,
 ) -> Option<(f64, f64, [f64; N])> {
-    let first = integrate(
-        |z| {
-            let w = norm_pdf(z);
-            let x = x_of_z(z);
-            [w * x, w * x * x, w]
-        },
-        zlo,
-        zhi,
-        1e-13,
-        0.0,
-        4000,
-    );
-    let total = first.value[2];
-    let m0 = first.value[0] / total;
-    let s0 = (first.value[1] / total - m0 * m0).abs().sqrt();
-    let s0 = if s0 > 0.0 { s0 } else { m0.abs().max(1.0) * 1e-8 };
-    if !m0.is_finite() || !s0.is_finite() {
-        return None;
-    }
+    let (m0, s0) = mean_and_scale(&x_of_z, zlo, zhi)?;
     let second = integrate(
         |z| {
             let w = norm_pdf(z);
@@ -116,21 +99,8 @@ pub(crate) fn transform_moments<const N: usize>(
     if !second.converged || !second.value.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let c = second.value;
-    let norm = c[0];
-    let c1 = c[1] / norm;
+    let (c1, central) = recentre(&second.value);
     let mean = m0 + s0 * c1;
-    // Re-centre the moments on the corrected mean (the shift c1 is tiny; binomial re-centring).
-    let mut central = [0.0; N];
-    for (k, out) in central.iter_mut().enumerate() {
-        let mut s = 0.0;
-        let mut binom = 1.0;
-        for (j, cj) in c.iter().enumerate().take(k + 1) {
-            s += binom * cj / norm * (-c1).powf((k - j) as f64);
-            binom = binom * (k - j) as f64 / (j + 1) as f64;
-        }
-        *out = s;
-    }
     let var = central.get(2).copied().unwrap_or(1.0);
     let sd = s0 * var.sqrt();
     let mut standardized = [0.0; N];
@@ -138,6 +108,49 @@ pub(crate) fn transform_moments<const N: usize>(
         *out = central[k] / var.powf(k as f64 / 2.0);
     }
     Some((mean, sd, standardized))
+}
+
+/// The first pass of [`transform_moments`]: the mean m₀ of x(Z) and a scale s₀ > 0 (its σ, or a
+/// tiny multiple of the mean where the σ underflows), to 1e-13.
+fn mean_and_scale(x_of_z: &impl Fn(f64) -> f64, zlo: f64, zhi: f64) -> Option<(f64, f64)> {
+    let first = integrate(
+        |z| {
+            let w = norm_pdf(z);
+            let x = x_of_z(z);
+            [w * x, w * x * x, w]
+        },
+        zlo,
+        zhi,
+        1e-13,
+        0.0,
+        4000,
+    );
+    let total = first.value[2];
+    let m0 = first.value[0] / total;
+    let s0 = (first.value[1] / total - m0 * m0).abs().sqrt();
+    let s0 = if s0 > 0.0 { s0 } else { m0.abs().max(1.0) * 1e-8 };
+    (m0.is_finite() && s0.is_finite()).then_some((m0, s0))
+}
+
+/// Sums c_k = ∫ φ tᵏ (k = 0..N−1, about a provisional centre) normalized by c₀ and re-centred on
+/// their own mean c₁/c₀ (the shift is tiny): (c₁/c₀, central moments).
+fn recentre<const N: usize>(c: &[f64; N]) -> (f64, [f64; N]) {
+    let norm = c[0];
+    let c1 = c.get(1).map_or(0.0, |v| v / norm);
+    (c1, shift_powers(&c.map(|v| v / norm), c1))
+}
+
+/// E[(t − a)^j · g] for j = 0..N−1 from e_i = E[tⁱ · g], by the binomial expansion.
+fn shift_powers<const N: usize>(e: &[f64; N], a: f64) -> [f64; N] {
+    std::array::from_fn(|j| {
+        let mut s = 0.0;
+        let mut binom = 1.0;
+        for (i, ei) in e.iter().enumerate().take(j + 1) {
+            s += binom * ei * (-a).powf((j - i) as f64);
+            binom = binom * (j - i) as f64 / (i + 1) as f64;
+        }
+        s
+    })
 }
 
 /// Closed-form (mean, variance, skewness, kurtosis) of sinh((Z − γ)/δ), written in
@@ -218,6 +231,209 @@ fn sb_shape(gamma: f64, delta: f64) -> Option<(f64, f64, f64, f64)> {
     Some((mean * scale, sd * scale, m[3], m[4]))
 }
 
+/// The SB shape of [`sb_shape`] at (γ, δ) with the derivatives of its skewness and kurtosis:
+/// `jacobian = [[∂s/∂γ, ∂s/∂δ], [∂k/∂γ, ∂k/∂δ]]`.
+#[derive(Debug, Clone, Copy)]
+struct SbShape {
+    mean: f64,
+    sd: f64,
+    skewness: f64,
+    kurtosis: f64,
+    jacobian: [[f64; 2]; 2],
+}
+
+/// [`sb_shape`] and its Jacobian in one quadrature pass (after the mean-and-scale pass), by
+/// differentiating under the integral: with u = (z − γ)/δ and y = 1/(1 + e^{−u}),
+/// ∂y/∂γ = −y(1 − y)/δ and ∂y/∂δ = −y(1 − y)·u/δ; for the central moments μ_k of y,
+/// ∂μ_k = k E[(y − m)^{k−1} ∂y] − k μ_{k−1} ∂m (μ₁ = 0), then the quotient rule for
+/// s = μ₃/μ₂^{3/2} and k = μ₄/μ₂². The e^c scaling of [`sb_shape`] is a constant factor, which
+/// the standardized moments do not see.
+fn sb_shape_jacobian(gamma: f64, delta: f64) -> Option<SbShape> {
+    let c = (gamma / delta).clamp(-150.0, 150.0);
+    let e_minus_c = (-c).exp();
+    let v = move |z: f64| 1.0 / (e_minus_c + ((gamma - z) / delta - c).exp());
+    let span = 40.0 + gamma.abs();
+    let (m0, s0) = mean_and_scale(&v, -span, span)?;
+    // Components: φ·tᵏ (k = 0..4), then φ·tᵏ·∂t/∂γ and φ·tᵏ·∂t/∂δ (k = 0..3), t = (v − m₀)/s₀.
+    let sums = integrate(
+        |z| {
+            let w = norm_pdf(z);
+            let vz = v(z);
+            let t = (vz - m0) / s0;
+            let u = (z - gamma) / delta;
+            let dt_du = vz * (1.0 - vz * e_minus_c) / s0;
+            let (dg, dd) = (-dt_du / delta, -dt_du * u / delta);
+            let mut out = [0.0; 13];
+            let mut p = w;
+            for k in 0..5 {
+                out[k] = p;
+                if k < 4 {
+                    out[5 + k] = p * dg;
+                    out[9 + k] = p * dd;
+                }
+                p *= t;
+            }
+            out
+        },
+        -span,
+        span,
+        1e-14,
+        // Components that vanish by symmetry (odd moments at γ = 0, their derivatives) would
+        // otherwise be refined to rounding noise; 1e-13 is far below what the fit needs.
+        1e-13,
+        4000,
+    );
+    if !sums.converged || !sums.value.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let raw: [f64; 5] = std::array::from_fn(|k| sums.value[k]);
+    let (c1, mu) = recentre(&raw);
+    let (m2, m3, m4) = (mu[2], mu[3], mu[4]);
+    if m2.is_nan() || m2 <= 0.0 {
+        return None;
+    }
+    let norm = raw[0];
+    let mut jacobian = [[0.0; 2]; 2];
+    for (col, offset) in [5, 9].into_iter().enumerate() {
+        // E[(t − c₁)^j ∂t], j = 0..3, from E[tⁱ ∂t].
+        let d: [f64; 4] = std::array::from_fn(|i| sums.value[offset + i] / norm);
+        let e = shift_powers(&d, c1);
+        let dmean = e[0];
+        let dm2 = 2.0 * e[1];
+        let dm3 = 3.0 * e[2] - 3.0 * m2 * dmean;
+        let dm4 = 4.0 * e[3] - 4.0 * m3 * dmean;
+        jacobian[0][col] = dm3 / m2.powf(1.5) - 1.5 * m3 * dm2 / m2.powf(2.5);
+        jacobian[1][col] = dm4 / (m2 * m2) - 2.0 * m4 * dm2 / (m2 * m2 * m2);
+    }
+    Some(SbShape {
+        mean: (m0 + s0 * c1) * e_minus_c,
+        sd: s0 * m2.sqrt() * e_minus_c,
+        skewness: m3 / m2.powf(1.5),
+        kurtosis: m4 / (m2 * m2),
+        jacobian,
+    })
+}
+
+/// First estimates of the SB shape (γ, δ) for skewness s ≥ 0 and kurtosis β₂, from the
+/// approximations of Hill, Hill & Holder (1976, AS 99, the start of its SB fit): δ by interpolating
+/// between the two-point boundary and the lognormal line at the same β₁ = s², then γ from β₁ and
+/// δ. Only a start for the Newton iteration of [`Johnson::fit_sb`].
+fn sb_start(s: f64, beta2: f64) -> (f64, f64) {
+    let beta1 = s * s;
+    let boundary = beta1 + 1.0;
+    let w = lognormal_w_from_beta1(beta1);
+    // Where β₂ sits between the boundary (0) and the lognormal line (1).
+    let fraction = (beta2 - boundary) / (lognormal_kurtosis(w) - boundary);
+    let f_line = if s <= 0.01 {
+        2.0
+    } else {
+        let d = 1.0 / w.ln_1p().sqrt();
+        if d < 0.64 { 1.25 * d } else { 2.0 - 8.5245 / (d * (d * (d - 2.163) + 11.346)) }
+    };
+    let f = fraction * f_line + 1.0;
+    let delta = if f < 1.8 { 0.8 * (f - 1.0) } else { (0.626 * f - 0.408) * (3.0 - f).powf(-0.479) };
+    let gamma = if beta1 < 1e-4 {
+        0.0
+    } else if delta <= 1.0 {
+        (0.7466 * delta.powf(1.7973) + 0.5955) * beta1.powf(0.485)
+    } else {
+        let (a, b) = if delta > 2.5 { (0.0124, 0.5291) } else { (0.0623, 0.4043) };
+        beta1.powf(a * delta + b) * (0.9281 + delta * (1.0614 * delta - 0.7077))
+    };
+    (gamma, delta)
+}
+
+/// Newton's method on the SB moment equations skewness = s, kurtosis = β₂ (s ≥ 0, γ ≥ 0), from
+/// [`sb_start`], with the analytic Jacobian of [`sb_shape_jacobian`] and a backtracking line
+/// search on the residual (AS 99 iterates the same equations with an undamped Newton step in
+/// (γ, δ)). Close to the lognormal line the unknowns are (q, δ) with q = e^{−γ/δ} ∈ (0, 1]
+/// instead: for large γ the SB variable is y ≈ q·e^{z/δ}(1 − q·e^{z/δ}), so its moments tend to
+/// the lognormal line's linearly in q, where in γ they flatten into a valley that Newton steps
+/// run off along; elsewhere (γ, δ) is better conditioned (q moves too fast with δ near the
+/// two-point boundary). The other unknowns are tried if the first fail. Returns (γ, δ) with the
+/// shape, or `None` if neither reaches a residual of 1e-10 (the caller then falls back to the
+/// nested bracketed solve).
+fn sb_newton(s: f64, beta2: f64) -> Option<(f64, f64, SbShape)> {
+    let (gamma, delta) = sb_start(s, beta2);
+    if !(delta.is_finite() && delta > 0.0 && gamma.is_finite() && gamma >= 0.0) {
+        return None;
+    }
+    let w = lognormal_w_from_beta1(s * s);
+    let near_line = s > 0.0 && (beta2 - 1.0 - s * s) > 0.9 * (lognormal_kurtosis(w) - 1.0 - s * s);
+    let start = sb_shape_jacobian(gamma, delta)?;
+    sb_newton_from(s, beta2, gamma, delta, start, near_line)
+        .or_else(|| sb_newton_from(s, beta2, gamma, delta, start, !near_line))
+}
+
+/// The iteration of [`sb_newton`] in (q, δ) if `in_q`, else in (γ, δ).
+fn sb_newton_from(
+    s: f64,
+    beta2: f64,
+    mut gamma: f64,
+    mut delta: f64,
+    mut here: SbShape,
+    in_q: bool,
+) -> Option<(f64, f64, SbShape)> {
+    let merit = |sh: &SbShape| ((sh.skewness - s) / (1.0 + s)).hypot((sh.kurtosis - beta2) / beta2);
+    let mut value = merit(&here);
+    for _ in 0..40 {
+        if value <= 1e-12 {
+            return Some((gamma, delta, here));
+        }
+        let (rs, rk) = (here.skewness - s, here.kurtosis - beta2);
+        let [[sg, sd], [kg, kd]] = here.jacobian;
+        // The first unknown p: γ itself, or q = e^{−γ/δ} (chain rule with γ = −δ ln q).
+        let q = (-gamma / delta).exp();
+        let [[a, b], [c, d]] = if in_q {
+            [[-sg * delta / q, sd + sg * gamma / delta], [-kg * delta / q, kd + kg * gamma / delta]]
+        } else {
+            here.jacobian
+        };
+        let (step_p, step_d) = if s == 0.0 {
+            (0.0, -rk / kd)
+        } else {
+            let det = a * d - b * c;
+            ((-d * rs + b * rk) / det, (c * rs - a * rk) / det)
+        };
+        if !(step_p.is_finite() && step_d.is_finite()) {
+            return None;
+        }
+        let p = if in_q { q } else { gamma };
+        // At the quadrature's rounding floor the step no longer moves the parameters.
+        if value <= 1e-10 && step_p.abs() <= 1e-12 * (p + f64::from(!in_q)) && step_d.abs() <= 1e-12 * delta {
+            return Some((gamma, delta, here));
+        }
+        // Keep δ within 30 %, and q above a tenth of itself or γ within half of 1 + γ.
+        let cap_p = if in_q { 0.9 * q / (-step_p).max(0.0) } else { 0.5 * (1.0 + gamma) / step_p.abs() };
+        let t0 = 1.0_f64.min(cap_p).min(0.3 * delta / step_d.abs());
+        let mut t = t0;
+        let next = loop {
+            let d1 = delta + t * step_d;
+            let g1 = match (s == 0.0, in_q) {
+                (true, _) => 0.0,
+                (false, true) => -d1 * (q + t * step_p).min(1.0).ln(),
+                (false, false) => (gamma + t * step_p).max(0.0),
+            };
+            if let Some(sh) = sb_shape_jacobian(g1, d1) {
+                let m = merit(&sh);
+                if m < (1.0 - 1e-4 * t) * value {
+                    break Some((g1, d1, sh, m));
+                }
+            }
+            t *= 0.5;
+            if t < 1e-3 * t0 {
+                break None;
+            }
+        };
+        match next {
+            Some((g1, d1, sh, m)) => (gamma, delta, here, value) = (g1, d1, sh, m),
+            // Rounding floor of the quadrature: accept a residual already at 1e-10.
+            None => return (value <= 1e-10).then_some((gamma, delta, here)),
+        }
+    }
+    None
+}
+
 impl Johnson {
     /// A Johnson distribution from its parameters, validated: all finite, δ > 0, λ > 0 (SU, SB,
     /// normal) or λ = ±1 (SL).
@@ -261,8 +477,9 @@ impl Johnson {
     /// Fit a Johnson distribution to four moments (kurtosis is the 4th standardized moment, 3 for a
     /// normal). The type follows the (skewness², kurtosis) region; see the module docs.
     ///
-    /// Reference: Hill, Hill & Holder 1976 (AS 99) for the type selection and the moment equations,
-    /// solved here by nested Brent root finding (Brent 1973); SU moments from Johnson 1949.
+    /// Reference: Hill, Hill & Holder 1976 (AS 99) for the type selection, the moment equations
+    /// and SB's start and Newton iteration (damped here, with nested Brent root finding, Brent
+    /// 1973, as the fallback; SU by nested Brent root finding); SU moments from Johnson 1949.
     ///
     /// # Errors
     /// Non-finite input, σ ≤ 0, kurtosis < 1 + skewness² (no distribution), kurtosis on the
@@ -377,9 +594,21 @@ impl Johnson {
         Ok(Self { kind: JohnsonKind::SU, gamma: big_omega * delta, delta, xi: mean - lambda * m1, lambda, mean, std })
     }
 
-    /// SB with skewness s ≥ 0 below the lognormal line: outer root in δ between the two-point
-    /// limit (δ → 0) and the lognormal limit δ_L, inner root in γ ≥ 0 for the skewness.
+    /// SB with skewness s ≥ 0 below the lognormal line: Newton's method on the two moment
+    /// equations from the AS 99 start ([`sb_newton`]), and where it fails the nested bracketed
+    /// solve ([`Johnson::fit_sb_nested`]). The SB solution is unique, so both give the same fit.
     fn fit_sb(mean: f64, std: f64, s: f64, kurtosis: f64) -> Result<Self> {
+        if let Some((gamma, delta, shape)) = sb_newton(s, kurtosis) {
+            let lambda = std / shape.sd;
+            return Ok(Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * shape.mean, lambda, mean, std });
+        }
+        Self::fit_sb_nested(mean, std, s, kurtosis)
+    }
+
+    /// The globally convergent SB fit behind [`Johnson::fit_sb`]'s Newton iteration: outer root in
+    /// δ between the two-point limit (δ → 0) and the lognormal limit δ_L, inner root in γ ≥ 0 for
+    /// the skewness.
+    fn fit_sb_nested(mean: f64, std: f64, s: f64, kurtosis: f64) -> Result<Self> {
         let w_line = lognormal_w_from_beta1(s * s);
         // δ_L: the SB curves of constant δ end on the lognormal line at ω = exp(1/δ²).
         let delta_l = if w_line > 0.0 { 1.0 / w_line.ln_1p().sqrt() } else { f64::INFINITY };
@@ -776,6 +1005,38 @@ mod tests {
         for b2 in [3.0 + 1e-9, 3.5, 10.0, 1000.0] {
             let w = lognormal_w_from_beta2(b2);
             assert!((lognormal_kurtosis(w) - b2).abs() <= 1e-13 * b2, "β2 = {b2}");
+        }
+    }
+
+    // The SB Newton iteration and the nested bracketed solve are two independent solvers of the
+    // same moment equations, whose solution is unique: over a grid of skewness 0 … 4 and
+    // kurtosis from 1 % to 99.5 % of the way from the two-point boundary to the lognormal line,
+    // Newton converges from the AS 99 start and both give the same (γ, δ) to 1e-8 relative.
+    // The analytic Jacobian agrees with central differences of the shape to 1e-5 relative.
+    #[test]
+    fn sb_newton_matches_nested_solve() {
+        for s in [0.0, 0.05, 0.3, 1.0, 1.6, 2.2, 3.0, 4.0] {
+            let w = lognormal_w_from_beta1(s * s);
+            let line = if s == 0.0 { 3.0 } else { lognormal_kurtosis(w) };
+            for fraction in [0.01, 0.2, 0.5, 0.8, 0.95, 0.995] {
+                let k = 1.0 + s * s + fraction * (line - 1.0 - s * s);
+                let (g, d, _) = sb_newton(s, k).unwrap_or_else(|| panic!("Newton failed at ({s}, {k})"));
+                let nested = Johnson::fit_sb_nested(0.0, 1.0, s, k).unwrap();
+                assert!((g - nested.gamma).abs() <= 1e-8 * (1.0 + g), "γ at ({s}, {k}): {g} vs {}", nested.gamma);
+                assert!((d - nested.delta).abs() <= 1e-8 * d, "δ at ({s}, {k}): {d} vs {}", nested.delta);
+            }
+        }
+        for (g, d) in [(0.7, 0.5), (3.0, 1.4), (0.0, 2.0), (10.0, 3.0)] {
+            let j = sb_shape_jacobian(g, d).unwrap().jacobian;
+            let h = 1e-5;
+            let at = |g: f64, d: f64| sb_shape(g, d).map(|r| [r.2, r.3]).unwrap();
+            let (gp, gm, dp, dm) = (at(g + h, d), at((g - h).max(0.0), d), at(g, d + h * d), at(g, d - h * d));
+            for row in 0..2 {
+                let fd_g = (gp[row] - gm[row]) / (g + h - (g - h).max(0.0));
+                let fd_d = (dp[row] - dm[row]) / (2.0 * h * d);
+                assert!((j[row][0] - fd_g).abs() <= 1e-5 * (1.0 + fd_g.abs()), "∂/∂γ row {row} at ({g}, {d})");
+                assert!((j[row][1] - fd_d).abs() <= 1e-5 * (1.0 + fd_d.abs()), "∂/∂δ row {row} at ({g}, {d})");
+            }
         }
     }
 
