@@ -13,46 +13,80 @@ pub const FRAC_1_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 pub const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// eˣ without branches, for loops the compiler vectorises (the sampling transforms of
-/// Johnson's system): Cody–Waite reduction `x = n ln 2 + r`, |r| ≤ ln 2 / 2, with `n` rounded by
-/// the 1.5 · 2⁵² shift, the degree-13 Taylor polynomial of eʳ by Estrin's scheme (truncation
-/// below 5e-18 relative), and 2ⁿ built in the exponent bits (Cody & Waite 1980, "Software manual
-/// for the elementary functions", ch. 6; the layout of fdlibm's `e_exp.c`). Within 2 ulp of eˣ;
-/// `x` is clamped to [−708, 708], so the result is normal and finite (NaN stays NaN).
+/// Johnson's system): the table-driven reduction of [`exp_pair_fast`]. Within 2 ulp of eˣ; `x`
+/// is clamped to [−708, 708], so the result is normal and finite (NaN stays NaN).
 #[inline]
 #[must_use]
 pub fn exp_fast(x: f64) -> f64 {
     exp_pair_fast(x).0
 }
 
-/// (eˣ, e⁻ˣ) from one reduction, as [`exp_fast`]: the polynomial's even and odd parts E(r), O(r)
-/// give eʳ = E + O and e⁻ʳ = E − O, and 2⁻ⁿ comes from the same exponent bits, so sinh and
-/// cosh need no division. Both within 2 ulp; `x` clamped to [−708, 708].
+/// 2^(j/32), j = 0..=32, correctly rounded (computed at 200 bits).
+#[allow(clippy::excessive_precision)]
+const EXP2_THIRTY_SECONDS: [f64; 33] = [
+    1.0,
+    1.0218971486541166,
+    1.0442737824274138,
+    1.0671404006768237,
+    1.0905077326652577,
+    1.1143867425958924,
+    1.1387886347566916,
+    1.1637248587775775,
+    1.189207115002721,
+    1.215247359980469,
+    1.241857812073484,
+    1.2690509571917332,
+    1.2968395546510096,
+    1.3252366431597413,
+    1.3542555469368927,
+    1.383909881963832,
+    std::f64::consts::SQRT_2,
+    1.4451808069770467,
+    1.4768261459394993,
+    1.5091644275934228,
+    1.5422108254079407,
+    1.5759808451078865,
+    1.6104903319492543,
+    1.645755478153965,
+    1.681792830507429,
+    1.718619298122478,
+    1.7562521603732995,
+    1.7947090750031072,
+    1.8340080864093424,
+    1.8741676341103,
+    1.9152065613971474,
+    1.9571441241754002,
+    2.0,
+];
+
+/// (eˣ, e⁻ˣ) from one reduction, as [`exp_fast`]: `x = (32n + j) ln 2 / 32 + r`, |r| ≤ ln 2 / 64,
+/// so eˣ = 2ⁿ · 2^(j/32) · eʳ and e⁻ˣ = 2^(−n−1) · 2^((32−j)/32) · e⁻ʳ from a table of
+/// 2^(j/32) (Tang 1989, "Table-driven implementation of the exponential function in IEEE
+/// floating-point arithmetic", ACM TOMS 15), and the degree-6 Taylor polynomial of e^±ʳ
+/// (truncation below 4e-18 relative) from its even and odd parts E(r), O(r): eʳ = E + O,
+/// e⁻ʳ = E − O. Both within 2 ulp; `x` clamped to [−708, 708].
 #[inline]
 #[must_use]
 pub fn exp_pair_fast(x: f64) -> (f64, f64) {
     const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
-    const LN2_HI: f64 = 6.931_471_803_691_238e-1; // fdlibm's ln2_hi (trailing zero bits)
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    // fdlibm's ln2_hi (32 trailing zero bits, so k · ln2_hi / 32 is exact) and ln2_lo, over 32.
+    const LN2_HI_32: f64 = 6.931_471_803_691_238e-1 / 32.0;
+    const LN2_LO_32: f64 = 1.908_214_929_270_587_7e-10 / 32.0;
     let x = x.clamp(-708.0, 708.0);
-    let k = x * std::f64::consts::LOG2_E + SHIFT;
-    let n = k - SHIFT;
-    let r = (x - n * LN2_HI) - n * LN2_LO;
-    let (r2, r4) = (r * r, r * r * r * r);
-    // Even part less one, r²/2! + … + r¹²/12!, and odd part r (1 + r²/3! + … + r¹²/13!), by
-    // Estrin in r²; eʳ = 1 + (O + E′) and e⁻ʳ = 1 + (E′ − O) round once at the end.
-    let c = |a: f64, b: f64| a + b * r2;
-    let even = r2
-        * (c(1.0 / 2.0, 1.0 / 24.0)
-            + r4 * (c(1.0 / 720.0, 1.0 / 40_320.0) + r4 * c(1.0 / 3_628_800.0, 1.0 / 479_001_600.0)));
-    let odd = r
-        * (c(1.0, 1.0 / 6.0)
-            + r4 * (c(1.0 / 120.0, 1.0 / 5040.0)
-                + r4 * (c(1.0 / 362_880.0, 1.0 / 39_916_800.0) + r4 * (1.0 / 6_227_020_800.0))));
-    // The low bits of k hold n (two's complement); n ± 1023 ∈ [1, 2046] after the clamp.
-    let bits = k.to_bits();
-    let up = f64::from_bits(bits.wrapping_add(1023) << 52);
-    let down = f64::from_bits(1023u64.wrapping_sub(bits) << 52);
-    ((1.0 + (odd + even)) * up, (1.0 + (even - odd)) * down)
+    let shifted = x * (32.0 * std::f64::consts::LOG2_E) + SHIFT;
+    let k = shifted - SHIFT;
+    let r = (x - k * LN2_HI_32) - k * LN2_LO_32;
+    let r2 = r * r;
+    let even = r2 * (1.0 / 2.0 + r2 * (1.0 / 24.0 + r2 * (1.0 / 720.0)));
+    let odd = r * (1.0 + r2 * (1.0 / 6.0 + r2 * (1.0 / 120.0)));
+    // The low bits of `shifted` hold k (two's complement): j = k mod 32, n = ⌊k / 32⌋, and
+    // n + 1023, 1022 − n ∈ [1, 2044] after the clamp.
+    let kb = shifted.to_bits().wrapping_sub(SHIFT.to_bits()).cast_signed();
+    let j = (kb & 31) as usize;
+    let n = kb >> 5;
+    let up = f64::from_bits((n + 1023).cast_unsigned() << 52);
+    let down = f64::from_bits((1022 - n).cast_unsigned() << 52);
+    (EXP2_THIRTY_SECONDS[j] * (1.0 + (odd + even)) * up, EXP2_THIRTY_SECONDS[32 - j] * (1.0 + (even - odd)) * down)
 }
 
 /// Standard normal density φ(x) = exp(−x²/2)/√(2π).
