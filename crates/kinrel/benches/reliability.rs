@@ -20,6 +20,7 @@ use kinrel::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
 use kinrel::study::Study;
 use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
 use kinrel::uncertainty::fuzzy::CutReading;
+use kinrel::uncertainty::johnson::Johnson;
 use kinrel::uncertainty::maxent::MaxEntropy;
 use nalgebra::Vector3;
 
@@ -115,6 +116,10 @@ fn sofm_arm(c: &mut Criterion) {
                 .expect("fit")
                 .central_moments()
         });
+    });
+    // The normal case's surrogate at point A lies in the SB region (`pf_johnson`).
+    c.bench_function("johnson SB fit (skewness -2.206, kurtosis 10.754)", |b| {
+        b.iter(|| Johnson::fit(0.0, 1.0, black_box(-2.206), 10.754).map_or(f64::NAN, |j| j.cdf(0.7)));
     });
     c.bench_function("max-entropy fit (skewness 0.5, kurtosis 3.5)", |b| {
         b.iter(|| MaxEntropy::fit(0.0, 1.0, black_box(0.5), 3.5).map_or(f64::NAN, |m| m.cdf(-1.0)));

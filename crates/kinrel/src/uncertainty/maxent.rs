@@ -7,7 +7,9 @@
 //! the gradient is ν_k − E[w^k], the Hessian the covariance of the powers w^j, w^k under f. The
 //! integrals use composite 8-point Gauss–Legendre on panels of width 1/16 over the range where the
 //! exponent, with its minimum subtracted before `exp`, stays within 100 of it (beyond, f is below
-//! e^−100 of its peak, < 1e-40 relative, and dropped).
+//! e^−100 of its peak, < 1e-40 relative, and dropped). The Newton iterations run on panels up to
+//! four times wider where the density's peaks and walls allow (see `coarse_panel`), and the
+//! result is polished on the 1/16 grid; where that fails, the fit reruns on the 1/16 grid.
 //! The paper's route (MATLAB `fsolve` on Eq. 25) diverges from a normal start. The dual is
 //! convex, but Newton from one start stalls against the edge λ4 → 0 of its domain for strongly
 //! skewed, heavy-tailed moments, whose solutions are bimodal: a main mode and a small packet of
@@ -92,6 +94,11 @@ fn exponent(l: &[f64; 5], w: f64) -> f64 {
 /// are found exactly (no grid can miss a narrow peak), and the range ends where p crosses its
 /// minimum plus `EXPONENT_SPAN`.
 fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
+    range_and_panel(l).map(|(lo, hi, pmin, _)| (lo, hi, pmin))
+}
+
+/// [`range`] with the widest panel the Newton iteration's integrals may use ([`coarse_panel`]).
+fn range_and_panel(l: &[f64; 5]) -> Option<(f64, f64, f64, f64)> {
     let (l1, l2, l3, l4) = (l[1], l[2], l[3], l[4]);
     if !(l4 > 0.0 || (l4 == 0.0 && l3 == 0.0 && l2 > 0.0)) {
         return None;
@@ -139,6 +146,8 @@ fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
         0.5 * (a + b)
     };
     let (mut pmin, mut first, mut last) = (f64::INFINITY, f64::NAN, f64::NAN);
+    let d2 = |w: f64| 2.0 * l2 + w * (6.0 * l3 + w * 12.0 * l4);
+    let mut curvature: f64 = 0.0;
     for k in 0..ncuts {
         let (a, b) = (cuts[k], cuts[k + 1]);
         let (fa, fb) = (d1(a), d1(b));
@@ -147,6 +156,7 @@ fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
         }
         let w = bisect(&d1, a, b, fa > fb);
         pmin = pmin.min(exponent(l, w));
+        curvature = curvature.max(d2(w));
         if first.is_nan() {
             first = w;
         }
@@ -163,21 +173,56 @@ fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
     }
     let lo = bisect(&over, -r, first, true);
     let hi = bisect(&over, last, r, false);
+    // The slopes of p where it is 8 above its minimum (the density e^−8 of its peak).
+    let wall = |w: f64| exponent(l, w) - pmin - 8.0;
+    let slope = d1(bisect(&wall, lo, first, true)).abs().max(d1(bisect(&wall, last, hi, false)).abs());
     // A quarter of margin, then snap to the panel grid.
     let step = 0.25;
     let lo = ((lo - step) / PANEL).floor() * PANEL;
     let hi = ((hi + step) / PANEL).ceil() * PANEL;
-    Some((lo, hi, pmin))
+    Some((lo, hi, pmin, coarse_panel(curvature, slope)))
 }
 
-/// Integrals I_j = ∫ w^j exp(−(p(w) − pmin)) dw, j = 0..8, on [lo, hi], and the shift pmin.
-fn power_integrals(l: &[f64; 5], gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 9], f64)> {
-    power_integrals_on(l, PANEL, gl_x, gl_w)
+/// The widest panel, `PANEL`·2^m ≤ 1/4, that is at most half the narrowest peak's width
+/// 1/√p″ (over the exponent's minima) and at most 2/|p′| where the density has fallen to e^−30
+/// of its peak. On such panels the 8-point Gauss–Legendre rule integrates a Gaussian peak, and
+/// the exponential decay e^{−p′ t} of a wall, to far below 1e-15 relative (its error on e^{at}
+/// over a panel of width H is about 2e-18 (aH/2)^16), so the Newton iteration works on a grid up
+/// to four times coarser than the tables'; its final multipliers are polished on `PANEL`.
+fn coarse_panel(curvature: f64, slope: f64) -> f64 {
+    let width = (0.5 / curvature.sqrt()).min(3.0 / slope).min(0.25);
+    let mut panel = PANEL;
+    while 2.0 * panel <= width {
+        panel *= 2.0;
+    }
+    panel
+}
+
+/// Integrals I_j = ∫ w^j exp(−(p(w) − pmin)) dw, j = 0..8, on [lo, hi], and the shift pmin:
+/// on panels of width `PANEL`, or with `coarse` on those of [`coarse_panel`].
+fn power_integrals(l: &[f64; 5], coarse: bool, gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 9], f64)> {
+    if coarse {
+        let (lo, hi, pmin, panel) = range_and_panel(l)?;
+        let (lo, hi) = ((lo / panel).floor() * panel, (hi / panel).ceil() * panel);
+        power_integrals_over(l, (lo, hi, pmin), panel, gl_x, gl_w)
+    } else {
+        power_integrals_on(l, PANEL, gl_x, gl_w)
+    }
 }
 
 /// [`power_integrals`] with panels of width `panel` (a divisor of `PANEL`).
 fn power_integrals_on(l: &[f64; 5], panel: f64, gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 9], f64)> {
-    let (lo, hi, pmin) = range(l)?;
+    power_integrals_over(l, range(l)?, panel, gl_x, gl_w)
+}
+
+/// The integrals of [`power_integrals`] over `(lo, hi, pmin)` on panels of width `panel`.
+fn power_integrals_over(
+    l: &[f64; 5],
+    (lo, hi, pmin): (f64, f64, f64),
+    panel: f64,
+    gl_x: &[f64],
+    gl_w: &[f64],
+) -> Option<([f64; 9], f64)> {
     let n = ((hi - lo) / panel).round() as usize;
     let mut acc = [0.0; 9];
     composite_nodes(lo, n, panel, gl_x, gl_w, |w, weight| {
@@ -203,8 +248,15 @@ fn composite_nodes(lo: f64, n: usize, panel: f64, gl_x: &[f64], gl_w: &[f64], mu
 }
 
 /// The dual D(λ), its gradient g_k = ν_k − E[w^k] and Hessian Cov(w^j, w^k), k = 1..4.
-fn dual(l: &[f64; 5], nu: &[f64; 5], gl_x: &[f64], gl_w: &[f64]) -> Option<(f64, [f64; 4], nalgebra::Matrix4<f64>)> {
-    let (ints, pmin) = power_integrals(l, gl_x, gl_w)?;
+/// With `coarse`, on the Newton iteration's grid of [`coarse_panel`].
+fn dual(
+    l: &[f64; 5],
+    nu: &[f64; 5],
+    coarse: bool,
+    gl_x: &[f64],
+    gl_w: &[f64],
+) -> Option<(f64, [f64; 4], nalgebra::Matrix4<f64>)> {
+    let (ints, pmin) = power_integrals(l, coarse, gl_x, gl_w)?;
     let e: [f64; 9] = std::array::from_fn(|j| ints[j] / ints[0]);
     let d = ints[0].ln() - pmin + (1..5).map(|k| l[k] * nu[k]).sum::<f64>();
     let g: [f64; 4] = std::array::from_fn(|k| nu[k + 1] - e[k + 1]);
@@ -225,12 +277,12 @@ fn tolerance(nu: &[f64; 5]) -> f64 {
 
 /// The interior start of the continuation: f ∝ exp(−0.4 w² − 0.02 w⁴) rescaled to unit variance,
 /// with its standardized moments (1, 0, 1, 0, κ_a), κ_a < 3.
-fn unit_variance_start(gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 5], [f64; 5])> {
+fn unit_variance_start(coarse: bool, gl_x: &[f64], gl_w: &[f64]) -> Option<([f64; 5], [f64; 5])> {
     let raw = [0.0, 0.0, 0.4, 0.0, 0.02];
-    let (ints, _) = power_integrals(&raw, gl_x, gl_w)?;
+    let (ints, _) = power_integrals(&raw, coarse, gl_x, gl_w)?;
     let v = ints[2] / ints[0];
     let l = [0.0, 0.0, raw[2] * v, 0.0, raw[4] * v * v];
-    let (ints, _) = power_integrals(&l, gl_x, gl_w)?;
+    let (ints, _) = power_integrals(&l, coarse, gl_x, gl_w)?;
     Some((l, [1.0, 0.0, 1.0, 0.0, ints[4] / ints[0]]))
 }
 
@@ -241,11 +293,11 @@ fn newton(
     mut l: [f64; 5],
     nu: &[f64; 5],
     tol: f64,
-    (steps, min_step): (usize, f64),
+    (steps, min_step, coarse): (usize, f64, bool),
     gl_x: &[f64],
     gl_w: &[f64],
 ) -> std::result::Result<[f64; 5], ([f64; 5], f64)> {
-    let Some((mut d, mut g, mut h)) = dual(&l, nu, gl_x, gl_w) else { return Err((l, f64::INFINITY)) };
+    let Some((mut d, mut g, mut h)) = dual(&l, nu, coarse, gl_x, gl_w) else { return Err((l, f64::INFINITY)) };
     for _ in 0..steps {
         let gnorm = max_abs(&g);
         if gnorm <= tol {
@@ -261,7 +313,7 @@ fn newton(
             for k in 0..4 {
                 trial[k + 1] += t * step[k];
             }
-            if let Some((d2, g2, h2)) = dual(&trial, nu, gl_x, gl_w) {
+            if let Some((d2, g2, h2)) = dual(&trial, nu, coarse, gl_x, gl_w) {
                 let armijo = d2 <= d + 1e-4 * t * slope;
                 let flat = (d2 - d).abs() <= 1e-13 * (1.0 + d.abs()) && max_abs(&g2) < gnorm;
                 if armijo || flat {
@@ -278,6 +330,76 @@ fn newton(
         }
     }
     if max_abs(&g) <= tol { Ok(l) } else { Err((l, max_abs(&g))) }
+}
+
+/// The continuation of [`MaxEntropy::fit`] to the standardized moments (0, 1, `skewness`,
+/// `kurtosis`), its Newton iterations on the coarse grid of [`coarse_panel`] if `coarse`: the
+/// multipliers, or why it stalled.
+fn continuation(
+    skewness: f64,
+    kurtosis: f64,
+    coarse: bool,
+    gl_x: &[f64],
+    gl_w: &[f64],
+) -> std::result::Result<[f64; 5], String> {
+    let nu = [1.0, 0.0, 1.0, skewness, kurtosis];
+    // Continuation from an interior start with the standardized moments (0, 1, 0, κ_a), κ_a < 3.
+    // In the coordinates (skewness γ, excess over the realizability bound e = κ − 1 − γ²) the
+    // path first moves γ to the target at e = e_a, then e to the target at that γ: it stays
+    // away from the half-line {γ = 0, κ > 3} where no density exists, and next to it, where the
+    // solutions' outlying packet moves out without bound. Each stage starts Newton next to its
+    // solution. Strongly skewed, heavy-tailed targets (the SOFM arm's ε²) have bimodal
+    // solutions that Newton from the start alone does not find.
+    let (start, start_nu) = unit_variance_start(coarse, gl_x, gl_w).ok_or_else(|| "interior start".to_owned())?;
+    let e_a = start_nu[4] - 1.0;
+    let e_t = kurtosis - 1.0 - skewness * skewness;
+    let stage_moments = |s: f64| -> [f64; 5] {
+        let (g, e) = if s <= 1.0 { (s * skewness, e_a) } else { (skewness, e_a + (s - 1.0) * (e_t - e_a)) };
+        [1.0, 0.0, 1.0, g, 1.0 + g * g + e]
+    };
+    let mut l = start;
+    let (mut s, mut ds) = (0.0_f64, 2.0_f64);
+    while s < 2.0 {
+        let next = (s + ds).min(2.0);
+        let stage = stage_moments(next);
+        let last = next == 2.0;
+        let tol = if last { tolerance(&nu) } else { STAGE_TOLERANCE * (1.0 + stage[4]) };
+        let mut result = newton(l, &stage, tol, (NEWTON_STEPS, MIN_SEARCH_STEP, coarse), gl_x, gl_w);
+        // The last stage, once next to its solution, may need many short steps (badly
+        // conditioned next to the two-point boundary): continue it with the larger budget.
+        if let Err((found, mismatch)) = result
+            && last
+            && mismatch <= STAGE_TOLERANCE * (1.0 + stage[4])
+        {
+            result = newton(found, &stage, tol, (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP, coarse), gl_x, gl_w);
+        }
+        match result {
+            Ok(found) => {
+                l = found;
+                s = next;
+                ds = (2.0 * ds).min(2.0);
+            }
+            // Rounding can keep the last stage just short of its tolerance (the sums behind
+            // E[w⁴] carry ~1e-16 relative to terms up to the kurtosis): accept up to
+            // `ACCEPT_TOLERANCE` there.
+            Err((found, mismatch)) if last && mismatch <= ACCEPT_TOLERANCE * (1.0 + stage[4]) => {
+                l = found;
+                s = next;
+            }
+            Err((_, mismatch)) => {
+                ds *= 0.5;
+                if ds < MIN_STAGE {
+                    return Err(format!(
+                        "the continuation from the normal stalled at {:.1} % of the way, moment mismatch \
+                         {mismatch:.1e}; a density's outlying packet of mass lies beyond ±{MAX_RANGE} σ when \
+                         the skewness is small against the kurtosis",
+                        50.0 * s
+                    ));
+                }
+            }
+        }
+    }
+    Ok(l)
 }
 
 impl MaxEntropy {
@@ -310,7 +432,7 @@ impl MaxEntropy {
         // The normal matches (0, 1, 0, 3) exactly; it lies on the boundary λ4 = 0 of the dual's
         // domain, so no Newton step from the interior reaches it.
         let normal = [0.0, 0.0, 0.5, 0.0, 0.0];
-        if let Some((_, g, _)) = dual(&normal, &nu, &gl_x, &gl_w)
+        if let Some((_, g, _)) = dual(&normal, &nu, false, &gl_x, &gl_w)
             && max_abs(&g) <= tolerance(&nu)
         {
             return Self::finish(mean, std, normal, gl_x, gl_w).map_err(|m| unreachable(&m));
@@ -326,62 +448,19 @@ impl MaxEntropy {
             // those of the half-line {skewness 0, kurtosis > 3} (the limit λ4 → 0 there is the normal).
             return Err(unreachable("none exists: at zero skewness a quartic exponent reaches only kurtosis below 3"));
         }
-        // Continuation from an interior start with the standardized moments (0, 1, 0, κ_a), κ_a < 3.
-        // In the coordinates (skewness γ, excess over the realizability bound e = κ − 1 − γ²) the
-        // path first moves γ to the target at e = e_a, then e to the target at that γ: it stays
-        // away from the half-line {γ = 0, κ > 3} where no density exists, and next to it, where the
-        // solutions' outlying packet moves out without bound. Each stage starts Newton next to its
-        // solution. Strongly skewed, heavy-tailed targets (the SOFM arm's ε²) have bimodal
-        // solutions that Newton from the start alone does not find.
-        let (start, start_nu) = unit_variance_start(&gl_x, &gl_w).ok_or_else(|| unreachable("interior start"))?;
-        let e_a = start_nu[4] - 1.0;
-        let e_t = kurtosis - 1.0 - skewness * skewness;
-        let stage_moments = |s: f64| -> [f64; 5] {
-            let (g, e) = if s <= 1.0 { (s * skewness, e_a) } else { (skewness, e_a + (s - 1.0) * (e_t - e_a)) };
-            [1.0, 0.0, 1.0, g, 1.0 + g * g + e]
+        // The continuation on the coarse grid, its end polished on the tables' grid; where either
+        // fails, the whole continuation on the tables' grid.
+        let polished = continuation(skewness, kurtosis, true, &gl_x, &gl_w).ok().and_then(|l| {
+            match newton(l, &nu, tolerance(&nu), (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP, false), &gl_x, &gl_w) {
+                Ok(l) => Some(l),
+                Err((l, mismatch)) if mismatch <= ACCEPT_TOLERANCE * (1.0 + nu[4]) => Some(l),
+                Err(_) => None,
+            }
+        });
+        let l = match polished {
+            Some(l) => l,
+            None => continuation(skewness, kurtosis, false, &gl_x, &gl_w).map_err(|m| unreachable(&m))?,
         };
-        let mut l = start;
-        let (mut s, mut ds) = (0.0_f64, 2.0_f64);
-        while s < 2.0 {
-            let next = (s + ds).min(2.0);
-            let stage = stage_moments(next);
-            let last = next == 2.0;
-            let tol = if last { tolerance(&nu) } else { STAGE_TOLERANCE * (1.0 + stage[4]) };
-            let mut result = newton(l, &stage, tol, (NEWTON_STEPS, MIN_SEARCH_STEP), &gl_x, &gl_w);
-            // The last stage, once next to its solution, may need many short steps (badly
-            // conditioned next to the two-point boundary): continue it with the larger budget.
-            if let Err((found, mismatch)) = result
-                && last
-                && mismatch <= STAGE_TOLERANCE * (1.0 + stage[4])
-            {
-                result = newton(found, &stage, tol, (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP), &gl_x, &gl_w);
-            }
-            match result {
-                Ok(found) => {
-                    l = found;
-                    s = next;
-                    ds = (2.0 * ds).min(2.0);
-                }
-                // Rounding can keep the last stage just short of its tolerance (the sums behind
-                // E[w⁴] carry ~1e-16 relative to terms up to the kurtosis): accept up to
-                // `ACCEPT_TOLERANCE` there.
-                Err((found, mismatch)) if last && mismatch <= ACCEPT_TOLERANCE * (1.0 + stage[4]) => {
-                    l = found;
-                    s = next;
-                }
-                Err((_, mismatch)) => {
-                    ds *= 0.5;
-                    if ds < MIN_STAGE {
-                        return Err(unreachable(&format!(
-                            "the continuation from the normal stalled at {:.1} % of the way, moment mismatch \
-                             {mismatch:.1e}; a density's outlying packet of mass lies beyond ±{MAX_RANGE} σ when \
-                             the skewness is small against the kurtosis",
-                            50.0 * s
-                        )));
-                    }
-                }
-            }
-        }
         Self::finish(mean, std, l, gl_x, gl_w).map_err(|m| unreachable(&m))
     }
 
@@ -396,7 +475,7 @@ impl MaxEntropy {
         gl_w: Vec<f64>,
     ) -> std::result::Result<Self, String> {
         let final_range = || "the final multipliers leave the integration range".to_owned();
-        let (ints, pmin) = power_integrals(&l, &gl_x, &gl_w).ok_or_else(final_range)?;
+        let (ints, pmin) = power_integrals(&l, false, &gl_x, &gl_w).ok_or_else(final_range)?;
         // The same range and shift, so the two rules compare term by term.
         let (fine, _) = power_integrals_on(&l, 0.5 * PANEL, &gl_x, &gl_w).ok_or_else(final_range)?;
         // The largest relative change of the mass and of E[w^1..4] when the panels are halved.
@@ -693,6 +772,24 @@ impl MaxEntropy {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    // The coarse grid is a shortcut, not an approximation: the fit (continuation on the coarse
+    // grid, polished on the 1/16 grid) gives the multipliers of the continuation run wholly on
+    // the 1/16 grid, to 1e-10 (λ1..λ4; λ0 from the same normalization), for unimodal, bimodal
+    // (far packet) and near-boundary moments; and the coarse panels are wider than 1/16 there.
+    #[test]
+    fn coarse_grid_gives_the_fine_grid_multipliers() {
+        let (gl_x, gl_w) = gauss_legendre(8);
+        for (s, k) in [(0.5, 3.5), (-4.3, 50.9), (0.45, 4.36), (1.2, 6.0), (0.3, 1.2), (-1.0, 2.2), (2.0, 12.0)] {
+            let fitted = MaxEntropy::fit(0.0, 1.0, s, k).unwrap().lambdas();
+            let fine = continuation(s, k, false, &gl_x, &gl_w).unwrap();
+            for j in 1..5 {
+                assert!((fitted[j] - fine[j]).abs() <= 1e-10 * (1.0 + fine[j].abs()), "λ{j} at ({s}, {k})");
+            }
+        }
+        let (_, _, _, panel) = range_and_panel(&[0.0, 0.0, 0.5, 0.0, 0.0]).unwrap();
+        assert_eq!(panel, 0.25);
+    }
 
     // The rejection envelope bounds the density on every panel (checked at 64 points per panel,
     // including both edges), and is tight: its total mass exceeds 1 by less than 10 %.
