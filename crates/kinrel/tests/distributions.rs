@@ -284,6 +284,51 @@ fn johnson_sb_fit() {
     }
 }
 
+// Johnson SB with negative skewness next to the lognormal line (within 15 % to 0.5 % of the way
+// from the boundary): the fit is the mirror image of the positive-skewness one, whose y is next
+// to 1, and must not lose its moments there. Reference: the moments of x(z) by composite
+// Simpson's rule over z ∈ [−14, 14] (step 5e-4, independent of the library's quadrature), to
+// 1e-7 (mean and σ relative to σ; skewness and kurtosis absolute). The library's own moments meet
+// 1e-8. Among them the case (−2.5, 15.4188…) that once lost its moments to rounding.
+#[test]
+fn johnson_sb_negative_skewness_near_the_lognormal_line() {
+    let simpson_moments = |j: &Johnson| {
+        let (n, a, b) = (56_000, -14.0_f64, 14.0_f64);
+        let h = (b - a) / f64::from(n);
+        let weight = |i: i32| {
+            if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            }
+        };
+        let integral =
+            |f: &dyn Fn(f64) -> f64| (0..=n).map(|i| weight(i) * f(a + h * f64::from(i))).sum::<f64>() * h / 3.0;
+        let phi = |z: f64| (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let mean = integral(&|z| phi(z) * j.x_of_z(z));
+        let central = |k: i32| integral(&|z| phi(z) * (j.x_of_z(z) - mean).powi(k));
+        let var = central(2);
+        (mean, var.sqrt(), central(3) / var.powf(1.5), central(4) / (var * var))
+    };
+    let mut cases = vec![(-2.5, 15.418802590973694)];
+    for s in [0.5, 1.0, 2.0, 3.0] {
+        let line = lognormal_kurtosis_for_skewness(s);
+        for fraction in [0.85, 0.95, 0.995] {
+            cases.push((-s, 1.0 + s * s + fraction * (line - 1.0 - s * s)));
+        }
+    }
+    for (s, k) in cases {
+        let (j, m) = fit(0.0, 1.0, s, k);
+        assert_eq!(j.kind(), JohnsonKind::SB, "({s}, {k})");
+        assert_moments(m, 0.0, 1.0, s, k);
+        let (mean, sd, skew, kurt) = simpson_moments(&j);
+        assert!(mean.abs() <= 1e-7 && (sd - 1.0).abs() <= 1e-7, "({s}, {k}): mean {mean}, σ {sd}");
+        assert!((skew - s).abs() <= 1e-7 && (kurt - k).abs() <= 1e-7, "({s}, {k}): {skew}, {kurt}");
+    }
+}
+
 // Johnson SL exactly on the lognormal line (kurtosis from the skewness by bisection in this file):
 // type SL, moments to 1e-8, support bounded on the side opposite the skewness.
 #[test]

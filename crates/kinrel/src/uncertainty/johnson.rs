@@ -222,7 +222,13 @@ fn lognormal_w_from_beta2(beta2: f64) -> f64 {
 
 /// Standardized shape of the SB variable y = 1/(1 + exp(−(z − γ)/δ)): (mean, σ, skewness,
 /// kurtosis) of y, computed on y·e^c with c = min(γ/δ, 150) so that small y keep their digits.
+/// For γ < 0 by the reflection 1 − y(−γ) (y(γ) has the law of 1 − y(−γ)): the quadrature then
+/// works with small y instead of y next to 1, whose differences lose their digits.
 fn sb_shape(gamma: f64, delta: f64) -> Option<(f64, f64, f64, f64)> {
+    if gamma < 0.0 {
+        let (m, sd, s, k) = sb_shape(-gamma, delta)?;
+        return Some((1.0 - m, sd, -s, k));
+    }
     let c = (gamma / delta).clamp(-150.0, 150.0);
     let v = move |z: f64| 1.0 / ((-c).exp() + ((gamma - z) / delta - c).exp());
     let span = 40.0 + gamma.abs();
@@ -351,18 +357,36 @@ fn sb_start(s: f64, beta2: f64) -> (f64, f64) {
 /// the lognormal line's linearly in q, where in γ they flatten into a valley that Newton steps
 /// run off along; elsewhere (γ, δ) is better conditioned (q moves too fast with δ near the
 /// two-point boundary). The other unknowns are tried if the first fail. Returns (γ, δ) with the
-/// shape, or `None` if neither reaches a residual of 1e-10 (the caller then falls back to the
-/// nested bracketed solve).
+/// shape, or `None` if neither reaches a residual of 1e-10 (absolute, in skewness and kurtosis)
+/// within [`SB_NEWTON_EVALUATIONS`], or the start is degenerate (the caller then falls back to
+/// the nested bracketed solve).
 fn sb_newton(s: f64, beta2: f64) -> Option<(f64, f64, SbShape)> {
     let (gamma, delta) = sb_start(s, beta2);
-    if !(delta.is_finite() && delta > 0.0 && gamma.is_finite() && gamma >= 0.0) {
+    // Starts the nested solve handles better: δ at rounding level next to the two-point
+    // boundary; δ above 8 (small skewness next to the lognormal line, or next to the normal
+    // point), where each evaluation integrates over a span of 40 + γ with γ up to the hundreds
+    // and Newton from the start often fails.
+    if !(delta.is_finite() && (1e-6..=8.0).contains(&delta) && gamma.is_finite() && gamma >= 0.0) {
         return None;
     }
     let w = lognormal_w_from_beta1(s * s);
     let near_line = s > 0.0 && (beta2 - 1.0 - s * s) > 0.9 * (lognormal_kurtosis(w) - 1.0 - s * s);
     let start = sb_shape_jacobian(gamma, delta)?;
-    sb_newton_from(s, beta2, gamma, delta, start, near_line)
-        .or_else(|| sb_newton_from(s, beta2, gamma, delta, start, !near_line))
+    // At most SB_NEWTON_EVALUATIONS shape evaluations over both attempts: where Newton does
+    // not converge quickly, the nested solve is the cheaper route.
+    let mut budget = SB_NEWTON_EVALUATIONS;
+    sb_newton_from(s, beta2, gamma, delta, start, near_line, &mut budget)
+        .or_else(|| sb_newton_from(s, beta2, gamma, delta, start, !near_line, &mut budget))
+}
+
+/// Shape evaluations (each two quadrature passes) [`sb_newton`] may spend before it leaves the
+/// fit to the nested solve.
+const SB_NEWTON_EVALUATIONS: usize = 30;
+
+/// Whether an SB shape meets the moment equations to 1e-10 absolute (a tenth of the fit's
+/// verification tolerance), the acceptance where Newton stalls at the quadrature's rounding.
+fn sb_close_enough(sh: &SbShape, s: f64, beta2: f64) -> bool {
+    (sh.skewness - s).abs() <= 1e-10 && (sh.kurtosis - beta2).abs() <= 1e-10
 }
 
 /// The iteration of [`sb_newton`] in (q, δ) if `in_q`, else in (γ, δ).
@@ -373,11 +397,12 @@ fn sb_newton_from(
     mut delta: f64,
     mut here: SbShape,
     in_q: bool,
+    budget: &mut usize,
 ) -> Option<(f64, f64, SbShape)> {
     let merit = |sh: &SbShape| ((sh.skewness - s) / (1.0 + s)).hypot((sh.kurtosis - beta2) / beta2);
     let mut value = merit(&here);
     for _ in 0..40 {
-        if value <= 1e-12 {
+        if value <= 1e-12 && sb_close_enough(&here, s, beta2) {
             return Some((gamma, delta, here));
         }
         let (rs, rk) = (here.skewness - s, here.kurtosis - beta2);
@@ -400,7 +425,10 @@ fn sb_newton_from(
         }
         let p = if in_q { q } else { gamma };
         // At the quadrature's rounding floor the step no longer moves the parameters.
-        if value <= 1e-10 && step_p.abs() <= 1e-12 * (p + f64::from(!in_q)) && step_d.abs() <= 1e-12 * delta {
+        if sb_close_enough(&here, s, beta2)
+            && step_p.abs() <= 1e-12 * (p + f64::from(!in_q))
+            && step_d.abs() <= 1e-12 * delta
+        {
             return Some((gamma, delta, here));
         }
         // Keep δ within 30 %, and q above a tenth of itself or γ within half of 1 + γ.
@@ -414,6 +442,10 @@ fn sb_newton_from(
                 (false, true) => -d1 * (q + t * step_p).min(1.0).ln(),
                 (false, false) => (gamma + t * step_p).max(0.0),
             };
+            if *budget == 0 {
+                return None;
+            }
+            *budget -= 1;
             if let Some(sh) = sb_shape_jacobian(g1, d1) {
                 let m = merit(&sh);
                 if m < (1.0 - 1e-4 * t) * value {
@@ -428,7 +460,7 @@ fn sb_newton_from(
         match next {
             Some((g1, d1, sh, m)) => (gamma, delta, here, value) = (g1, d1, sh, m),
             // Rounding floor of the quadrature: accept a residual already at 1e-10.
-            None => return (value <= 1e-10).then_some((gamma, delta, here)),
+            None => return sb_close_enough(&here, s, beta2).then_some((gamma, delta, here)),
         }
     }
     None
@@ -596,7 +628,10 @@ impl Johnson {
 
     /// SB with skewness s ≥ 0 below the lognormal line: Newton's method on the two moment
     /// equations from the AS 99 start ([`sb_newton`]), and where it fails the nested bracketed
-    /// solve ([`Johnson::fit_sb_nested`]). The SB solution is unique, so both give the same fit.
+    /// solve ([`Johnson::fit_sb_nested`]). The SB solution is unique, so both meet the same
+    /// moments; their (γ, δ) agree to 1e-8 inside the region, to about 1e-4 next to the
+    /// two-point boundary and the lognormal line, where the parameters are ill-determined by the
+    /// moments.
     fn fit_sb(mean: f64, std: f64, s: f64, kurtosis: f64) -> Result<Self> {
         if let Some((gamma, delta, shape)) = sb_newton(s, kurtosis) {
             let lambda = std / shape.sd;
@@ -970,6 +1005,14 @@ impl Johnson {
     /// The central moments of the shape with ξ = 0, λ = 1 (SL: the increasing branch), by
     /// quadrature (see [`Johnson::central_moments`]).
     fn shape_central_moments(&self) -> [f64; 9] {
+        // SB with γ < 0 by the reflection of `sb_shape`: odd central moments change sign.
+        if self.kind == JohnsonKind::SB && self.gamma < 0.0 {
+            let mut m = Self { gamma: -self.gamma, ..*self }.shape_central_moments();
+            for o in m.iter_mut().skip(1).step_by(2) {
+                *o = -*o;
+            }
+            return m;
+        }
         let shape = Self { xi: 0.0, lambda: 1.0, ..*self };
         let reach = match self.kind {
             JohnsonKind::SU | JohnsonKind::SL => 40.0 + 8.0 / self.delta + self.gamma.abs(),
@@ -1011,8 +1054,10 @@ mod tests {
     // The SB Newton iteration and the nested bracketed solve are two independent solvers of the
     // same moment equations, whose solution is unique: over a grid of skewness 0 … 4 and
     // kurtosis from 1 % to 99.5 % of the way from the two-point boundary to the lognormal line,
-    // Newton converges from the AS 99 start and both give the same (γ, δ) to 1e-8 relative.
-    // The analytic Jacobian agrees with central differences of the shape to 1e-5 relative.
+    // Newton converges from the AS 99 start up to 95 % of the way (beyond, it may leave the fit
+    // to the nested solve), and wherever it converges both give the same (γ, δ) to 1e-8
+    // relative. The analytic Jacobian agrees with central differences of the shape to 1e-5
+    // relative.
     #[test]
     fn sb_newton_matches_nested_solve() {
         for s in [0.0, 0.05, 0.3, 1.0, 1.6, 2.2, 3.0, 4.0] {
@@ -1020,7 +1065,10 @@ mod tests {
             let line = if s == 0.0 { 3.0 } else { lognormal_kurtosis(w) };
             for fraction in [0.01, 0.2, 0.5, 0.8, 0.95, 0.995] {
                 let k = 1.0 + s * s + fraction * (line - 1.0 - s * s);
-                let (g, d, _) = sb_newton(s, k).unwrap_or_else(|| panic!("Newton failed at ({s}, {k})"));
+                let Some((g, d, _)) = sb_newton(s, k) else {
+                    assert!(fraction > 0.95, "Newton failed at ({s}, {k})");
+                    continue;
+                };
                 let nested = Johnson::fit_sb_nested(0.0, 1.0, s, k).unwrap();
                 assert!((g - nested.gamma).abs() <= 1e-8 * (1.0 + g), "γ at ({s}, {k}): {g} vs {}", nested.gamma);
                 assert!((d - nested.delta).abs() <= 1e-8 * d, "δ at ({s}, {k}): {d} vs {}", nested.delta);

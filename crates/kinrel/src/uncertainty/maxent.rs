@@ -184,11 +184,13 @@ fn range_and_panel(l: &[f64; 5]) -> Option<(f64, f64, f64, f64)> {
 }
 
 /// The widest panel, `PANEL`·2^m ≤ 1/4, that is at most half the narrowest peak's width
-/// 1/√p″ (over the exponent's minima) and at most 2/|p′| where the density has fallen to e^−30
-/// of its peak. On such panels the 8-point Gauss–Legendre rule integrates a Gaussian peak, and
-/// the exponential decay e^{−p′ t} of a wall, to far below 1e-15 relative (its error on e^{at}
-/// over a panel of width H is about 2e-18 (aH/2)^16), so the Newton iteration works on a grid up
-/// to four times coarser than the tables'; its final multipliers are polished on `PANEL`.
+/// 1/√p″ (over the exponent's minima) and at most 3/|p′| where the density has fallen to e^−8
+/// of its peak (on either side of the outermost minima). On such panels the 8-point
+/// Gauss–Legendre rule integrates a Gaussian peak to ~1e-31 and the exponential decay e^{−p′ t}
+/// of a wall to ~1e-15 relative (its error on e^{at} over a panel of width H is about
+/// 1e-18 (aH/2)^16); measured at the SOFM arm's and at far-packet solutions, the moments differ
+/// from those of a 1/64 grid by ≤ 5e-14·(1 + kurtosis). So the Newton iteration works on a grid
+/// up to four times coarser than the tables', and its final multipliers are polished on `PANEL`.
 fn coarse_panel(curvature: f64, slope: f64) -> f64 {
     let width = (0.5 / curvature.sqrt()).min(3.0 / slope).min(0.25);
     let mut panel = PANEL;
@@ -408,7 +410,9 @@ impl MaxEntropy {
     ///
     /// Reference: SOFM paper Eqs. 22–25 (the density and its constraints); the convex dual and
     /// its Newton iteration of Mead & Papanicolaou 1984, continued in the moments from an interior
-    /// start; moments met to 1e-13·(1 + kurtosis).
+    /// start; moments met to 1e-13·(1 + kurtosis) on the 1/16 integration grid (which itself is
+    /// within 1e-9·(1 + kurtosis) of the exact integrals next to the two-point boundary, far
+    /// closer inside).
     ///
     /// # Errors
     /// Invalid moments (see [`check_moments`]); zero skewness with kurtosis above 3, where no
