@@ -336,6 +336,13 @@ pub struct Quadrature<const N: usize> {
     pub evaluations: usize,
 }
 
+impl<const N: usize> Quadrature<N> {
+    /// The integrals if every component converged to a finite value.
+    pub fn finite(&self) -> Option<[f64; N]> {
+        (self.converged && self.value.iter().all(|v| v.is_finite())).then_some(self.value)
+    }
+}
+
 /// Kronrod 15-point nodes (positive half, descending; the last is 0) — QUADPACK `qk15`.
 #[allow(clippy::excessive_precision)]
 const XGK: [f64; 8] = [

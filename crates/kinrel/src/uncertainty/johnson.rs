@@ -96,10 +96,7 @@ pub(crate) fn transform_moments<const N: usize>(
         1e-15,
         4000,
     );
-    if !second.converged || !second.value.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    let (c1, central) = recentre(&second.value);
+    let (c1, central) = recentre(&second.finite()?);
     let mean = m0 + s0 * c1;
     let var = central.get(2).copied().unwrap_or(1.0);
     let sd = s0 * var.sqrt();
@@ -289,10 +286,8 @@ fn sb_shape_jacobian(gamma: f64, delta: f64) -> Option<SbShape> {
         1e-13,
         4000,
     );
-    if !sums.converged || !sums.value.iter().all(|x| x.is_finite()) {
-        return None;
-    }
-    let raw: [f64; 5] = std::array::from_fn(|k| sums.value[k]);
+    let sums = sums.finite()?;
+    let raw: [f64; 5] = std::array::from_fn(|k| sums[k]);
     let (c1, mu) = recentre(&raw);
     let (m2, m3, m4) = (mu[2], mu[3], mu[4]);
     if m2.is_nan() || m2 <= 0.0 {
@@ -302,7 +297,7 @@ fn sb_shape_jacobian(gamma: f64, delta: f64) -> Option<SbShape> {
     let mut jacobian = [[0.0; 2]; 2];
     for (col, offset) in [5, 9].into_iter().enumerate() {
         // E[(t − c₁)^j ∂t], j = 0..3, from E[tⁱ ∂t].
-        let d: [f64; 4] = std::array::from_fn(|i| sums.value[offset + i] / norm);
+        let d: [f64; 4] = std::array::from_fn(|i| sums[offset + i] / norm);
         let e = shift_powers(&d, c1);
         let dmean = e[0];
         let dm2 = 2.0 * e[1];
