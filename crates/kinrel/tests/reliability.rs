@@ -171,9 +171,8 @@ fn z2_mean_std(values: &[f64], e_max: f64) -> (f64, f64) {
 //   arbitrary: MCS 0.8788, SOFM 0.8030 (−0.076), Johnson 0.8731 (−0.006), FOSM 0.9010 (+0.022)
 // The arbitrary case's surrogate (skewness −4.3, kurtosis 50.9) has a bimodal max-entropy density
 // (0.25 % of the mass at ≈ −12 σ); the shortfall comes from the shape of its main mode: an error
-// of the method (four moments and
-// the max-entropy choice), not of the fit, which is checked against an independent one in
-// tests/distributions.rs. Tolerances: SOFM 0.02 (normal, uniform) and 0.1 (arbitrary), its
+// of the method (four moments and the max-entropy choice), not of the fit, which is checked
+// against an independent one in tests/distributions.rs. Tolerances: SOFM 0.02 (normal, uniform) and 0.1 (arbitrary), its
 // Johnson Pf 0.02 for all three; FOSM 0.01 for normal inputs (δp nearly Gaussian)
 // and 0.05 for the uniform and four-moment inputs (δp is not Gaussian there: a model error of
 // FOSM, not sampling noise). FORM's single design point gives Φ(−β) ≤ 0.5 while Pf ≈ 0.85, so

@@ -226,12 +226,17 @@ fn sb_shape(gamma: f64, delta: f64) -> Option<(f64, f64, f64, f64)> {
         let (m, sd, s, k) = sb_shape(-gamma, delta)?;
         return Some((1.0 - m, sd, -s, k));
     }
-    let c = (gamma / delta).clamp(-150.0, 150.0);
-    let v = move |z: f64| 1.0 / ((-c).exp() + ((gamma - z) / delta - c).exp());
-    let span = 40.0 + gamma.abs();
+    let (v, scale, span) = sb_scaled(gamma, delta);
     let (mean, sd, m) = transform_moments::<5>(v, -span, span)?;
-    let scale = (-c).exp();
     Some((mean * scale, sd * scale, m[3], m[4]))
+}
+
+/// The SB variable scaled for quadrature, v = y·e^c with c = γ/δ clamped to ±150, the factor e^−c
+/// back to y, and the half-span 40 + |γ| of z to integrate over.
+fn sb_scaled(gamma: f64, delta: f64) -> (impl Fn(f64) -> f64 + Copy, f64, f64) {
+    let c = (gamma / delta).clamp(-150.0, 150.0);
+    let e_minus_c = (-c).exp();
+    (move |z: f64| 1.0 / (e_minus_c + ((gamma - z) / delta - c).exp()), e_minus_c, 40.0 + gamma.abs())
 }
 
 /// The SB shape of [`sb_shape`] at (γ, δ) with the derivatives of its skewness and kurtosis:
@@ -252,10 +257,7 @@ struct SbShape {
 /// s = μ₃/μ₂^{3/2} and k = μ₄/μ₂². The e^c scaling of [`sb_shape`] is a constant factor, which
 /// the standardized moments do not see.
 fn sb_shape_jacobian(gamma: f64, delta: f64) -> Option<SbShape> {
-    let c = (gamma / delta).clamp(-150.0, 150.0);
-    let e_minus_c = (-c).exp();
-    let v = move |z: f64| 1.0 / (e_minus_c + ((gamma - z) / delta - c).exp());
-    let span = 40.0 + gamma.abs();
+    let (v, e_minus_c, span) = sb_scaled(gamma, delta);
     let (m0, s0) = mean_and_scale(&v, -span, span)?;
     // Components: φ·tᵏ (k = 0..4), then φ·tᵏ·∂t/∂γ and φ·tᵏ·∂t/∂δ (k = 0..3), t = (v − m₀)/s₀.
     let sums = integrate(
@@ -396,7 +398,8 @@ fn sb_newton_from(
 ) -> Option<(f64, f64, SbShape)> {
     let merit = |sh: &SbShape| ((sh.skewness - s) / (1.0 + s)).hypot((sh.kurtosis - beta2) / beta2);
     let mut value = merit(&here);
-    for _ in 0..40 {
+    // Every pass spends at least one evaluation of the budget or returns.
+    loop {
         if value <= 1e-12 && sb_close_enough(&here, s, beta2) {
             return Some((gamma, delta, here));
         }
@@ -458,7 +461,6 @@ fn sb_newton_from(
             None => return sb_close_enough(&here, s, beta2).then_some((gamma, delta, here)),
         }
     }
-    None
 }
 
 impl Johnson {
@@ -629,10 +631,15 @@ impl Johnson {
     /// moments.
     fn fit_sb(mean: f64, std: f64, s: f64, kurtosis: f64) -> Result<Self> {
         if let Some((gamma, delta, shape)) = sb_newton(s, kurtosis) {
-            let lambda = std / shape.sd;
-            return Ok(Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * shape.mean, lambda, mean, std });
+            return Ok(Self::sb_with_moments(gamma, delta, (shape.mean, shape.sd), mean, std));
         }
         Self::fit_sb_nested(mean, std, s, kurtosis)
+    }
+
+    /// The SB with shape (γ, δ), whose y has mean and σ `y_moments`, scaled to `mean` and `std`.
+    fn sb_with_moments(gamma: f64, delta: f64, (my, sy): (f64, f64), mean: f64, std: f64) -> Self {
+        let lambda = std / sy;
+        Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * my, lambda, mean, std }
     }
 
     /// The globally convergent SB fit behind [`Johnson::fit_sb`]'s Newton iteration: outer root in
@@ -740,8 +747,7 @@ impl Johnson {
         let gamma = gamma_for(delta).unwrap_or(0.0);
         let (my, sy, _, _) =
             shape(gamma, delta).ok_or_else(|| invalid("moments", "the Johnson SB moments did not converge"))?;
-        let lambda = std / sy;
-        Ok(Self { kind: JohnsonKind::SB, gamma, delta, xi: mean - lambda * my, lambda, mean, std })
+        Ok(Self::sb_with_moments(gamma, delta, (my, sy), mean, std))
     }
 
     /// The mean (cached at construction from [`Johnson::moments4`]).

@@ -94,11 +94,51 @@ fn exponent(l: &[f64; 5], w: f64) -> f64 {
 /// are found exactly (no grid can miss a narrow peak), and the range ends where p crosses its
 /// minimum plus `EXPONENT_SPAN`.
 fn range(l: &[f64; 5]) -> Option<(f64, f64, f64)> {
-    range_and_panel(l).map(|(lo, hi, pmin, _)| (lo, hi, pmin))
+    range_parts(l).map(|r| (r.lo, r.hi, r.pmin))
 }
 
 /// [`range`] with the widest panel the Newton iteration's integrals may use ([`coarse_panel`]).
 fn range_and_panel(l: &[f64; 5]) -> Option<(f64, f64, f64, f64)> {
+    let r = range_parts(l)?;
+    // The slopes of p where it is 8 above its minimum (the density e^−8 of its peak).
+    let d1 = |w: f64| l[1] + w * (2.0 * l[2] + w * (3.0 * l[3] + w * 4.0 * l[4]));
+    let wall = |w: f64| exponent(l, w) - r.pmin - 8.0;
+    let (lo, hi) = r.ends;
+    let slope = d1(bisect(&wall, lo, r.first, true)).abs().max(d1(bisect(&wall, r.last, hi, false)).abs());
+    Some((r.lo, r.hi, r.pmin, coarse_panel(r.curvature, slope)))
+}
+
+/// What [`range`] finds: the range snapped to the panel grid, its unsnapped ends, the minimum of
+/// the exponent, its first and last critical points, and its largest curvature p″ at a minimum.
+struct RangeParts {
+    lo: f64,
+    hi: f64,
+    ends: (f64, f64),
+    pmin: f64,
+    first: f64,
+    last: f64,
+    curvature: f64,
+}
+
+/// Bisection to the last bit: the root of a monotone f on [a, b] with f(a) ≤ 0 ≤ f(b) (or the
+/// reverse when `decreasing`).
+fn bisect(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, decreasing: bool) -> f64 {
+    for _ in 0..64 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        if (f(m) <= 0.0) == decreasing {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The work of [`range`].
+fn range_parts(l: &[f64; 5]) -> Option<RangeParts> {
     let (l1, l2, l3, l4) = (l[1], l[2], l[3], l[4]);
     if !(l4 > 0.0 || (l4 == 0.0 && l3 == 0.0 && l2 > 0.0)) {
         return None;
@@ -129,22 +169,6 @@ fn range_and_panel(l: &[f64; 5]) -> Option<(f64, f64, f64, f64)> {
         }
     }
     cuts[ncuts] = r;
-    // Bisection to the last bit: the root of a monotone f on [a, b] with f(a) ≤ 0 ≤ f(b) (or the
-    // reverse when `decreasing`).
-    let bisect = |f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, decreasing: bool| -> f64 {
-        for _ in 0..64 {
-            let m = 0.5 * (a + b);
-            if m <= a || m >= b {
-                break;
-            }
-            if (f(m) <= 0.0) == decreasing {
-                b = m;
-            } else {
-                a = m;
-            }
-        }
-        0.5 * (a + b)
-    };
     let (mut pmin, mut first, mut last) = (f64::INFINITY, f64::NAN, f64::NAN);
     let d2 = |w: f64| 2.0 * l2 + w * (6.0 * l3 + w * 12.0 * l4);
     let mut curvature: f64 = 0.0;
@@ -171,16 +195,12 @@ fn range_and_panel(l: &[f64; 5]) -> Option<(f64, f64, f64, f64)> {
     if over(-r) <= 0.0 || over(r) <= 0.0 {
         return None;
     }
-    let lo = bisect(&over, -r, first, true);
-    let hi = bisect(&over, last, r, false);
-    // The slopes of p where it is 8 above its minimum (the density e^−8 of its peak).
-    let wall = |w: f64| exponent(l, w) - pmin - 8.0;
-    let slope = d1(bisect(&wall, lo, first, true)).abs().max(d1(bisect(&wall, last, hi, false)).abs());
+    let ends = (bisect(&over, -r, first, true), bisect(&over, last, r, false));
     // A quarter of margin, then snap to the panel grid.
     let step = 0.25;
-    let lo = ((lo - step) / PANEL).floor() * PANEL;
-    let hi = ((hi + step) / PANEL).ceil() * PANEL;
-    Some((lo, hi, pmin, coarse_panel(curvature, slope)))
+    let lo = ((ends.0 - step) / PANEL).floor() * PANEL;
+    let hi = ((ends.1 + step) / PANEL).ceil() * PANEL;
+    Some(RangeParts { lo, hi, ends, pmin, first, last, curvature })
 }
 
 /// The widest panel, `PANEL`·2^m ≤ 1/4, that is at most half the narrowest peak's width
@@ -375,20 +395,16 @@ fn continuation(
         {
             result = newton(found, &stage, tol, (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP, coarse), gl_x, gl_w);
         }
-        match result {
+        // Rounding can keep the last stage just short of its tolerance (the sums behind E[w⁴]
+        // carry ~1e-16 relative to terms up to the kurtosis): accept up to `ACCEPT_TOLERANCE` there.
+        let accept = if last { ACCEPT_TOLERANCE * (1.0 + stage[4]) } else { 0.0 };
+        match settle(result, accept) {
             Ok(found) => {
                 l = found;
                 s = next;
                 ds = (2.0 * ds).min(2.0);
             }
-            // Rounding can keep the last stage just short of its tolerance (the sums behind
-            // E[w⁴] carry ~1e-16 relative to terms up to the kurtosis): accept up to
-            // `ACCEPT_TOLERANCE` there.
-            Err((found, mismatch)) if last && mismatch <= ACCEPT_TOLERANCE * (1.0 + stage[4]) => {
-                l = found;
-                s = next;
-            }
-            Err((_, mismatch)) => {
+            Err(mismatch) => {
                 ds *= 0.5;
                 if ds < MIN_STAGE {
                     return Err(format!(
@@ -402,6 +418,16 @@ fn continuation(
         }
     }
     Ok(l)
+}
+
+/// The multipliers of a [`newton`] run that converged, or that stalled with a moment mismatch of
+/// at most `accept`; otherwise the mismatch where it stopped.
+fn settle(result: std::result::Result<[f64; 5], ([f64; 5], f64)>, accept: f64) -> std::result::Result<[f64; 5], f64> {
+    match result {
+        Ok(l) => Ok(l),
+        Err((l, mismatch)) if mismatch <= accept => Ok(l),
+        Err((_, mismatch)) => Err(mismatch),
+    }
 }
 
 impl MaxEntropy {
@@ -455,11 +481,8 @@ impl MaxEntropy {
         // The continuation on the coarse grid, its end polished on the tables' grid; where either
         // fails, the whole continuation on the tables' grid.
         let polished = continuation(skewness, kurtosis, true, &gl_x, &gl_w).ok().and_then(|l| {
-            match newton(l, &nu, tolerance(&nu), (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP, false), &gl_x, &gl_w) {
-                Ok(l) => Some(l),
-                Err((l, mismatch)) if mismatch <= ACCEPT_TOLERANCE * (1.0 + nu[4]) => Some(l),
-                Err(_) => None,
-            }
+            let fine = (FINAL_NEWTON_STEPS, FINAL_MIN_SEARCH_STEP, false);
+            settle(newton(l, &nu, tolerance(&nu), fine, &gl_x, &gl_w), ACCEPT_TOLERANCE * (1.0 + nu[4])).ok()
         });
         let l = match polished {
             Some(l) => l,
@@ -780,7 +803,7 @@ mod tests {
     // The coarse grid is a shortcut, not an approximation: the fit (continuation on the coarse
     // grid, polished on the 1/16 grid) gives the multipliers of the continuation run wholly on
     // the 1/16 grid, to 1e-10 (λ1..λ4; λ0 from the same normalization), for unimodal, bimodal
-    // (far packet) and near-boundary moments; and the coarse panels are wider than 1/16 there.
+    // (far packet) and near-boundary moments; and the normal's coarse panel is 1/4.
     #[test]
     fn coarse_grid_gives_the_fine_grid_multipliers() {
         let (gl_x, gl_w) = gauss_legendre(8);
