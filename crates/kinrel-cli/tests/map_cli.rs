@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use kinrel::analysis::reliability::{At, resolve};
+use kinrel::analysis::reliability::resolve;
+use kinrel::analysis::scenario::Target;
 use kinrel::analysis::workspace::node_seed;
 use kinrel::mechanism::JacobianKind;
 use kinrel::study::Study;
@@ -110,8 +111,8 @@ fn error_and_dexterity_maps_equal_single_pose_values() {
         assert_eq!(v["model"], "linear");
         let (et, er) = (v["e_t"].as_f64().unwrap(), v["e_r"].as_f64().unwrap());
         assert!(close(row[2], et) && close(row[3], er), "{pos}: map {row:?} vs error e_t {et} e_r {er}");
-        let pose = resolve(&study, &At::Position(nalgebra::Vector3::new(row[0], 0.0, row[1]))).unwrap();
-        let dex = study.robot.chain.dexterity(pose.q.as_ref().unwrap(), JacobianKind::Translational).dexterity;
+        let pose = resolve(&study.scenario, &Target::Position(nalgebra::Vector3::new(row[0], 0.0, row[1]))).unwrap();
+        let dex = study.scenario.chain().dexterity(pose.q.as_ref().unwrap(), JacobianKind::Translational).dexterity;
         assert!(close(row[4], dex), "{pos}: map {} vs chain {dex}", row[4]);
     }
     std::fs::remove_dir_all(&d).ok();

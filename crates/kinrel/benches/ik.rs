@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 
 fn example(file: &str) -> Chain {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(file);
-    Study::load(&path).expect("example loads").robot.chain
+    Study::load(&path).expect("example loads").scenario.chain().clone()
 }
 
 fn inverse_kinematics(c: &mut Criterion) {

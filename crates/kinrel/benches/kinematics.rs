@@ -9,7 +9,7 @@ use kinrel::study::Study;
 
 fn sofm_arm() -> kinrel::mechanism::Chain {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sofm-6dof-normal.toml");
-    Study::load(&path).expect("example loads").robot.chain
+    Study::load(&path).expect("example loads").scenario.chain().clone()
 }
 
 fn kinematics(c: &mut Criterion) {

@@ -19,8 +19,8 @@ fn load(name: &str) -> Study {
 fn propagation(c: &mut Criterion) {
     let s3 = load("fuzzy-3r.toml");
     let q3: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
-    let lin3 = LinearModel::new(&s3.robot.chain, &s3.inputs, &q3);
-    let x3 = s3.inputs.nominal();
+    let lin3 = LinearModel::new(s3.scenario.chain(), s3.scenario.inputs(), &q3).unwrap();
+    let x3 = s3.scenario.inputs().nominal();
     assert_eq!(x3.len(), 15);
     c.bench_function("linear dp 3R 15 clearance params (e_t)", |b| {
         b.iter(|| ErrorKind::Translation.of(&lin3.pose_error(black_box(&x3))));
@@ -28,13 +28,14 @@ fn propagation(c: &mut Criterion) {
 
     let s6 = load("sofm-6dof-normal.toml");
     let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
-    let x6: Vec<f64> = s6.inputs.parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
+    let x6: Vec<f64> =
+        s6.scenario.inputs().parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
     assert_eq!(x6.len(), 12);
-    let lin6 = LinearModel::new(&s6.robot.chain, &s6.inputs, &q6);
+    let lin6 = LinearModel::new(s6.scenario.chain(), s6.scenario.inputs(), &q6).unwrap();
     c.bench_function("linear dp 6-DOF 12 inputs (e_t)", |b| {
         b.iter(|| ErrorKind::Translation.of(&lin6.pose_error(black_box(&x6))));
     });
-    let ex6 = ExactModel::new(&s6.robot.chain, &s6.inputs, &q6);
+    let ex6 = ExactModel::new(s6.scenario.chain(), s6.scenario.inputs(), &q6).unwrap();
     c.bench_function("exact perturbed FK 6-DOF 12 inputs (dp)", |b| b.iter(|| ex6.pose_error(black_box(&x6))));
     c.bench_function("exact perturbed pose 6-DOF 12 inputs", |b| b.iter(|| ex6.perturbed_pose(black_box(&x6))));
     c.bench_function("exact translation error 6-DOF 12 inputs (e_t)", |b| {
@@ -51,7 +52,7 @@ fn propagation(c: &mut Criterion) {
     let xs: Vec<f64> = (0..n)
         .flat_map(|k| {
             let t = k as f64 / n as f64;
-            s6.inputs.parameters.iter().enumerate().map(move |(i, p)| {
+            s6.scenario.inputs().parameters.iter().enumerate().map(move |(i, p)| {
                 let u = ((i as f64 + 1.0) * 7.31 * (t + 0.1)).sin();
                 p.value.nominal() + 2.0 * u * p.value.scale()
             })
@@ -66,8 +67,9 @@ fn propagation(c: &mut Criterion) {
         b.iter(|| ex6.translation_error_batch(black_box(&xs), &mut out_t));
     });
 
-    let ex3 = ExactModel::new(&s3.robot.chain, &s3.inputs, &q3);
-    let x3f: Vec<f64> = s3.inputs.parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
+    let ex3 = ExactModel::new(s3.scenario.chain(), s3.scenario.inputs(), &q3).unwrap();
+    let x3f: Vec<f64> =
+        s3.scenario.inputs().parameters.iter().map(|p| p.value.nominal() + 0.5 * p.value.scale()).collect();
     c.bench_function("exact perturbed FK 3R 15 clearance params (dp)", |b| b.iter(|| ex3.pose_error(black_box(&x3f))));
     c.bench_function("exact dp and jacobian 3R 15 clearance params", |b| {
         b.iter(|| ex3.pose_error_and_jacobian(black_box(&x3f)));

@@ -8,7 +8,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinrel::analysis::reliability::{At, Method, Settings, limit, model_at, parameters, resolve, run_method};
+use kinrel::analysis::reliability::{Method, Settings, model_at, resolve, run_method};
+use kinrel::analysis::scenario::Target;
 use kinrel::optimize::Goal;
 use kinrel::optimize::de::{DeSettings, differential_evolution};
 use kinrel::propagation::ModelKind;
@@ -28,23 +29,23 @@ fn load(name: &str) -> Study {
     Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).expect("example loads")
 }
 
-fn model(study: &Study, at: &At, kind: ModelKind) -> PointModel {
-    let pose = resolve(study, at).expect("pose resolves");
-    model_at(study, &pose, kind).expect("model builds")
+fn model(study: &Study, at: &Target, kind: ModelKind) -> PointModel {
+    let pose = resolve(&study.scenario, at).expect("pose resolves");
+    model_at(&study.scenario, &pose, kind).expect("model builds")
 }
 
 fn run(method: Method, study: &Study, m: &PointModel, settings: &Settings) -> f64 {
-    let (response, e_max) = limit(study, None).expect("limit");
-    let (r, _) = run_method(method, study, m, response, e_max, settings, &|_, _| {}).expect("method runs");
+    let limit = study.scenario.limit_or(None).expect("limit");
+    let (r, _) = run_method(method, &study.scenario, m, limit, settings, &|_, _| {}).expect("method runs");
     r.pf.or(r.alpha_f).unwrap_or(f64::NAN)
 }
 
 fn sofm_arm(c: &mut Criterion) {
     let s = load("sofm-6dof-arbitrary.toml");
     let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
-    let at = At::Configuration(q);
+    let at = Target::Configuration(q);
     let exact = model(&s, &at, ModelKind::Exact);
-    let mut settings = Settings::from_study(&s).expect("settings");
+    let mut settings = s.settings.clone();
     settings.mcs.samples = 1_000_000;
     let mut g = c.benchmark_group("sofm-6dof");
     g.sample_size(10);
@@ -53,13 +54,13 @@ fn sofm_arm(c: &mut Criterion) {
     c.bench_function("sofm-6dof form", |b| b.iter(|| run(Method::Form, &s, &exact, &settings)));
     c.bench_function("sofm-6dof sofm", |b| b.iter(|| run(Method::Sofm, &s, &exact, &settings)));
 
-    let (response, e_max) = limit(&s, None).expect("limit");
-    let p = Problem::new(&exact, parameters(&s), response, e_max, SampleFuzzyAs::Triangular).expect("problem");
+    let kinrel::reliability::event::Limit { error: response, e_max } = s.scenario.limit_or(None).expect("limit");
+    let p = Problem::new(&exact, s.scenario.parameters(), response, e_max, SampleFuzzyAs::Triangular).expect("problem");
     let mut x = vec![0.0; p.dim()];
     let mut rng = chunk_rng(1, 0);
     c.bench_function("sofm-6dof sample 12 inputs", |b| {
         b.iter(|| {
-            for (xi, m) in x.iter_mut().zip(&p.marginals) {
+            for (xi, m) in x.iter_mut().zip(p.marginals.iter()) {
                 *xi = m.sample(&mut rng);
             }
             black_box(x[0])
@@ -67,7 +68,7 @@ fn sofm_arm(c: &mut Criterion) {
     });
     c.bench_function("sofm-6dof sample and exact e_t", |b| {
         b.iter(|| {
-            for (xi, m) in x.iter_mut().zip(&p.marginals) {
+            for (xi, m) in x.iter_mut().zip(p.marginals.iter()) {
                 *xi = m.sample(&mut rng);
             }
             p.response_at(black_box(&x))
@@ -132,9 +133,9 @@ fn sofm_arm(c: &mut Criterion) {
 
 fn fuzzy(c: &mut Criterion) {
     let s = load("fuzzy-3r.toml");
-    let at = At::Position(Vector3::new(0.2, 0.0, 0.0));
+    let at = Target::Position(Vector3::new(0.2, 0.0, 0.0));
     let lin = model(&s, &at, ModelKind::Linear);
-    let settings = Settings::from_study(&s).expect("settings");
+    let settings = s.settings.clone();
     c.bench_function("fuzzy-3r certified full membership", |b| b.iter(|| run(Method::Fuzzy, &s, &lin, &settings)));
     let mut only0 = settings.clone();
     only0.fuzzy.alpha_levels = vec![0.0];
@@ -156,9 +157,9 @@ fn fuzzy(c: &mut Criterion) {
     // One DE run with the paper's settings (NP = 5·15 = 75, 40 generations: 3075 evaluations),
     // the α = 0 maximum of the error over the literal cut box.
     let PointModel::Linear(linear) = &lin else { unreachable!("the 3R is serial") };
-    let (numbers, magnitude) = fuzzy_inputs(parameters(&s)).expect("fuzzy inputs");
+    let (numbers, magnitude) = fuzzy_inputs(s.scenario.parameters()).expect("fuzzy inputs");
     let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).expect("cut");
-    let (response, _) = limit(&s, None).expect("limit");
+    let response = s.scenario.limit_or(None).expect("limit").error;
     let f = |x: &[f64]| response.of(&linear.pose_error(x));
     let de = DeSettings::paper(lo.len());
     c.bench_function("fuzzy-3r one DE run, the paper's settings (alpha = 0 maximum)", |b| {
@@ -166,19 +167,23 @@ fn fuzzy(c: &mut Criterion) {
     });
 
     let cpm = load("fuzzy-cpm.toml");
-    let at = At::Position(Vector3::new(0.069, 0.089, 0.089));
+    let at = Target::Position(Vector3::new(0.069, 0.089, 0.089));
     let m = model(&cpm, &at, ModelKind::Linear);
-    let settings = Settings::from_study(&cpm).expect("settings");
+    let settings = cpm.settings.clone();
     let mut g = c.benchmark_group("fuzzy-cpm");
     g.sample_size(10);
     g.bench_function("default search full membership", |b| b.iter(|| run(Method::Fuzzy, &cpm, &m, &settings)));
     // The certified route of the linear parallel model, called directly (the same options as
     // the default command: 11 levels, both branches, the α_f crossing).
     let PointModel::Parallel(pm) = &m else { unreachable!("the CPM is a parallel study") };
-    let (response, e_max) = limit(&cpm, None).expect("limit");
+    let kinrel::reliability::event::Limit { error: response, e_max } = cpm.scenario.limit_or(None).expect("limit");
     let opts = kinrel::reliability::fuzzy::FuzzyOptions { e_max, response, ..settings.fuzzy.clone() };
     g.bench_function("certified full membership (fuzzy_parallel)", |b| {
-        b.iter(|| kinrel::reliability::fuzzy::fuzzy_parallel(pm, parameters(&cpm), &opts).expect("fuzzy runs").alpha_f);
+        b.iter(|| {
+            kinrel::reliability::fuzzy::fuzzy_parallel(pm, cpm.scenario.parameters(), &opts)
+                .expect("fuzzy runs")
+                .alpha_f
+        });
     });
     g.finish();
 }

@@ -31,6 +31,15 @@ pub enum Error {
         /// What is wrong and how to fix it.
         message: String,
     },
+    /// A value given to the library (not read from a file) is out of its domain.
+    #[error("invalid {input}: {message}")]
+    Input {
+        /// Which value, as the library names it: `joint 2 b_xy`, `joint 3 error`, `link a2`,
+        /// `e_max`, `joint 1 limits`.
+        input: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
     /// A list of joint values has the wrong length.
     #[error("expected {expected} joint values, found {found}: give one value per joint, comma-separated")]
     JointCount {
@@ -93,6 +102,38 @@ pub enum Error {
 
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Shorthand for an [`Error::Input`].
+pub(crate) fn input(name: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Input { input: name.into(), message: message.into() }
+}
+
+impl Error {
+    /// The same error placed at a field of a file: an [`Error::Input`] becomes an
+    /// [`Error::Invalid`] at `field` with its message (and `hint` appended); other errors are
+    /// returned unchanged. The study layer uses it to name the field a value came from.
+    #[must_use]
+    pub fn at_field(self, field: impl Into<String>, hint: &str) -> Self {
+        match self {
+            Self::Input { message, .. } | Self::Invalid { message, .. } => {
+                Self::Invalid { field: field.into(), message: format!("{message}{hint}") }
+            }
+            other => other,
+        }
+    }
+}
+
+impl Error {
+    /// The same error about the library input `name`: an [`Error::Invalid`] (from a value's own
+    /// check) becomes an [`Error::Input`] naming it; other errors are returned unchanged.
+    #[must_use]
+    pub(crate) fn at_input(self, name: &str) -> Self {
+        match self {
+            Self::Invalid { message, .. } => Self::Input { input: name.to_owned(), message },
+            other => other,
+        }
+    }
+}
 
 /// Shorthand for an [`Error::Invalid`].
 pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Error {

@@ -5,8 +5,10 @@
 
 pub mod expr;
 pub mod inputs;
+pub mod parallel;
 pub mod path;
 pub mod sections;
+pub mod value;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,14 +16,17 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::path::Path as ToolPath;
+use crate::analysis::reliability::{Method, Settings};
+use crate::analysis::scenario::{Robot, Scenario, Target};
+use crate::analysis::workspace::MapRequest;
 use crate::error::{Error, Result, invalid};
-use crate::mechanism::chain::{Chain, JointKind};
-use crate::mechanism::dh::{DhConvention, DhJoint, DhRow, chain_from_dh};
-use crate::propagation::inputs::Inputs;
+use crate::mechanism::chain::JointKind;
+use crate::mechanism::dh::{DhBuilder, DhConvention, DhRow};
 use crate::se3::{Iso3, rpy};
-use crate::uncertainty::UncertainSpec;
 use crate::units::{AngleUnit, LengthUnit, Units};
-use inputs::{ClearanceSpec, JointErrorSpec, Limit, LimitSpec};
+use inputs::{ClearanceSpec, JointErrorSpec, LimitSpec};
+use value::{UncertainSpec, exact_array, exact_array_opt};
 
 /// A DH row as written in a file (angles in the file's angle unit).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -150,7 +155,7 @@ pub struct StudySpec {
     pub limit: Option<LimitSpec>,
     /// An identical-limb parallel manipulator whose limb is `[robot]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub parallel: Option<crate::propagation::parallel::ParallelSpec>,
+    pub parallel: Option<parallel::ParallelSpec>,
     /// A tool path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path: Option<path::PathSpec>,
@@ -162,24 +167,6 @@ pub struct StudySpec {
     pub methods: Option<sections::MethodsSpec>,
 }
 
-/// A validated robot: its chain and reference configuration (internal units).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Robot {
-    /// The kinematic chain.
-    pub chain: Chain,
-    /// The reference configuration (internal units).
-    pub home: Vec<f64>,
-}
-
-/// What an analysis is about: a position, or a configuration (internal units).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Target {
-    /// An end-effector position in the length unit.
-    Position(Vector3<f64>),
-    /// A configuration, internal units.
-    Configuration(Vec<f64>),
-}
-
 /// A validated analysis entry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Analysis {
@@ -189,40 +176,26 @@ pub struct Analysis {
     pub target: Target,
 }
 
-/// A validated study.
+/// A validated study: the [`Scenario`] it describes, the poses, path and maps it asks about,
+/// and the method settings of its `[methods]` section.
 #[derive(Debug, Clone)]
 pub struct Study {
     /// The file it came from.
     pub path: PathBuf,
-    /// The robot.
-    pub robot: Robot,
+    /// The robot, its uncertain inputs and the limit.
+    pub scenario: Scenario,
     /// Poses named by the study.
     pub analyses: Vec<Analysis>,
-    /// The uncertain inputs of the serial chain (empty when the study has none).
-    pub inputs: Inputs,
-    /// The failure limit, if the study sets one.
-    pub limit: Option<Limit>,
-    /// The parallel manipulator, if the study describes one.
-    pub parallel: Option<crate::propagation::parallel::Parallel>,
     /// The tool path, if the study has one.
-    pub tool_path: Option<path::Path>,
+    pub tool_path: Option<ToolPath>,
+    /// The methods `[methods]` names, if it names any.
+    pub methods: Option<Vec<Method>>,
+    /// The settings of `[methods]` (defaults elsewhere).
+    pub settings: Settings,
+    /// The `[[map]]`s, validated.
+    pub maps: Vec<MapRequest>,
     /// The file as parsed, for echoing.
     pub spec: StudySpec,
-}
-
-/// Deserializes exactly `N` numbers (TOML's array reader would silently drop extra entries of a
-/// fixed-size array).
-pub(crate) fn exact_array<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into().map_err(|_| serde::de::Error::custom(format!("expected exactly {N} numbers, found {n}")))
-}
-
-/// [`exact_array`] for an optional field (use with `#[serde(default)]`).
-pub(crate) fn exact_array_opt<'de, D: serde::Deserializer<'de>, const N: usize>(
-    d: D,
-) -> Result<Option<[f64; N]>, D::Error> {
-    exact_array::<D, N>(d).map(Some)
 }
 
 fn read(path: &Path) -> Result<String> {
@@ -240,6 +213,26 @@ fn finite(field: &str, v: f64) -> Result<f64> {
 }
 
 impl Study {
+    /// An admissible error given in file units (the length unit, or the angle unit for a
+    /// rotation limit), in internal units, as [`crate::analysis::reliability::Settings::e_max`]
+    /// takes it.
+    ///
+    /// # Errors
+    /// A value that is not a positive number (`e_max` named in the message).
+    pub fn e_max_from_file(&self, e_max: f64) -> Result<f64> {
+        let response = self.scenario.limit().map_or(crate::propagation::ErrorKind::Translation, |l| l.error);
+        crate::reliability::event::Limit::new(response, e_max).map_err(|e| e.at_field("e_max", ""))?;
+        Ok(match response {
+            crate::propagation::ErrorKind::Translation => e_max,
+            crate::propagation::ErrorKind::Rotation => self.scenario.chain().units.angle.to_rad(e_max),
+        })
+    }
+
+    /// The methods `[methods]` names, or [`Method::defaults_for`] the study's inputs.
+    pub fn methods_or_default(&self) -> Vec<Method> {
+        self.methods.clone().unwrap_or_else(|| Method::defaults_for(self.scenario.parameters()))
+    }
+
     /// Reads, parses and validates a study or robot file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = read(path)?;
@@ -290,48 +283,43 @@ impl Study {
             analyses.push(Analysis { name: a.name.clone().unwrap_or_else(|| format!("analysis {}", i + 1)), target });
         }
         let limit = spec.limit.as_ref().map(|l| inputs::validate_limit(l, robot.chain.units)).transpose()?;
-        let parallel = spec
-            .parallel
-            .as_ref()
-            .map(|p| crate::propagation::parallel::validate(p, &robot.chain, spec.clearance.as_ref()))
-            .transpose()?;
-        let inputs = if parallel.is_some() {
+        let parallel =
+            spec.parallel.as_ref().map(|p| parallel::validate(p, &robot.chain, spec.clearance.as_ref())).transpose()?;
+        let is_parallel = parallel.is_some();
+        let mut scenario = if let Some(par) = parallel {
             if spec.joint_error.is_some() || spec.link_error.is_some() {
                 return Err(invalid(
                     "parallel",
                     "a parallel study takes its actuator errors in `parallel.actuator_error`; [joint_error] and [link_error] are for serial robots",
                 ));
             }
-            Inputs::default()
+            Scenario::parallel(robot, par)
         } else {
-            inputs::validate_inputs(
+            let inputs = inputs::validate_inputs(
                 &robot.chain,
                 spec.clearance.as_ref(),
                 spec.joint_error.as_ref(),
                 spec.link_error.as_ref(),
-            )?
+            )?;
+            Scenario::serial(robot, inputs)?
         };
-        for (i, m) in spec.map.iter().enumerate() {
-            m.validate(i)?;
+        if let Some(l) = limit {
+            scenario = scenario.with_limit(l);
         }
+        let maps = spec.map.iter().enumerate().map(|(i, m)| m.validate(i)).collect::<Result<Vec<_>>>()?;
+        let robot = scenario.robot();
         let tool_path = spec.path.as_ref().map(|p| path::validate_path(p, &robot.chain, &robot.home)).transpose()?;
-        if tool_path.is_some() && parallel.is_some() {
+        if tool_path.is_some() && is_parallel {
             return Err(invalid(
                 "path",
                 "paths are supported for serial robots; give the platform positions as [[analysis]] entries",
             ));
         }
-        Ok(Self { path: path.to_owned(), robot, analyses, inputs, limit, parallel, tool_path, spec })
+        let methods_spec = spec.methods.clone().unwrap_or_default();
+        let settings = methods_spec.settings()?;
+        let methods = methods_spec.method_list()?;
+        Ok(Self { path: path.to_owned(), scenario, analyses, tool_path, methods, settings, maps, spec })
     }
-}
-
-fn validate_row(field: &str, alpha: f64, a: f64, d: f64, theta: f64, angle: AngleUnit) -> Result<DhRow> {
-    Ok(DhRow {
-        alpha: angle.to_rad(finite(&format!("{field}.alpha"), alpha)?),
-        a: finite(&format!("{field}.a"), a)?,
-        d: finite(&format!("{field}.d"), d)?,
-        theta: angle.to_rad(finite(&format!("{field}.theta"), theta)?),
-    })
 }
 
 /// Converts a file transform into an isometry in internal units.
@@ -375,35 +363,17 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
             if spec.base_link.is_some() || spec.tip_link.is_some() {
                 return Err(invalid("robot.base_link", "`base_link`/`tip_link` go with `urdf`, not with DH rows"));
             }
-            let mut joints = Vec::with_capacity(rows.len());
-            for (i, r) in rows.iter().enumerate() {
-                let field = format!("robot.joints[{i}]");
-                let row = validate_row(&field, r.alpha, r.a, r.d, r.theta, units.angle)?;
-                let limits = match r.limits {
-                    None => None,
-                    Some([lo, hi]) => {
-                        let lf = format!("{field}.limits");
-                        finite(&lf, lo)?;
-                        finite(&lf, hi)?;
-                        if lo > hi {
-                            return Err(invalid(
-                                lf,
-                                format!("lower limit {lo} is above upper limit {hi}: write [lower, upper]"),
-                            ));
-                        }
-                        Some(match r.kind {
-                            JointKind::Revolute => (units.angle.to_rad(lo), units.angle.to_rad(hi)),
-                            JointKind::Prismatic => (lo, hi),
-                        })
-                    }
-                };
-                joints.push(DhJoint { kind: r.kind, row, limits });
+            let mut b = DhBuilder::new(convention, units).name(&name).base(base);
+            for r in rows {
+                b = b.joint(r.kind, DhRow { alpha: r.alpha, a: r.a, d: r.d, theta: r.theta });
+                if let Some([lo, hi]) = r.limits {
+                    b = b.limits(lo, hi);
+                }
             }
-            let tool = match &spec.tool {
-                Some(t) => Some(validate_row("robot.tool", t.alpha, t.a, t.d, t.theta, units.angle)?),
-                None => None,
-            };
-            chain_from_dh(&name, units, convention, &joints, tool, base)
+            if let Some(t) = &spec.tool {
+                b = b.tool(DhRow { alpha: t.alpha, a: t.a, d: t.d, theta: t.theta });
+            }
+            b.build().map_err(dh_field)?
         }
         (None, Some(file)) => {
             if spec.dh.is_some() || spec.tool.is_some() {
@@ -427,15 +397,23 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
         }
     };
     let home = match &spec.home {
-        Some(h) => {
-            let q = chain.q_from_file(h).map_err(|e| invalid("robot.home", e.to_string()))?;
-            chain.check_limits(&q).map_err(|e| invalid("robot.home", e.to_string()))?;
-            q
-        }
-        None => {
-            // zero, moved into the limits where zero is outside them
-            chain.joints.iter().map(|j| j.limits.map_or(0.0, |(lo, hi)| 0.0f64.clamp(lo, hi))).collect()
-        }
+        Some(h) => Some(chain.q_from_file(h).map_err(|e| invalid("robot.home", e.to_string()))?),
+        None => None,
     };
-    Ok(Robot { chain, home })
+    Robot::new(chain, home).map_err(|e| invalid("robot.home", e.to_string()))
+}
+
+/// Places an error of the DH builder (`joint N <parameter>`, `tool <parameter>`) at its field
+/// of `[robot]`.
+fn dh_field(e: Error) -> Error {
+    let Error::Input { input, .. } = &e else { return e };
+    let field = match input.split_once(' ') {
+        Some(("joint", rest)) => match rest.split_once(' ') {
+            Some((n, what)) => format!("robot.joints[{}].{what}", n.parse::<usize>().map_or(0, |n| n - 1)),
+            None => "robot.joints".to_owned(),
+        },
+        Some(("tool", what)) => format!("robot.tool.{what}"),
+        _ => "robot.joints".to_owned(),
+    };
+    e.at_field(field, "")
 }

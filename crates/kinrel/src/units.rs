@@ -66,6 +66,15 @@ impl AngleUnit {
     }
 }
 
+/// Whether a geometric parameter is a length or an angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dimension {
+    /// A length, in the study's length unit.
+    Length,
+    /// An angle, radians inside.
+    Angle,
+}
+
 /// The pair of units of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Units {
@@ -73,6 +82,26 @@ pub struct Units {
     pub length: LengthUnit,
     /// Unit of angles in files (and of revolute joint values).
     pub angle: AngleUnit,
+}
+
+impl Units {
+    /// Converts `v` of `dimension` from internal units (radians) to these file units (the one
+    /// conversion of results on output).
+    pub fn to_file(self, dimension: Dimension, v: f64) -> f64 {
+        match dimension {
+            Dimension::Angle => self.angle.from_rad(v),
+            Dimension::Length => v,
+        }
+    }
+
+    /// Metres and radians (the default).
+    pub const M_RAD: Self = Self { length: LengthUnit::Metre, angle: AngleUnit::Radian };
+    /// Metres and degrees.
+    pub const M_DEG: Self = Self { length: LengthUnit::Metre, angle: AngleUnit::Degree };
+    /// Millimetres and degrees.
+    pub const MM_DEG: Self = Self { length: LengthUnit::Millimetre, angle: AngleUnit::Degree };
+    /// Millimetres and radians.
+    pub const MM_RAD: Self = Self { length: LengthUnit::Millimetre, angle: AngleUnit::Radian };
 }
 
 impl Default for Units {

@@ -33,7 +33,8 @@ fn load(name: &str) -> Study {
 /// The 3R study, its IK configuration at [0.2, 0, 0] m.
 fn three_r() -> (Study, Vec<f64>) {
     let s = load("fuzzy-3r.toml");
-    let (q, res) = configuration_for(&s.robot.chain, &s.robot.home, &Vector3::new(0.2, 0.0, 0.0)).unwrap();
+    let (q, res) =
+        configuration_for(s.scenario.chain(), &s.scenario.robot().home, &Vector3::new(0.2, 0.0, 0.0)).unwrap();
     assert!(res < 1e-9);
     (s, q)
 }
@@ -43,7 +44,7 @@ fn paper_clearance(joints: &[usize]) -> Inputs {
     let d = 1f64.to_radians();
     let mut inputs = Inputs::default();
     for &j in joints {
-        inputs.add_clearance(
+        inputs.add_clearance_unchecked(
             "",
             j,
             [
@@ -96,7 +97,7 @@ fn error_fn(model: &LinearModel, response: ErrorKind) -> impl Fn(&[f64]) -> f64 
 /// γ), grid ≤ upper bound, the gap within the 1e-7 relative tolerance, and every de-paper result
 /// below the bound.
 fn check_certified(inputs: &Inputs, q: &[f64], chain: &kinrel::mechanism::Chain, n: usize, response: ErrorKind) {
-    let model = LinearModel::new(chain, inputs, q);
+    let model = LinearModel::new(chain, inputs, q).unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&inputs.parameters).unwrap();
     let angle: Vec<bool> = magnitude.iter().map(|m| !m).collect();
     let f = error_fn(&model, response);
@@ -129,8 +130,8 @@ fn certified_maximum_equals_brute_force_on_one_joint() {
     // One joint of the 3R at a time (5 parameters): 16 vertices × 2001 γ values.
     let (s, q) = three_r();
     for j in 0..3 {
-        check_certified(&paper_clearance(&[j]), &q, &s.robot.chain, 2001, ErrorKind::Translation);
-        check_certified(&paper_clearance(&[j]), &q, &s.robot.chain, 2001, ErrorKind::Rotation);
+        check_certified(&paper_clearance(&[j]), &q, s.scenario.chain(), 2001, ErrorKind::Translation);
+        check_certified(&paper_clearance(&[j]), &q, s.scenario.chain(), 2001, ErrorKind::Rotation);
     }
 }
 
@@ -138,7 +139,7 @@ fn certified_maximum_equals_brute_force_on_one_joint() {
 fn certified_maximum_equals_brute_force_on_two_joints() {
     // Joints 2 and 3 of the 3R (10 parameters): 256 vertices × 121² γ pairs.
     let (s, q) = three_r();
-    check_certified(&paper_clearance(&[1, 2]), &q, &s.robot.chain, 121, ErrorKind::Translation);
+    check_certified(&paper_clearance(&[1, 2]), &q, s.scenario.chain(), 121, ErrorKind::Translation);
 }
 
 #[test]
@@ -148,21 +149,25 @@ fn de_paper_falls_short_of_the_certified_maximum_on_the_3r() {
     // DE settings find a maximum 20–50 % too low; here 10–30 % for every seed, which turns
     // α_f_linear > 0 into 0.
     let (s, q) = three_r();
-    let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+    let model = LinearModel::new(s.scenario.chain(), s.scenario.inputs(), &q).unwrap();
     let opts = FuzzyOptions::new(1e-3, ErrorKind::Translation);
-    let cert = fuzzy_serial_linear(&model, &s.inputs, &opts).unwrap();
+    let cert = fuzzy_serial_linear(&model, s.scenario.inputs(), &opts).unwrap();
     assert_eq!(cert.optimizer, "certified");
     let gap = cert.gap.unwrap();
     assert!(gap >= 0.0 && gap <= 1e-7 * cert.e_alpha0, "{cert:?}");
     assert!(cert.alpha_f_linear > 0.1 && cert.alpha_f > cert.alpha_f_linear, "{cert:?}");
-    let robust =
-        fuzzy_serial_linear(&model, &s.inputs, &FuzzyOptions { optimizer: OptimizerKind::De, ..opts.clone() }).unwrap();
+    let robust = fuzzy_serial_linear(
+        &model,
+        s.scenario.inputs(),
+        &FuzzyOptions { optimizer: OptimizerKind::De, ..opts.clone() },
+    )
+    .unwrap();
     assert!((robust.e_alpha0 - cert.e_alpha0).abs() <= 1e-9 * cert.e_alpha0);
     assert!(robust.e_alpha0 <= cert.upper_bound.unwrap());
     let mut zero = 0;
     for seed in 0..8 {
         let o = FuzzyOptions { optimizer: OptimizerKind::DePaper, seed, ..opts.clone() };
-        let r = fuzzy_serial_linear(&model, &s.inputs, &o).unwrap();
+        let r = fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap();
         assert_eq!(r.optimizer, "de-paper");
         assert_eq!(r.evaluations, 75 * 41);
         let ratio = r.e_alpha0 / cert.e_alpha0;
@@ -181,11 +186,11 @@ fn membership_is_nested_and_alpha_f_matches_its_crossing() {
     // optimiser and both readings; α_f lies where e_right crosses e_max between two levels;
     // Eq. 17 from e_α0; null-core: the core is the zero error (e_right(1) = e_left = 0).
     let (s, q) = three_r();
-    let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+    let model = LinearModel::new(s.scenario.chain(), s.scenario.inputs(), &q).unwrap();
     for optimizer in [OptimizerKind::Auto, OptimizerKind::DePaper] {
         for cut in [CutReading::Literal, CutReading::NullCore] {
             let o = FuzzyOptions { optimizer, cut, ..FuzzyOptions::new(1e-3, ErrorKind::Translation) };
-            let r = fuzzy_serial_linear(&model, &s.inputs, &o).unwrap();
+            let r = fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap();
             assert_eq!(r.membership.len(), 11);
             for w in r.membership.windows(2) {
                 assert!(w[1][2] <= w[0][2] && w[1][1] >= w[0][1], "{optimizer} {cut}: {:?}", r.membership);
@@ -211,8 +216,8 @@ fn membership_is_nested_and_alpha_f_matches_its_crossing() {
     let o =
         FuzzyOptions { optimizer: OptimizerKind::DePaper, seed: 3, ..FuzzyOptions::new(1e-3, ErrorKind::Translation) };
     assert_eq!(
-        fuzzy_serial_linear(&model, &s.inputs, &o).unwrap(),
-        fuzzy_serial_linear(&model, &s.inputs, &o).unwrap()
+        fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap(),
+        fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap()
     );
 }
 
@@ -245,7 +250,7 @@ fn cpm_global_search_against_a_vertex_gamma_grid() {
     // search must reach the grid's best (1e-12) and agree with the polished vertex maximum to
     // 1e-9 relative; the paper's DE stays below it.
     let cpm = load("fuzzy-cpm.toml");
-    let par = cpm.parallel.as_ref().unwrap();
+    let par = cpm.scenario.parallel_manipulator().unwrap();
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     assert_eq!(numbers.len(), 15);
@@ -300,23 +305,23 @@ fn cpm_global_search_against_a_vertex_gamma_grid() {
 #[test]
 fn bad_inputs_are_refused_with_clear_messages() {
     let (s, q) = three_r();
-    let model = LinearModel::new(&s.robot.chain, &s.inputs, &q);
+    let model = LinearModel::new(s.scenario.chain(), s.scenario.inputs(), &q).unwrap();
     let base = FuzzyOptions::new(1e-3, ErrorKind::Translation);
     for levels in [vec![-0.1, 0.5], vec![0.0, 1.5], vec![f64::NAN]] {
         let o = FuzzyOptions { alpha_levels: levels, ..base.clone() };
-        let e = fuzzy_serial_linear(&model, &s.inputs, &o).unwrap_err().to_string();
+        let e = fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap_err().to_string();
         assert!(e.contains("[0, 1]"), "{e}");
     }
     for e_max in [f64::NAN, 0.0, -1.0] {
         let o = FuzzyOptions { e_max, ..base.clone() };
-        assert!(fuzzy_serial_linear(&model, &s.inputs, &o).unwrap_err().to_string().contains("e_max"));
+        assert!(fuzzy_serial_linear(&model, s.scenario.inputs(), &o).unwrap_err().to_string().contains("e_max"));
     }
     let e = "simplex".parse::<OptimizerKind>().unwrap_err().to_string();
     assert!(e.contains("auto") && e.contains("de-paper") && e.contains("`de`"), "{e}");
     assert_eq!("de-paper".parse::<OptimizerKind>().unwrap(), OptimizerKind::DePaper);
     // A normal input.
     let mut inputs = Inputs::default();
-    inputs.add_clearance(
+    inputs.add_clearance_unchecked(
         "",
         2,
         [
@@ -327,7 +332,7 @@ fn bad_inputs_are_refused_with_clear_messages() {
             Uncertain::Crisp(0.0),
         ],
     );
-    let m = LinearModel::new(&s.robot.chain, &inputs, &q);
+    let m = LinearModel::new(s.scenario.chain(), &inputs, &q).unwrap();
     let e = fuzzy_serial_linear(&m, &inputs, &base).unwrap_err().to_string();
     assert!(e.contains("fuzzy methods take triangular, trapezoidal, interval or uniform inputs"), "{e}");
     // l > m in a study file.
@@ -345,7 +350,12 @@ fn bad_inputs_are_refused_with_clear_messages() {
 /// The CPM's linear model at the paper's reference pose.
 fn cpm_model() -> (Study, kinrel::propagation::parallel::ParallelModel) {
     let cpm = load("fuzzy-cpm.toml");
-    let m = cpm.parallel.as_ref().unwrap().model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
+    let m = cpm
+        .scenario
+        .parallel_manipulator()
+        .unwrap()
+        .model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear)
+        .unwrap();
     (cpm, m)
 }
 
@@ -386,7 +396,7 @@ fn cpm_certified_membership_keeps_the_previous_search_values() {
         [1.0, 0.0, 0.0],
     ];
     let (cpm, m) = cpm_model();
-    let params = &cpm.parallel.as_ref().unwrap().parameters;
+    let params = &cpm.scenario.parallel_manipulator().unwrap().parameters;
     // (cut, old membership, old α_f, old α_f_linear)
     let cases = [
         (CutReading::Literal, literal, 0.777_648_206_225_422_2, 0.686_966_760_474_218_3),
@@ -424,7 +434,7 @@ fn cpm_certified_bound_holds_against_a_grid_and_the_robust_search() {
     // search over all 15 inputs (`fuzzy_general`): the bound must lie above it and, converged,
     // within 1e-9 relative of the realised maximum, which equals that search's to 1e-9.
     let (cpm, m) = cpm_model();
-    let par = cpm.parallel.as_ref().unwrap();
+    let par = cpm.scenario.parallel_manipulator().unwrap();
     let split = m.actuator_split().unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
@@ -492,7 +502,7 @@ fn cpm_readings_without_the_split_fall_back_to_the_robust_search() {
     let path = example("fuzzy-cpm.toml");
     let text = std::fs::read_to_string(&path).unwrap().replace("combine = \"signed-min\"", "combine = \"abs-min\"");
     let s = Study::from_spec(kinrel::study::parse_spec(&text, &path).unwrap(), &path).unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
@@ -515,7 +525,7 @@ fn cpm_certified_bounds_hold_across_the_workspace() {
     // where it does not (a tie between limbs at the maximiser), the bound must still hold and
     // the value come from the search. At least half of the poses must certify.
     let cpm = load("fuzzy-cpm.toml");
-    let par = cpm.parallel.as_ref().unwrap();
+    let par = cpm.scenario.parallel_manipulator().unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();
     let opts =

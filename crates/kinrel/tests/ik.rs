@@ -19,7 +19,7 @@ use rand_chacha::ChaCha8Rng;
 
 fn chain(file: &str) -> Chain {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(file);
-    Study::load(&path).expect("example loads").robot.chain
+    Study::load(&path).expect("example loads").scenario.chain().clone()
 }
 
 /// A configuration drawn uniformly within the limits (continuous joints in [−π, π]).

@@ -11,7 +11,8 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::Path;
 
 use kinrel::Error;
-use kinrel::analysis::reliability::{At, Settings, resolve};
+use kinrel::analysis::reliability::resolve;
+use kinrel::analysis::scenario::Target;
 use kinrel::analysis::workspace::{Grid, Metric, Plane, metrics_at};
 use kinrel::mechanism::Chain;
 use kinrel::mechanism::ik::{self, PROOF_GIVE_UP, PROOF_MARGIN, unreachable_bound};
@@ -88,8 +89,8 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn map_grid_matches_the_closed_form() {
     let study = study("fuzzy-3r.toml");
-    let chain = &study.robot.chain;
-    let home = &study.robot.home;
+    let chain = study.scenario.chain();
+    let home = &study.scenario.robot().home;
     let grid = fig6_grid();
     let (mut reachable, mut unreachable_in_sphere, mut proven) = (0, 0, 0);
     for k in 0..grid.len() {
@@ -99,7 +100,7 @@ fn map_grid_matches_the_closed_form() {
             let reached = chain.pose(q).translation.vector;
             assert!((reached - p).norm() < 1e-9, "closed form misses {p:?} by {:e}", (reached - p).norm());
         }
-        let pose = resolve(&study, &At::Position(p));
+        let pose = resolve(&study.scenario, &Target::Position(p));
         let in_sphere = p.norm() <= chain.reach();
         let bound = in_sphere.then(|| unreachable_bound(chain, &p, ik::PROOF_BOXES)).flatten();
         if strict.is_empty() {
@@ -136,7 +137,7 @@ fn map_grid_matches_the_closed_form() {
 #[test]
 fn map_strip_equals_the_values_before() {
     let study = study("fuzzy-3r.toml");
-    let settings = Settings::from_study(&study).unwrap();
+    let settings = study.settings.clone();
     let grid = fig6_grid();
     let golden: Vec<[f64; 4]> = GOLDEN
         .lines()
@@ -153,7 +154,7 @@ fn map_strip_equals_the_values_before() {
         if !(z == 0.05 || x == -0.01 || x == 0.01 || x == 0.2) {
             continue;
         }
-        let values = metrics_at(&study, k, &grid.position(k), &[Metric::Error], &settings).unwrap();
+        let values = metrics_at(&study.scenario, k, &grid.position(k), &[Metric::Error], &settings).unwrap();
         match golden.iter().find(|g| g[0] == x && g[1] == z) {
             Some(g) => {
                 let v = values.unwrap_or_else(|| panic!("node ({x}, {z}) became unreachable"));
@@ -176,7 +177,7 @@ fn map_strip_equals_the_values_before() {
 #[test]
 fn proof_gap_never_exceeds_the_distance_to_a_reachable_point() {
     for file in ["fuzzy-3r.toml", "sofm-6dof-normal.toml"] {
-        let chain = study(file).robot.chain;
+        let chain = study(file).scenario.chain().clone();
         let reach = chain.reach();
         let mut rng = ChaCha8Rng::seed_from_u64(17);
         let mut proofs = 0;
@@ -210,7 +211,7 @@ fn proof_gap_never_exceeds_the_distance_to_a_reachable_point() {
 // the joint limits) with the same Unreachable error as the search, naming the joint limits.
 #[test]
 fn proof_gap_is_below_the_sampled_distance() {
-    let chain = study("fuzzy-3r.toml").robot.chain;
+    let chain = study("fuzzy-3r.toml").scenario.chain().clone();
     let n = 61;
     let lims: Vec<(f64, f64)> = chain.joints.iter().map(|j| j.limits.unwrap()).collect();
     let at = |i: usize, (lo, hi): (f64, f64)| lo + (hi - lo) * i as f64 / (n - 1) as f64;

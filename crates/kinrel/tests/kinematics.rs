@@ -86,7 +86,7 @@ fn from_file(name: &'static str, path: &Path) -> TestRobot {
     let study = load(path);
     let spec = robot_spec(path);
     let spec = spec.joints.is_some().then_some(spec);
-    TestRobot { name, spec, chain: study.robot.chain }
+    TestRobot { name, spec, chain: study.scenario.chain().clone() }
 }
 
 fn from_text(name: &'static str, text: &str) -> TestRobot {
@@ -94,7 +94,7 @@ fn from_text(name: &'static str, text: &str) -> TestRobot {
     let spec = parse_spec(text, path).unwrap();
     let robot = spec.robot.clone().unwrap();
     let study = Study::from_spec(spec, path).unwrap();
-    TestRobot { name, spec: Some(robot), chain: study.robot.chain }
+    TestRobot { name, spec: Some(robot), chain: study.scenario.chain().clone() }
 }
 
 static ROBOTS: LazyLock<Vec<TestRobot>> = LazyLock::new(|| {
@@ -246,7 +246,7 @@ fn assert_pose_eq(actual: &Iso3, expected: &Matrix4<f64>, scale: f64, tol: f64, 
 #[test]
 fn sofm_arm_reaches_point_a() {
     let study = load(&examples().join("sofm-6dof-normal.toml"));
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let q = chain.q_from_file(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]).unwrap();
     let p = chain.position(&q);
     let expected = [350.053, 99.980, 644.954];
@@ -254,8 +254,8 @@ fn sofm_arm_reaches_point_a() {
         assert!((p[k] - expected[k]).abs() <= 1e-3, "component {k}: {} instead of {}", p[k], expected[k]);
     }
     // the study's home and analysis configuration is the same θ̄
-    assert_eq!(study.robot.home.len(), 6);
-    assert!((chain.position(&study.robot.home) - p).norm() < 1e-12);
+    assert_eq!(study.scenario.robot().home.len(), 6);
+    assert!((chain.position(&study.scenario.robot().home) - p).norm() < 1e-12);
 }
 
 /// Reference: `hand_fk`, the product of elementary textbook matrices written in this file, from

@@ -15,16 +15,16 @@ fn eq27_path_is_followed_on_one_branch_holding_the_orientation() {
     // and continuity (consecutive points ≤ 60° apart in every joint: one branch).
     let s = example("sofm-6dof-normal.toml");
     let path = s.tool_path.as_ref().unwrap();
-    let qs = path_configurations(&s.robot.chain, path).unwrap();
+    let qs = path_configurations(s.scenario.chain(), path).unwrap();
     assert_eq!(qs.len(), 10);
     let r0 = path.orientation.unwrap();
     for (q, p) in qs.iter().zip(&path.points) {
-        let pose = s.robot.chain.pose(q);
+        let pose = s.scenario.chain().pose(q);
         assert!((pose.translation.vector - p).norm() < 1e-6, "{:?}", pose.translation.vector - p);
         assert!(pose.rotation.angle_to(&r0) < 1e-9);
     }
     // Point A is reached at θ̄ itself (the start).
-    let home = &s.robot.home;
+    let home = &s.scenario.robot().home;
     assert!(qs[0].iter().zip(home).all(|(a, b)| (a - b).abs() < 1e-3), "{:?}", qs[0]);
     for w in qs.windows(2) {
         assert!(w[0].iter().zip(&w[1]).all(|(a, b)| (a - b).abs() < 60f64.to_radians()), "{w:?}");
@@ -44,7 +44,7 @@ fn unreachable_path_point_is_named() {
     )
     .unwrap();
     let s = Study::load(&f).unwrap();
-    let e = path_configurations(&s.robot.chain, s.tool_path.as_ref().unwrap()).unwrap_err().to_string();
+    let e = path_configurations(s.scenario.chain(), s.tool_path.as_ref().unwrap()).unwrap_err().to_string();
     assert!(e.contains("path point 2 of 2") && e.contains("5000"), "{e}");
 }
 

@@ -57,9 +57,14 @@ fn clearance_inputs(chain: &Chain, rng: &mut ChaCha8Rng, scale: f64, with_errors
             Uncertain::Crisp(scale * len * rng.random::<f64>()),
             Uncertain::Crisp(scale * len * rng.random::<f64>()),
         ];
-        inputs.add_clearance("", j, v);
+        inputs.add_clearance_unchecked("", j, v);
         if with_errors {
-            inputs.add_joint_error("", chain, j, Uncertain::Crisp(scale * 1e-3 * (rng.random::<f64>() - 0.5)));
+            inputs.add_joint_error_unchecked(
+                "",
+                chain,
+                j,
+                Uncertain::Crisp(scale * 1e-3 * (rng.random::<f64>() - 0.5)),
+            );
         }
     }
     if with_errors {
@@ -69,7 +74,7 @@ fn clearance_inputs(chain: &Chain, rng: &mut ChaCha8Rng, scale: f64, with_errors
                 kinrel::mechanism::chain::Dimension::Angle => 1e-3,
                 kinrel::mechanism::chain::Dimension::Length => len,
             };
-            inputs.add_link_error("", chain, k, Uncertain::Crisp(scale * s * (rng.random::<f64>() - 0.5)));
+            inputs.add_link_error_unchecked("", chain, k, Uncertain::Crisp(scale * s * (rng.random::<f64>() - 0.5)));
         }
     }
     inputs
@@ -84,8 +89,8 @@ fn check_second_order(chain: &Chain, rng: &mut ChaCha8Rng, with_errors: bool) {
     for s in [1.0, 0.1, 0.01] {
         let mut r = ChaCha8Rng::seed_from_u64(seed);
         let inputs = clearance_inputs(chain, &mut r, s, with_errors);
-        let lin = LinearModel::new(chain, &inputs, &q).pose_error(&[]);
-        let ex = ExactModel::new(chain, &inputs, &q).pose_error(&[]);
+        let lin = LinearModel::new(chain, &inputs, &q).unwrap().pose_error(&[]);
+        let ex = ExactModel::new(chain, &inputs, &q).unwrap().pose_error(&[]);
         assert!(ex.norm() > 0.0);
         diffs.push(((lin - ex).norm(), ex.norm()));
     }
@@ -113,7 +118,7 @@ fn random_dh_chain(rng: &mut ChaCha8Rng, convention: &str) -> Chain {
         "[robot]\nname = \"random {convention}\"\ndh = \"{convention}\"\nlength_unit = \"m\"\nangle_unit = \"rad\"\n\
          joints = [\n{rows}]\ntool = {{ alpha = 0.3, a = 0.05, d = 0.07, theta = 0.2 }}\nbase = {{ xyz = [0.1, -0.2, 0.3], rpy = [0.1, 0.2, 0.3] }}\n"
     );
-    study_from(&text).unwrap().robot.chain
+    study_from(&text).unwrap().scenario.chain().clone()
 }
 
 // Reference: the geometric Jacobian (`Chain::jacobian`), itself checked against finite
@@ -125,18 +130,18 @@ fn pure_beta_z_equals_the_jacobian_column() {
         ("fuzzy-3r.toml", vec![-2.866f64, -29.023, -14.280]),
         ("sofm-6dof-normal.toml", vec![15.94, -87.43, -2.62, 0.0, 90.06, 61.68]),
     ] {
-        let chain = load(name).robot.chain;
+        let chain = load(name).scenario.chain().clone();
         let q: Vec<f64> = q.iter().map(|v| v.to_radians()).collect();
         let jac = chain.jacobian(&q);
         for j in 0..chain.dof() {
             let bz = 1e-6;
             let mut inputs = Inputs::default();
             let z = Uncertain::Crisp(0.0);
-            inputs.add_clearance("", j, [Uncertain::Crisp(bz), z, z, z, z]);
-            let lin = LinearModel::new(&chain, &inputs, &q).pose_error(&[]);
+            inputs.add_clearance_unchecked("", j, [Uncertain::Crisp(bz), z, z, z, z]);
+            let lin = LinearModel::new(&chain, &inputs, &q).unwrap().pose_error(&[]);
             let col: Twist = jac.column(j).into_owned() * bz;
             assert!((lin - col).norm() <= 1e-15 * chain.reach().max(1.0), "{name} joint {j}: {lin} vs {col}");
-            let ex = ExactModel::new(&chain, &inputs, &q).pose_error(&[]);
+            let ex = ExactModel::new(&chain, &inputs, &q).unwrap().pose_error(&[]);
             assert!((ex - col).norm() <= bz * bz * chain.reach(), "{name} joint {j}: exact {ex} vs {col}");
         }
     }
@@ -147,18 +152,18 @@ fn pure_beta_z_equals_the_jacobian_column() {
 // 1e-15 (a pure translation is exact at first order).
 #[test]
 fn pure_b_z_translates_along_the_joint_axis() {
-    let chain = load("sofm-6dof-normal.toml").robot.chain;
+    let chain = load("sofm-6dof-normal.toml").scenario.chain().clone();
     let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
     let frames = chain.frames(&q);
     for j in 0..chain.dof() {
         let b = 0.01;
         let mut inputs = Inputs::default();
         let z = Uncertain::Crisp(0.0);
-        inputs.add_clearance("", j, [z, z, z, z, Uncertain::Crisp(b)]);
+        inputs.add_clearance_unchecked("", j, [z, z, z, z, Uncertain::Crisp(b)]);
         let axis = frames.joints[j].rotation * Vector3::z();
         for model in [
-            LinearModel::new(&chain, &inputs, &q).pose_error(&[]),
-            ExactModel::new(&chain, &inputs, &q).pose_error(&[]),
+            LinearModel::new(&chain, &inputs, &q).unwrap().pose_error(&[]),
+            ExactModel::new(&chain, &inputs, &q).unwrap().pose_error(&[]),
         ] {
             let dt = Vector3::new(model[3], model[4], model[5]);
             let dr = Vector3::new(model[0], model[1], model[2]);
@@ -177,7 +182,7 @@ fn linear_and_exact_agree_to_first_order() {
         if !example(name).exists() {
             continue;
         }
-        let chain = load(name).robot.chain;
+        let chain = load(name).scenario.chain().clone();
         for _ in 0..3 {
             check_second_order(&chain, &mut rng, !chain.link_parameters.is_empty());
         }
@@ -195,12 +200,12 @@ fn linear_and_exact_agree_to_first_order() {
 #[test]
 fn joint_error_columns_equal_the_jacobian() {
     let study = load("sofm-6dof-normal.toml");
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
-    let lin = LinearModel::new(chain, &study.inputs, &q);
-    let jx = lin.jacobian_x(&study.inputs.nominal());
+    let lin = LinearModel::new(chain, study.scenario.inputs(), &q).unwrap();
+    let jx = lin.jacobian_x(&study.scenario.inputs().nominal());
     let jac = chain.jacobian(&q);
-    for (k, p) in study.inputs.parameters.iter().enumerate() {
+    for (k, p) in study.scenario.inputs().parameters.iter().enumerate() {
         if let kinrel::propagation::inputs::Role::JointError { joint } = p.role {
             let d = (jx.column(k) - jac.column(joint)).norm();
             assert!(d <= 1e-12 * jac.column(joint).norm().max(1.0), "{}: {d}", p.name);
@@ -218,9 +223,9 @@ fn link_error_columns_equal_central_differences() {
         let q = random_q(&base, &mut rng);
         let mut inputs = Inputs::default();
         for k in 0..base.link_parameters.len() {
-            inputs.add_link_error("", &base, k, Uncertain::Normal { mean: 0.0, std: 1.0 });
+            inputs.add_link_error_unchecked("", &base, k, Uncertain::Normal { mean: 0.0, std: 1.0 });
         }
-        let lin = LinearModel::new(&base, &inputs, &q);
+        let lin = LinearModel::new(&base, &inputs, &q).unwrap();
         let jx = lin.jacobian_x(&vec![0.0; inputs.dim()]);
         for (k, p) in base.link_parameters.iter().enumerate() {
             let h = 1e-6;
@@ -249,10 +254,10 @@ fn exact_model_equals_the_rebuilt_dh_chain() {
             let q = random_q(&base, &mut rng);
             let mut inputs = Inputs::default();
             for k in 0..base.link_parameters.len() {
-                inputs.add_link_error("", &base, k, Uncertain::Normal { mean: 0.0, std: 1.0 });
+                inputs.add_link_error_unchecked("", &base, k, Uncertain::Normal { mean: 0.0, std: 1.0 });
             }
             for j in 0..base.dof() {
-                inputs.add_joint_error("", &base, j, Uncertain::Normal { mean: 0.0, std: 1.0 });
+                inputs.add_joint_error_unchecked("", &base, j, Uncertain::Normal { mean: 0.0, std: 1.0 });
             }
             let x: Vec<f64> = (0..inputs.dim()).map(|_| 0.2 * (rng.random::<f64>() - 0.5)).collect();
             let nl = base.link_parameters.len();
@@ -261,7 +266,7 @@ fn exact_model_equals_the_rebuilt_dh_chain() {
             let rebuilt = perturbed_chain_by(&base, conv, &deltas);
             let qp: Vec<f64> = q.iter().zip(&x[nl..]).map(|(a, b)| a + b).collect();
             let want = rebuilt.pose(&qp);
-            let got = ExactModel::new(&base, &inputs, &q).perturbed_pose(&x);
+            let got = ExactModel::new(&base, &inputs, &q).unwrap().perturbed_pose(&x);
             let reach = 1.0 + want.translation.vector.norm();
             let dt = (got.translation.vector - want.translation.vector).norm();
             let dr = got.rotation.angle_to(&want.rotation);
@@ -350,7 +355,7 @@ fn parallel_limb_ik_and_actuator_only_errors() {
         CPM_LIKE.split("[clearance]").next().unwrap()
     ))
     .unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     let p = Vector3::new(0.05, 0.06, 0.07);
     let qs = par.limb_configurations(&p).unwrap();
     for (limb, q) in par.limbs.iter().zip(&qs) {
@@ -375,7 +380,7 @@ fn parallel_limb_ik_and_actuator_only_errors() {
 #[test]
 fn parallel_zero_clearance_limbs_contribute_nothing() {
     let s = parallel_study(OTHER_LIMBS, "clearances = 'independent'").unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     assert_eq!(par.dim(), 3 * 3 * 4, "3 limbs × 3 passive joints × 4 parameters (β_z = 0 crisp)");
     let p = Vector3::new(0.05, 0.06, 0.07);
     let m = par.model(&p, ModelKind::Linear).unwrap();
@@ -399,7 +404,7 @@ fn parallel_zero_clearance_limbs_contribute_nothing() {
 #[test]
 fn parallel_linear_matches_exact_per_limb() {
     let s = parallel_study(OTHER_LIMBS, "").unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     let p = Vector3::new(0.05, 0.06, 0.07);
     let lin = par.model(&p, ModelKind::Linear).unwrap();
     let ex = par.model(&p, ModelKind::Exact).unwrap();
@@ -428,7 +433,7 @@ fn parallel_linear_matches_exact_per_limb() {
 #[test]
 fn cpm_example_crisp_error_is_stable() {
     let s = load("fuzzy-cpm.toml");
-    let par = s.parallel.as_ref().expect("the CPM example is a parallel study");
+    let par = s.scenario.parallel_manipulator().expect("the CPM example is a parallel study");
     let p = Vector3::new(0.069, 0.089, 0.089);
     let (r, _) = kinrel::analysis::pose::parallel_error(par, &p, ModelKind::Linear, ErrorKind::Translation).unwrap();
     assert!(r.e_t > 0.0 && r.e_t < 1e-3, "{}", r.e_t);
@@ -462,12 +467,12 @@ fn bad_inputs_are_refused() {
 
     // parallel: unreachable platform position, singular (stretched) limb
     let s = parallel_study(OTHER_LIMBS, "").unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     let e = par.model(&Vector3::new(1.0, 1.0, 1.0), ModelKind::Linear).unwrap_err();
     assert!(matches!(e, kinrel::Error::Unreachable { .. }), "{e}");
     assert!(e.to_string().contains("limb 1"), "{e}");
     let s = parallel_study("limbs = [ { phi = 0 } ]", "").unwrap();
-    let par = s.parallel.as_ref().unwrap();
+    let par = s.scenario.parallel_manipulator().unwrap();
     let e = par.model(&Vector3::new(0.176, 0.0, 0.0), ModelKind::Linear).unwrap_err();
     assert!(matches!(e, kinrel::Error::Singular { .. }), "{e}");
     // a limb that is not a prismatic + planar 3R

@@ -81,7 +81,7 @@ fn random_dh_chain(rng: &mut ChaCha8Rng, convention: &str, length_unit: &str, si
         0.3 * size
     );
     let path = example("inline.toml");
-    Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().robot.chain
+    Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().scenario.chain().clone()
 }
 
 /// Every input kind uncertain: all five clearance parameters of every joint, every joint error,
@@ -90,13 +90,13 @@ fn all_inputs(chain: &Chain) -> Inputs {
     let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
     let mut inputs = Inputs::default();
     for j in 0..chain.dof() {
-        inputs.add_clearance("", j, [u; 5]);
+        inputs.add_clearance_unchecked("", j, [u; 5]);
     }
     for j in 0..chain.dof() {
-        inputs.add_joint_error("", chain, j, u);
+        inputs.add_joint_error_unchecked("", chain, j, u);
     }
     for k in 0..chain.link_parameters.len() {
-        inputs.add_link_error("", chain, k, u);
+        inputs.add_link_error_unchecked("", chain, k, u);
     }
     inputs
 }
@@ -179,10 +179,16 @@ fn cases() -> Vec<Case> {
     let s6 = load("sofm-6dof-normal.toml");
     let q6 = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
     for (name, study, q, len, ang) in [("fuzzy 3R", &s3, &q3, 1e-3, 0.02), ("SOFM 6-DOF", &s6, &q6, 1.0, 0.02)] {
-        let chain = study.robot.chain.clone();
-        let scale = scales(&chain, &study.inputs, len, ang);
-        out.push(Case { name: format!("{name} example"), chain, inputs: study.inputs.clone(), q: q.clone(), scale });
-        let chain = study.robot.chain.clone();
+        let chain = study.scenario.chain().clone();
+        let scale = scales(&chain, study.scenario.inputs(), len, ang);
+        out.push(Case {
+            name: format!("{name} example"),
+            chain,
+            inputs: study.scenario.inputs().clone(),
+            q: q.clone(),
+            scale,
+        });
+        let chain = study.scenario.chain().clone();
         let inputs = all_inputs(&chain);
         let scale = scales(&chain, &inputs, len, ang);
         out.push(Case { name: format!("{name} all inputs"), chain, inputs, q: q.clone(), scale });
@@ -219,7 +225,7 @@ fn cases() -> Vec<Case> {
 fn exact_model_equals_the_reference_composition() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for case in cases() {
-        let model = ExactModel::new(&case.chain, &case.inputs, &case.q);
+        let model = ExactModel::new(&case.chain, &case.inputs, &case.q).unwrap();
         let nominal = case.chain.pose(&case.q);
         let reach = case.chain.reach();
         let mut xs = Vec::new();
@@ -280,26 +286,31 @@ fn batch_paths_equal_single_evaluations() {
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let mut cases = Vec::new();
     let s6 = load("sofm-6dof-normal.toml");
-    cases.push(("SOFM", s6.robot.chain.clone(), s6.inputs.clone(), deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68])));
+    cases.push((
+        "SOFM",
+        s6.scenario.chain().clone(),
+        s6.scenario.inputs().clone(),
+        deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]),
+    ));
     let s3 = load("fuzzy-3r.toml");
-    cases.push(("3R", s3.robot.chain.clone(), s3.inputs.clone(), deg(&[-2.866, -29.023, -14.280])));
+    cases.push(("3R", s3.scenario.chain().clone(), s3.scenario.inputs().clone(), deg(&[-2.866, -29.023, -14.280])));
     for conv in ["standard", "modified"] {
         let chain = random_dh_chain(&mut rng, conv, "m", 0.3);
         let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
         let mut inputs = Inputs::default();
         for j in 0..chain.dof() {
-            inputs.add_joint_error("", &chain, j, u);
+            inputs.add_joint_error_unchecked("", &chain, j, u);
         }
         for (k, p) in chain.link_parameters.iter().enumerate() {
             if p.site != Site::Tool && !p.name.starts_with("alpha") {
-                inputs.add_link_error("", &chain, k, u);
+                inputs.add_link_error_unchecked("", &chain, k, u);
             }
         }
         let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect();
         cases.push((conv, chain, inputs, q));
     }
     for (name, chain, inputs, q) in cases {
-        let model = ExactModel::new(&chain, &inputs, &q);
+        let model = ExactModel::new(&chain, &inputs, &q).unwrap();
         // rotation errors above and below the log's series switch (sin θ = 0.1)
         for ang in [0.3, 0.005] {
             let scale = scales(&chain, &inputs, 0.01 * chain.reach(), ang);
@@ -320,20 +331,20 @@ fn batch_paths_equal_single_evaluations() {
 #[test]
 fn crisp_inputs_are_folded_exactly() {
     let study = load("sofm-6dof-normal.toml");
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let q = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
     let mut inputs = Inputs::default();
     let u = Uncertain::Normal { mean: 0.0, std: 1.0 };
     let c = Uncertain::Crisp;
-    inputs.add_clearance("", 1, [c(1e-3), u, c(-40.0), u, c(0.2)]);
-    inputs.add_clearance("", 3, [c(2e-3), c(1e-3), c(1e4), c(0.1), c(0.05)]);
-    inputs.add_joint_error("", chain, 0, c(0.01));
-    inputs.add_joint_error("", chain, 2, u);
+    inputs.add_clearance_unchecked("", 1, [c(1e-3), u, c(-40.0), u, c(0.2)]);
+    inputs.add_clearance_unchecked("", 3, [c(2e-3), c(1e-3), c(1e4), c(0.1), c(0.05)]);
+    inputs.add_joint_error_unchecked("", chain, 0, c(0.01));
+    inputs.add_joint_error_unchecked("", chain, 2, u);
     for (k, p) in chain.link_parameters.iter().enumerate() {
         let v = if p.name.starts_with('a') { u } else { c(if p.dimension == Dimension::Angle { 0.003 } else { 0.4 }) };
-        inputs.add_link_error("", chain, k, v);
+        inputs.add_link_error_unchecked("", chain, k, v);
     }
-    let model = ExactModel::new(chain, &inputs, &q);
+    let model = ExactModel::new(chain, &inputs, &q).unwrap();
     let nominal = chain.pose(&q);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     for _ in 0..20 {
@@ -353,7 +364,7 @@ fn crisp_inputs_are_folded_exactly() {
 fn analytic_gradient_equals_central_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     for case in cases() {
-        let model = ExactModel::new(&case.chain, &case.inputs, &case.q);
+        let model = ExactModel::new(&case.chain, &case.inputs, &case.q).unwrap();
         for _ in 0..3 {
             let x = random_x(&case.inputs, &case.scale, &mut rng);
             let (dp, jac) = model.pose_error_and_jacobian(&x);
@@ -387,8 +398,8 @@ fn analytic_gradient_equals_central_differences() {
 fn gradient_at_zero_equals_the_linear_model() {
     for case in cases() {
         let zero = vec![0.0; case.inputs.dim()];
-        let exact = ExactModel::new(&case.chain, &case.inputs, &case.q).jacobian_x(&zero);
-        let linear = LinearModel::new(&case.chain, &case.inputs, &case.q).jacobian_x(&zero);
+        let exact = ExactModel::new(&case.chain, &case.inputs, &case.q).unwrap().jacobian_x(&zero);
+        let linear = LinearModel::new(&case.chain, &case.inputs, &case.q).unwrap().jacobian_x(&zero);
         let big = (0..exact.ncols()).map(|i| linear.column(i).norm() * case.scale[i]).fold(0.0, f64::max);
         for i in 0..exact.ncols() {
             let d = (exact.column(i) - linear.column(i)).norm() * case.scale[i];
@@ -423,12 +434,12 @@ fn many_axis_rotations_take_the_heap_path() {
          tool = {{ alpha = 0.2, a = 0.1, d = 0.05, theta = 0 }}\n"
     );
     let path = example("inline.toml");
-    let chain = Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().robot.chain;
+    let chain = Study::from_spec(parse_spec(&text, &path).unwrap(), &path).unwrap().scenario.chain().clone();
     let inputs = all_inputs(&chain);
     let scale = scales(&chain, &inputs, 0.01, 0.2);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let q: Vec<f64> = (0..chain.dof()).map(|_| rng.random::<f64>() * 4.0 - 2.0).collect();
-    let model = ExactModel::new(&chain, &inputs, &q);
+    let model = ExactModel::new(&chain, &inputs, &q).unwrap();
     let nominal = chain.pose(&q);
     for _ in 0..20 {
         let x = random_x(&inputs, &scale, &mut rng);
@@ -452,14 +463,14 @@ fn many_axis_rotations_take_the_heap_path() {
 #[test]
 fn folded_linear_model_equals_the_full_maps() {
     let mut rng = ChaCha8Rng::seed_from_u64(23);
-    let mut chains = vec![(load("fuzzy-3r.toml").robot.chain, deg(&[-2.866, -29.023, -14.280]))];
+    let mut chains = vec![(load("fuzzy-3r.toml").scenario.chain().clone(), deg(&[-2.866, -29.023, -14.280]))];
     let chain = random_dh_chain(&mut rng, "standard", "m", 0.3);
     let q = vec![0.3; chain.dof()];
     chains.push((chain, q));
     for (chain, q) in chains {
         let inputs = all_inputs(&chain);
         let scale = scales(&chain, &inputs, 1e-3, 0.02);
-        let model = LinearModel::new(&chain, &inputs, &q);
+        let model = LinearModel::new(&chain, &inputs, &q).unwrap();
         assert_eq!(model.clearance_maps().len(), chain.dof());
         for _ in 0..100 {
             let x = random_x(&inputs, &scale, &mut rng);

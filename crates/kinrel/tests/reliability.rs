@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use kinrel::analysis::reliability::{At, Method, PoseReliability, Settings, analyze};
+use kinrel::analysis::reliability::{Method, PoseReliability, Settings, analyze};
+use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ModelKind;
 use kinrel::reliability::methods::MethodResult;
 use kinrel::study::{Study, parse_spec};
@@ -66,9 +67,14 @@ fn one_dimensional_linear_normal_case_is_exact() {
         let exact = phi(-(e / a - mu) / sigma) + phi(-(e / a + mu) / sigma);
         let mut s = settings(Some(ModelKind::Linear), 200_000, 11);
         s.form.tolerance = 1e-11;
-        let r =
-            analyze(&study, &At::Configuration(vec![0.3]), &[Method::Mcs, Method::Fosm, Method::Form], &s, &|_, _| {})
-                .unwrap();
+        let r = analyze(
+            &study.scenario,
+            &Target::Configuration(vec![0.3]),
+            &[Method::Mcs, Method::Fosm, Method::Form],
+            &s,
+            &|_, _| {},
+        )
+        .unwrap();
         let fosm = result(&r, "fosm").pf.unwrap();
         assert!((fosm - exact).abs() < 1e-8, "μ = {mu}: fosm {fosm} vs exact {exact}");
         let form = result(&r, "form");
@@ -93,7 +99,7 @@ fn one_dimensional_linear_normal_case_is_exact() {
 #[test]
 fn three_dimensional_isotropic_case_is_chi_square() {
     let study = Study::load(&data("rel-cartesian.toml")).unwrap();
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let q0 = vec![0.0; 3];
     let p0 = chain.pose(&q0).translation.vector;
     let axes: Vec<_> = (0..3)
@@ -112,7 +118,7 @@ fn three_dimensional_isotropic_case_is_chi_square() {
     let t: f64 = 0.05 / 0.02;
     let exact = 2.0 * phi(-t) + (2.0 / std::f64::consts::PI).sqrt() * t * (-0.5 * t * t).exp();
     let s = settings(Some(ModelKind::Linear), 200_000, 5);
-    let r = analyze(&study, &At::Configuration(q0), &[Method::Mcs, Method::Fosm], &s, &|_, _| {}).unwrap();
+    let r = analyze(&study.scenario, &Target::Configuration(q0), &[Method::Mcs, Method::Fosm], &s, &|_, _| {}).unwrap();
     let fosm = result(&r, "fosm").pf.unwrap();
     assert!((fosm - exact).abs() < 1e-8, "fosm {fosm} vs exact {exact}");
     let pf = result(&r, "mcs").pf.unwrap();
@@ -134,8 +140,8 @@ fn rotation_limit_in_degrees_and_exact_sofm_moments() {
     let (e, sigma) = (1f64.to_radians(), 0.5f64.to_radians());
     let exact = 2.0 * phi(-2.0);
     let s = settings(Some(ModelKind::Linear), 1000, 1);
-    let q = study.robot.chain.q_from_file(&[10.0]).unwrap();
-    let r = analyze(&study, &At::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &|_, _| {}).unwrap();
+    let q = study.scenario.chain().q_from_file(&[10.0]).unwrap();
+    let r = analyze(&study.scenario, &Target::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &|_, _| {}).unwrap();
     assert!((r.e_max - e).abs() < 1e-15, "e_max {} rad", r.e_max);
     let fosm = result(&r, "fosm").pf.unwrap();
     assert!((fosm - exact).abs() < 1e-8, "fosm {fosm} vs {exact}");
@@ -188,11 +194,11 @@ fn sofm_fosm_form_against_mcs_at_point_a() {
         ("sofm-6dof-arbitrary.toml", 2.30, 0.05, 0.1),
     ] {
         let study = Study::load(&example(file)).unwrap();
-        let q = study.robot.chain.q_from_file(&THETA_A).unwrap();
+        let q = study.scenario.chain().q_from_file(&THETA_A).unwrap();
         let mut s = settings(None, 200_000, 2);
         s.mcs.keep_samples = true;
         let methods = [Method::Mcs, Method::Fosm, Method::Form, Method::Sofm];
-        let r = analyze(&study, &At::Configuration(q), &methods, &s, &|_, _| {}).unwrap();
+        let r = analyze(&study.scenario, &Target::Configuration(q), &methods, &s, &|_, _| {}).unwrap();
         assert!((r.e_max - e_max).abs() < 1e-12);
         let mcs = result(&r, "mcs").pf.unwrap();
         let fosm = result(&r, "fosm").pf.unwrap();
@@ -226,12 +232,12 @@ fn sofm_fosm_form_against_mcs_at_point_a() {
 #[test]
 fn mcs_is_identical_with_one_and_two_threads() {
     let study = Study::load(&example("sofm-6dof-normal.toml")).unwrap();
-    let q = study.robot.chain.q_from_file(&THETA_A).unwrap();
-    let at = At::Configuration(q);
+    let q = study.scenario.chain().q_from_file(&THETA_A).unwrap();
+    let at = Target::Configuration(q);
     let run = |threads: usize, seed: u64| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let r = analyze(&study, &at, &[Method::Mcs], &settings(None, 300_000, seed), &|_, _| {}).unwrap();
+            let r = analyze(&study.scenario, &at, &[Method::Mcs], &settings(None, 300_000, seed), &|_, _| {}).unwrap();
             let m = r.results[0].clone();
             (m.pf.unwrap().to_bits(), m.failures, m.pf_ci95.map(|c| c.map(f64::to_bits)))
         })
@@ -247,13 +253,13 @@ fn mcs_is_identical_with_one_and_two_threads() {
 #[test]
 fn fuzzy_de_paper_is_reproducible() {
     let study = Study::load(&example("fuzzy-3r.toml")).unwrap();
-    let at = At::Position(nalgebra::Vector3::new(0.2, 0.0, 0.0));
+    let at = Target::Position(nalgebra::Vector3::new(0.2, 0.0, 0.0));
     let mut s = settings(None, 1000, 4);
     s.fuzzy.optimizer = "de-paper".parse().unwrap();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let r = analyze(&study, &at, &[Method::Fuzzy], &s, &|_, _| {}).unwrap();
+            let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &|_, _| {}).unwrap();
             let m = r.results[0].clone();
             assert_eq!(m.optimizer.as_deref(), Some("de-paper"));
             let bits: Vec<[u64; 3]> = m.membership.unwrap().iter().map(|row| row.map(f64::to_bits)).collect::<Vec<_>>();

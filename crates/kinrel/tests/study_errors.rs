@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use kinrel::Error;
-use kinrel::study::{Study, Target, parse_spec};
+use kinrel::analysis::scenario::Target;
+use kinrel::study::{Study, parse_spec};
 
 fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
@@ -81,9 +82,9 @@ fn assert_invalid(text: &str, field: &str, needles: &[&str]) {
 #[test]
 fn the_reference_robot_is_valid() {
     let s = study(GOOD).unwrap();
-    assert_eq!(s.robot.chain.dof(), 3);
+    assert_eq!(s.scenario.chain().dof(), 3);
     assert_eq!(s.analyses.len(), 1);
-    assert_eq!(s.robot.chain.joints[2].limits, Some((0.0, 0.2)));
+    assert_eq!(s.scenario.chain().joints[2].limits, Some((0.0, 0.2)));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -272,7 +273,7 @@ fn a_missing_urdf_file_is_refused() {
 
 #[test]
 fn q_of_the_wrong_length_is_refused() {
-    let chain = study(GOOD).unwrap().robot.chain;
+    let chain = study(GOOD).unwrap().scenario.chain().clone();
     let e = chain.q_from_file(&[1.0, 2.0]).unwrap_err();
     assert!(matches!(e, Error::JointCount { expected: 3, found: 2 }), "{e:?}");
     assert!(e.to_string().contains("expected 3 joint values, found 2"), "{e}");
@@ -324,7 +325,7 @@ fn a_file_without_robot_is_refused() {
 fn include_of_a_robot_file_works() {
     let direct = Study::load(&examples().join("fuzzy-3r.toml")).unwrap();
     let s = Study::load(&data().join("include-3r.toml")).unwrap();
-    assert_eq!(s.robot, direct.robot);
+    assert_eq!(s.scenario.robot(), direct.scenario.robot());
     // the study's own analyses, not those of the included file
     assert_eq!(s.analyses.len(), 1);
     assert_eq!(s.analyses[0].name, "a configuration");
@@ -333,10 +334,10 @@ fn include_of_a_robot_file_works() {
     // the same from text: the include path is relative to the including file
     let path = examples().join("virtual.toml");
     let s = Study::from_spec(parse_spec("include = \"fuzzy-3r.toml\"\n", &path).unwrap(), &path).unwrap();
-    assert_eq!(s.robot, direct.robot);
+    assert_eq!(s.scenario.robot(), direct.scenario.robot());
     // a URDF robot through include: the URDF path is relative to the included file
     let s = study("include = \"../../../../examples/ur5-urdf.toml\"\n").unwrap();
-    assert_eq!(s.robot.chain.dof(), 6);
+    assert_eq!(s.scenario.chain().dof(), 6);
 }
 
 #[test]

@@ -26,7 +26,7 @@ fn data() -> PathBuf {
 }
 
 fn chain(path: &Path) -> Chain {
-    Study::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).robot.chain
+    Study::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).scenario.chain().clone()
 }
 
 const METRE_RAD: Units = Units { length: LengthUnit::Metre, angle: AngleUnit::Radian };
@@ -251,7 +251,7 @@ fn urdf_lengths_scale_with_the_length_unit() {
         &examples().join("virtual.toml"),
     )
     .unwrap();
-    let ur5_mm = Study::from_spec(spec, &examples().join("virtual.toml")).unwrap().robot.chain;
+    let ur5_mm = Study::from_spec(spec, &examples().join("virtual.toml")).unwrap().scenario.chain().clone();
     let p = ur5_mm.position(&[0.0; 6]);
     assert!((p.coords - Vector3::new(-817.25, -191.45, -5.491)).norm() < 1e-9, "{p}");
 }

@@ -4,11 +4,11 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
-use kinrel::analysis::reliability::{self, At, Method, PoseReliability, Settings};
+use kinrel::analysis::reliability::{self, Method, PoseReliability, Settings};
+use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ErrorKind;
 use kinrel::reliability::methods::MethodResult;
 use kinrel::study::Study;
-use kinrel::uncertainty::Nature;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -35,23 +35,9 @@ pub fn parse_methods(s: &str) -> anyhow::Result<Vec<Method>> {
     parse_names(s)
 }
 
-/// The default methods of a study: its `[methods]` list; else fuzzy (and MCS on the fuzzy
-/// inputs) when every uncertain input is fuzzy, else the probabilistic set.
-pub fn default_methods(study: &Study) -> anyhow::Result<Vec<Method>> {
-    if let Some(m) = reliability::study_methods(study)? {
-        return Ok(m);
-    }
-    let params = reliability::parameters(study);
-    if !params.is_empty() && params.iter().all(|p| p.value.nature() == Nature::Fuzzy) {
-        Ok(vec![Method::Fuzzy, Method::Mcs])
-    } else {
-        Ok(vec![Method::Mcs, Method::Fosm, Method::Form, Method::Sofm])
-    }
-}
-
 /// The methods' settings: the study's `[methods]`, then the command line.
 pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
-    let mut s = Settings::from_study(study)?;
+    let mut s = study.settings.clone();
     if let Some(n) = a.samples {
         s.mcs.samples = n;
     }
@@ -63,7 +49,7 @@ pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
         s.fuzzy.seed = seed;
         s.form.seed = seed;
     }
-    s.e_max = a.e_max;
+    s.e_max = a.e_max.map(|e| study.e_max_from_file(e)).transpose()?;
     if let Some(m) = a.model {
         s.model = Some(m.into());
     }
@@ -114,16 +100,16 @@ pub struct PoseOut {
 
 /// Converts a resolved pose and its results to file units.
 pub fn pose_out(study: &Study, r: &PoseReliability) -> (PoseOut, Vec<MethodResult>) {
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let p = &r.pose;
-    let limb_chain = study.parallel.as_ref().map_or(chain, |par| &par.limb);
+    let limb_chain = study.scenario.parallel_manipulator().map_or(chain, |par| &par.limb);
     let pose = PoseOut {
         position: [p.position.x, p.position.y, p.position.z],
         q: p.q.as_ref().map(|q| chain.q_to_file(q)),
         ik_residual: p.ik_residual,
         limbs: p.limbs.as_ref().map(|ls| ls.iter().map(|q| limb_chain.q_to_file(q)).collect()),
     };
-    let params = reliability::parameters(study);
+    let params = study.scenario.parameters();
     let results = r
         .results
         .iter()
@@ -140,7 +126,7 @@ pub fn pose_out(study: &Study, r: &PoseReliability) -> (PoseOut, Vec<MethodResul
 pub fn e_max_file(study: &Study, response: ErrorKind, e_max: f64) -> f64 {
     match response {
         ErrorKind::Translation => e_max,
-        ErrorKind::Rotation => study.robot.chain.units.angle.from_rad(e_max),
+        ErrorKind::Rotation => study.scenario.chain().units.angle.from_rad(e_max),
     }
 }
 
@@ -159,15 +145,15 @@ struct AnalyzeOut {
     results: Vec<MethodResult>,
 }
 
-fn at_of(study: &Study, w: &Where) -> anyhow::Result<At> {
+fn at_of(study: &Study, w: &Where) -> anyhow::Result<Target> {
     match (&w.position, &w.q) {
         (Some(p), _) => {
             if p.0.len() != 3 {
                 bail!("--position takes three numbers x,y,z, found {}", p.0.len());
             }
-            Ok(At::Position(Vector3::new(p.0[0], p.0[1], p.0[2])))
+            Ok(Target::Position(Vector3::new(p.0[0], p.0[1], p.0[2])))
         }
-        (None, Some(q)) => Ok(At::Configuration(study.robot.chain.q_from_file(&q.0).context("--q")?)),
+        (None, Some(q)) => Ok(Target::Configuration(study.scenario.chain().q_from_file(&q.0).context("--q")?)),
         (None, None) => bail!("give --position x,y,z or --q"),
     }
 }
@@ -220,7 +206,7 @@ pub fn print_result(r: &MethodResult, unit: &str) {
 /// Runs `kinrel analyze`.
 pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.study)?;
-    let methods = a.method.as_deref().map_or_else(|| default_methods(&study), parse_methods)?;
+    let methods = a.method.as_deref().map_or_else(|| Ok(study.methods_or_default()), parse_methods)?;
     let mut settings = settings(&study, &a.methods)?;
     settings.mcs.keep_samples = a.export_samples.is_some();
     let at = at_of(&study, &a.at)?;
@@ -229,20 +215,20 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         pb.set_length(total);
         pb.set_position(done);
     };
-    let r = reliability::analyze(&study, &at, &methods, &settings, &progress)?;
+    let r = reliability::analyze(&study.scenario, &at, &methods, &settings, &progress)?;
     pb.finish_and_clear();
     if let (Some(file), Some(values)) = (&a.export_samples, &r.samples) {
         write_samples(file, values, &study, r.response)?;
     }
     let (pose, results) = pose_out(&study, &r);
-    let units = study.robot.chain.units;
+    let units = study.scenario.chain().units;
     let out = AnalyzeOut {
         study: study.path.display().to_string(),
         pose,
         response: r.response,
         e_max: e_max_file(&study, r.response, r.e_max),
         sample_fuzzy_as: settings.sample_fuzzy_as,
-        readings: study.parallel.as_ref().map(|p| p.readings),
+        readings: study.scenario.parallel_manipulator().map(|p| p.readings),
         length_unit: units.length.symbol(),
         angle_unit: units.angle.symbol(),
         results,
@@ -313,7 +299,7 @@ struct PathOut {
 /// The JSON document of a path analysis (`kinrel path --json`, `results.json` of `kinrel run`).
 pub fn path_json(
     study: &Study,
-    path: &kinrel::study::path::Path,
+    path: &kinrel::analysis::path::Path,
     methods: &[Method],
     r: &reliability::PathReliability,
 ) -> anyhow::Result<serde_json::Value> {
@@ -329,7 +315,7 @@ pub fn path_json(
         })
         .collect();
     let table = summary(&points, methods);
-    let units = study.robot.chain.units;
+    let units = study.scenario.chain().units;
     let out = PathOut {
         study: study.path.display().to_string(),
         path: path.name.clone(),
@@ -344,12 +330,20 @@ pub fn path_json(
     Ok(serde_json::to_value(&out)?)
 }
 
+/// The study's `[path]`, or the error that it has none.
+pub fn study_path(study: &Study) -> kinrel::Result<&kinrel::analysis::path::Path> {
+    study.tool_path.as_ref().ok_or_else(|| kinrel::Error::Invalid {
+        field: "path".into(),
+        message: "the study has no [path]: add one with `points = [[x, y, z], …]` or a `curve`".into(),
+    })
+}
+
 /// Runs `kinrel path`.
 pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.study)?;
     let methods = match a.method.as_deref() {
         Some(m) => parse_methods(m)?,
-        None => default_methods(&study)?.into_iter().filter(|m| *m != Method::Fuzzy).collect(),
+        None => study.methods_or_default().into_iter().filter(|m| *m != Method::Fuzzy).collect(),
     };
     if methods.contains(&Method::Fuzzy) {
         bail!("`kinrel path` runs probabilistic methods; run the fuzzy method at a pose with `kinrel analyze`");
@@ -360,9 +354,9 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         pb.set_length(total);
         pb.set_position(done);
     };
-    let r = reliability::analyze_path(&study, &methods, &settings, &progress)?;
+    let path = study_path(&study)?;
+    let r = reliability::analyze_path(&study.scenario, path, &methods, &settings, &progress)?;
     pb.finish_and_clear();
-    let path = study.tool_path.as_ref().context("the study has no [path]")?;
     let out = path_json(&study, path, &methods, &r)?;
     if a.common.json {
         return print_json(&out);

@@ -1,9 +1,7 @@
 //! `kinrel error`: the pose error at the nominal inputs.
 
 use anyhow::{Context, bail};
-use kinrel::analysis::pose::{
-    ContributionBasis, PoseErrorReport, configuration_for, parallel_error, serial_error, to_file_units,
-};
+use kinrel::analysis::pose::{ContributionBasis, PoseErrorReport, configuration_for, parallel_error, serial_error};
 use kinrel::mechanism::chain::Dimension;
 use kinrel::propagation::parallel::Readings;
 use kinrel::propagation::{ErrorKind, ModelKind};
@@ -70,14 +68,14 @@ fn finish(
     let contributions = r
         .contributions
         .iter()
-        .map(|c| ContributionOut { name: c.name.clone(), contribution: to_file_units(units, resp_dim, c.value) })
+        .map(|c| ContributionOut { name: c.name.clone(), contribution: units.to_file(resp_dim, c.value) })
         .collect();
     let inputs = params
         .iter()
         .map(|p| InputOut {
             name: p.name.clone(),
-            nominal: to_file_units(units, p.dimension, p.value.nominal()),
-            scale: to_file_units(units, p.dimension, p.value.scale()),
+            nominal: units.to_file(p.dimension, p.value.nominal()),
+            scale: units.to_file(p.dimension, p.value.scale()),
         })
         .collect();
     let a = |v: f64| units.angle.from_rad(v);
@@ -104,10 +102,10 @@ fn finish(
 pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.study)?;
     let model: ModelKind = if a.exact { ModelKind::Exact } else { a.model.map_or(ModelKind::Linear, Into::into) };
-    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
-    let chain = &study.robot.chain;
+    let response = study.scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
+    let chain = study.scenario.chain();
     let units = chain.units;
-    let out = if let Some(par) = &study.parallel {
+    let out = if let Some(par) = study.scenario.parallel_manipulator() {
         let Some(p) = &a.at.position else {
             bail!("a parallel study is evaluated at a platform --position x,y,z, not at --q")
         };
@@ -126,7 +124,8 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
                 if p.0.len() != 3 {
                     bail!("--position takes three numbers x,y,z, found {}", p.0.len());
                 }
-                let (q, res) = configuration_for(chain, &study.robot.home, &Vector3::new(p.0[0], p.0[1], p.0[2]))?;
+                let (q, res) =
+                    configuration_for(chain, &study.scenario.robot().home, &Vector3::new(p.0[0], p.0[1], p.0[2]))?;
                 (q, Some(res))
             }
             (None, Some(q)) => {
@@ -136,9 +135,9 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
             }
             (None, None) => bail!("give --position x,y,z or --q"),
         };
-        let r = serial_error(chain, &study.inputs, &q, model, response);
+        let r = serial_error(chain, study.scenario.inputs(), &q, model, response)?;
         let pos = chain.pose(&q).translation.vector;
-        let mut out = finish(model, &r, units, &study.inputs.parameters, [pos.x, pos.y, pos.z]);
+        let mut out = finish(model, &r, units, &study.scenario.inputs().parameters, [pos.x, pos.y, pos.z]);
         out.q = Some(chain.q_to_file(&q));
         out.ik_residual = ik_residual;
         out

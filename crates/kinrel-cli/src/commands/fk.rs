@@ -53,7 +53,7 @@ pub fn print_pose(r: &PoseReport) {
 /// Runs `kinrel fk`.
 pub fn run(a: &FkArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.robot)?;
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let q = chain.q_from_file(&a.q.0).context("--q")?;
     let report = pose_report(chain, &q);
     if a.common.json {

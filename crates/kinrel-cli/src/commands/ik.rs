@@ -104,7 +104,7 @@ fn print_table(report: &IkReport, pose: &PoseReport) {
 /// Runs `kinrel ik`.
 pub fn run(a: &IkArgs) -> anyhow::Result<()> {
     let study = kinrel::study::Study::load(&a.robot)?;
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let p = &a.position.0;
     if p.len() != 3 {
         bail!("--position takes 3 numbers x,y,z ({}), found {}", chain.units.length.symbol(), p.len());

@@ -67,15 +67,19 @@ pub fn compute(
         pb.set_length(total as u64);
         pb.set_position(done as u64);
     };
-    let values =
-        workspace::evaluate(&grid, shard, |k, p| workspace::metrics_at(study, k, p, &metrics, settings), &progress)?;
+    let values = workspace::evaluate(
+        &grid,
+        shard,
+        |k, p| workspace::metrics_at(&study.scenario, k, p, &metrics, settings),
+        &progress,
+    )?;
     pb.finish_and_clear();
     Ok(MapResult { grid, metrics, values })
 }
 
 /// The column names of a map's metrics with their units (for figures).
 pub fn column_labels(study: &Study, metrics: &[Metric]) -> Vec<(String, String)> {
-    let u = study.robot.chain.units;
+    let u = study.scenario.chain().units;
     let mut out = Vec::new();
     for m in metrics {
         for &c in m.columns() {
@@ -100,7 +104,7 @@ pub fn figures(study: &Study, map: &MapResult, path: &Path, log_scale: bool) -> 
     if map.grid.nodes.len() != 2 {
         bail!("figures are drawn for planes (xy, xz, yz); write a 3-D box with --csv");
     }
-    let unit = study.robot.chain.units.length.symbol();
+    let unit = study.scenario.chain().units.length.symbol();
     let (nx, ny) = (map.grid.nodes[0].len(), map.grid.nodes[1].len());
     let mut files = Vec::new();
     for (c, (col, label)) in labels.iter().enumerate() {
@@ -124,7 +128,7 @@ pub fn figures(study: &Study, map: &MapResult, path: &Path, log_scale: bool) -> 
             values: cells,
             x_label: format!("{} [{unit}]", names[0]),
             y_label: format!("{} [{unit}]", names[1]),
-            title: format!("{} — {}", study.robot.chain.name, label),
+            title: format!("{} — {}", study.scenario.chain().name, label),
             value_label: label.clone(),
             scale: if log_scale && col == "pf" {
                 kinrel_plot::ColorScale::Log10

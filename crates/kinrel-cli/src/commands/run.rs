@@ -6,18 +6,19 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use kinrel::analysis::pose::{parallel_error, serial_error};
-use kinrel::analysis::reliability::{self, At, Method, Settings};
+use kinrel::analysis::reliability::{self, Method, Settings};
+use kinrel::analysis::scenario::Target;
 use kinrel::analysis::workspace::{Grid, Metric, Plane, Shard};
 use kinrel::mechanism::JacobianKind;
 use kinrel::mechanism::ik::{self, IkOptions, IkTarget};
 use kinrel::propagation::{ErrorKind, ModelKind};
 use kinrel::reliability::problem::SampleFuzzyAs;
+use kinrel::study::Study;
 use kinrel::study::sections::MethodsSpec;
-use kinrel::study::{Study, Target};
 use serde::Serialize;
 
 use crate::args::{MethodArgs, RunArgs};
-use crate::commands::analyze::{default_methods, e_max_file, pose_out, settings};
+use crate::commands::analyze::{e_max_file, pose_out, settings};
 use crate::commands::fk::{PoseReport, pose_report};
 use crate::commands::map::{compute, csv_text, figures, write_atomic};
 use crate::commands::outdir::OutDir;
@@ -108,8 +109,8 @@ fn analysis_report(
     dir: &OutDir,
     figs: &mut Vec<Figure>,
 ) -> anyhow::Result<serde_json::Value> {
-    let chain = &study.robot.chain;
-    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
+    let chain = study.scenario.chain();
+    let response = study.scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
     let units = chain.units;
     let err_json = |r: &kinrel::analysis::pose::PoseErrorReport| {
         let a = |v: f64| units.angle.from_rad(v);
@@ -120,7 +121,7 @@ fn analysis_report(
             "e_r": a(r.e_r),
         })
     };
-    let (mut v, at) = if let Some(par) = &study.parallel {
+    let (mut v, at) = if let Some(par) = study.scenario.parallel_manipulator() {
         let Target::Position(p) = &an.target else {
             anyhow::bail!("a parallel study's analyses give a platform `position`, not `q`")
         };
@@ -128,13 +129,13 @@ fn analysis_report(
         let limbs: Vec<Vec<f64>> = m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect();
         (
             serde_json::json!({ "name": an.name, "position": [p.x, p.y, p.z], "limbs": limbs, "error": err_json(&r) }),
-            At::Position(*p),
+            Target::Position(*p),
         )
     } else {
         let (q, ik) = match &an.target {
             Target::Configuration(q) => (q.clone(), None),
             Target::Position(p) => {
-                let opts = IkOptions { from: Some(study.robot.home.clone()), ..IkOptions::default() };
+                let opts = IkOptions { from: Some(study.scenario.robot().home.clone()), ..IkOptions::default() };
                 let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;
                 let list: Vec<serde_json::Value> = sols
                     .iter()
@@ -154,15 +155,15 @@ fn analysis_report(
         if let Some(list) = ik {
             v["solutions"] = serde_json::Value::Array(list);
         }
-        if study.inputs.dim() > 0 || !study.inputs.clearances.is_empty() {
-            v["error"] = err_json(&serial_error(chain, &study.inputs, &q, ModelKind::Linear, response));
+        if study.scenario.inputs().dim() > 0 || !study.scenario.inputs().clearances.is_empty() {
+            v["error"] = err_json(&serial_error(chain, study.scenario.inputs(), &q, ModelKind::Linear, response)?);
         }
-        (v, At::Configuration(q))
+        (v, Target::Configuration(q))
     };
-    if !methods.is_empty() && !reliability::parameters(study).is_empty() && study.limit.is_some() {
+    if !methods.is_empty() && !study.scenario.parameters().is_empty() && study.scenario.limit().is_some() {
         let mut s = settings.clone();
         s.mcs.keep_samples = true;
-        let r = reliability::analyze(study, &at, methods, &s, &|_, _| {})?;
+        let r = reliability::analyze(&study.scenario, &at, methods, &s, &|_, _| {})?;
         let (_, mut results) = pose_out(study, &r);
         // The fuzzy paper's Table III compares the fuzzy method with MCS; the paper does not say
         // how it sampled fuzzy inputs, so a fuzzy study gets MCS under both readings.
@@ -172,7 +173,7 @@ fn analysis_report(
                 SampleFuzzyAs::Triangular => SampleFuzzyAs::Uniform,
                 SampleFuzzyAs::Uniform => SampleFuzzyAs::Triangular,
             };
-            let r2 = reliability::analyze_pose(study, r.pose.clone(), &[Method::Mcs], &other, &|_, _| {})?;
+            let r2 = reliability::analyze_pose(&study.scenario, r.pose.clone(), &[Method::Mcs], &other, &|_, _| {})?;
             results.extend(pose_out(study, &r2).1);
         }
         let e_max = e_max_file(study, r.response, r.e_max);
@@ -194,8 +195,8 @@ fn analysis_report(
             crate::commands::figures::histogram(&scaled, e_max, unit, &curves, &dir.file(&file))?;
             figs.push(Figure { file, caption: format!("{}: Monte Carlo histogram of the error", an.name) });
         }
-        if study.parallel.is_none() {
-            let cloud = reliability::sample_positions(study, &r.pose, 5000, s.mcs.seed, s.sample_fuzzy_as)?;
+        if study.scenario.parallel_manipulator().is_none() {
+            let cloud = reliability::sample_positions(&study.scenario, &r.pose, 5000, s.mcs.seed, s.sample_fuzzy_as)?;
             let file = format!("analysis{}-scatter.png", index + 1);
             let p = r.pose.position;
             crate::commands::figures::scatter(cloud, [p.x, p.y, p.z], units.length.symbol(), &dir.file(&file))?;
@@ -237,12 +238,12 @@ fn echo(study: &Study, methods: &[Method], s: &Settings) -> anyhow::Result<Strin
 /// Runs `kinrel run`.
 pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.study)?;
-    let chain = &study.robot.chain;
+    let chain = study.scenario.chain();
     let target = a.output.clone().unwrap_or_else(|| default_dir(&a.study));
     let dir = OutDir::create(&target, a.force)?;
     let settings = settings(&study, &MethodArgs::default())?;
-    let methods = if study.limit.is_some() && !reliability::parameters(&study).is_empty() {
-        default_methods(&study)?
+    let methods = if study.scenario.limit().is_some() && !study.scenario.parameters().is_empty() {
+        study.methods_or_default()
     } else {
         Vec::new()
     };
@@ -263,8 +264,8 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         angle_unit: chain.units.angle.symbol(),
     };
     let home = HomeReport {
-        pose: pose_report(chain, &study.robot.home),
-        dexterity: dexterity_report(chain, &study.robot.home),
+        pose: pose_report(chain, &study.scenario.robot().home),
+        dexterity: dexterity_report(chain, &study.scenario.robot().home),
     };
     let mut figs = Vec::new();
     let mut analyses = Vec::new();
@@ -277,7 +278,8 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let path = match &study.tool_path {
         Some(p) if !methods.is_empty() => {
             let path_methods: Vec<Method> = methods.iter().copied().filter(|m| *m != Method::Fuzzy).collect();
-            let r = reliability::analyze_path(&study, &path_methods, &settings, &|_, _| {}).context("[path]")?;
+            let r = reliability::analyze_path(&study.scenario, p, &path_methods, &settings, &|_, _| {})
+                .context("[path]")?;
             let v = crate::commands::analyze::path_json(&study, p, &path_methods, &r)?;
             let file = "path-pf.png".to_owned();
             crate::commands::figures::path_pf(&v, &dir.file(&file))?;

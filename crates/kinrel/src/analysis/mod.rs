@@ -3,4 +3,6 @@
 pub mod path;
 pub mod pose;
 pub mod reliability;
+pub mod report;
+pub mod scenario;
 pub mod workspace;

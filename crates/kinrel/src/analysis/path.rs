@@ -2,10 +2,41 @@
 //! (the first point warm-starts from the path's start configuration, each next one from the
 //! previous point's solution).
 
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::mechanism::Chain;
-use crate::mechanism::ik::{IkTarget, solve_nearest};
-use crate::study::path::Path;
+use crate::mechanism::ik::{IkTarget, Orientation, solve_nearest};
+
+/// How a path-wide Monte Carlo draws the joint clearances and joint errors.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Draw {
+    /// Independently at each point (clearance varies as the joint moves); link errors are drawn
+    /// once per path (they are manufactured once).
+    #[default]
+    PerPoint,
+    /// Once per path, like the link errors.
+    Once,
+}
+
+/// A validated path (internal units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// A name for results.
+    pub name: String,
+    /// The points.
+    pub points: Vec<Vector3<f64>>,
+    /// The curve parameter of each point (`None` for explicit points).
+    pub t: Option<Vec<f64>>,
+    /// The orientation to hold.
+    pub orientation: Option<Orientation>,
+    /// The warm start of the first point.
+    pub start: Vec<f64>,
+    /// How the path-wide Monte Carlo draws joint clearances and joint errors.
+    pub clearances: Draw,
+}
 
 /// The configuration of every point of `path`, internal units.
 ///

@@ -6,7 +6,6 @@ use serde::Serialize;
 
 use crate::error::Result;
 use crate::mechanism::Chain;
-use crate::mechanism::chain::Dimension;
 use crate::mechanism::ik::{IkOptions, IkTarget, solve};
 use crate::propagation::exact::ExactModel;
 use crate::propagation::inputs::{InputParameter, Inputs};
@@ -14,7 +13,6 @@ use crate::propagation::linear::LinearModel;
 use crate::propagation::parallel::{Parallel, ParallelModel};
 use crate::propagation::{ErrorKind, ModelKind, PoseErrorModel};
 use crate::se3::Twist;
-use crate::units::Units;
 
 /// The configuration that reaches a position, by the documented branch rule: of every distinct
 /// inverse-kinematics solution within the limits, the one closest to `home` (Euclidean distance
@@ -107,21 +105,24 @@ fn contributions(
 /// The pose error of a serial chain at configuration `q` with the nominal inputs.
 ///
 /// Contributions use the analytic derivatives of the linear model (fuzzy paper Eqs. 6–9).
+///
+/// # Errors
+/// `q` without one value per joint, or inputs the chain does not have.
 pub fn serial_error(
     chain: &Chain,
     inputs: &Inputs,
     q: &[f64],
     model: ModelKind,
     response: ErrorKind,
-) -> PoseErrorReport {
+) -> Result<PoseErrorReport> {
     let x = inputs.nominal();
-    let linear = LinearModel::new(chain, inputs, q);
+    let linear = LinearModel::new(chain, inputs, q)?;
     let dp = match model {
         ModelKind::Linear => linear.pose_error(&x),
-        ModelKind::Exact => ExactModel::new(chain, inputs, q).pose_error(&x),
+        ModelKind::Exact => ExactModel::new(chain, inputs, q)?.pose_error(&x),
     };
     let jac = linear.jacobian_x(&x);
-    report(model, dp, response, &inputs.parameters, |k| jac.column(k).into_owned())
+    Ok(report(model, dp, response, &inputs.parameters, |k| jac.column(k).into_owned()))
 }
 
 /// Assembles a report: the errors of `dp` and the contributions from the derivative columns.
@@ -165,12 +166,4 @@ pub fn parallel_error(
         (m.pose_error(&xp) - m.pose_error(&xm)) / (2.0 * h)
     };
     Ok((report(model, dp, response, &par.parameters, column), m))
-}
-
-/// Converts a value of the given dimension from internal units to the study's file units.
-pub fn to_file_units(units: Units, dimension: Dimension, v: f64) -> f64 {
-    match dimension {
-        Dimension::Angle => units.angle.from_rad(v),
-        Dimension::Length => v,
-    }
 }

@@ -4,21 +4,22 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::path::path_configurations;
+use super::path::{Draw, Path, path_configurations};
 use super::pose::configuration_for;
+use super::scenario::{Scenario, Target};
 use crate::error::{Error, Result, invalid};
 use crate::mechanism::chain::JointKind;
 use crate::propagation::exact::ExactModel;
 use crate::propagation::inputs::{InputParameter, Role};
 use crate::propagation::linear::LinearModel;
 use crate::propagation::{ErrorKind, ModelKind};
+use crate::reliability::event::Limit;
 use crate::reliability::form::FormOptions;
 use crate::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
 use crate::reliability::mcs::{self, McsOptions};
 use crate::reliability::methods::{self, MethodResult};
 use crate::reliability::problem::{PointModel, Problem, SampleBlock, SampleFuzzyAs};
-use crate::study::Study;
-use crate::study::path::Draw;
+use crate::uncertainty::distribution::Distribution;
 use crate::uncertainty::fuzzy::FuzzyNumber;
 
 /// A reliability method, named as on the command line.
@@ -75,6 +76,18 @@ impl std::str::FromStr for Method {
     }
 }
 
+impl Method {
+    /// The methods to run when none are named: fuzzy (and MCS on the fuzzy inputs) when every
+    /// uncertain input is fuzzy, else MCS, FOSM, FORM and SOFM.
+    pub fn defaults_for(parameters: &[InputParameter]) -> Vec<Self> {
+        if !parameters.is_empty() && parameters.iter().all(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy) {
+            vec![Self::Fuzzy, Self::Mcs]
+        } else {
+            vec![Self::Mcs, Self::Fosm, Self::Form, Self::Sofm]
+        }
+    }
+}
+
 /// Settings of the methods.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -88,7 +101,7 @@ pub struct Settings {
     pub model: Option<ModelKind>,
     /// How probabilistic methods sample fuzzy inputs.
     pub sample_fuzzy_as: SampleFuzzyAs,
-    /// The limit, overriding the study's.
+    /// The limit, overriding the scenario's (internal units: the length unit, or radians).
     pub e_max: Option<f64>,
 }
 
@@ -105,59 +118,6 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
-    /// The settings of a study's `[methods]` section (defaults elsewhere).
-    pub fn from_study(study: &Study) -> Result<Self> {
-        let mut s = Self::default();
-        let Some(m) = &study.spec.methods else { return Ok(s) };
-        if let Some(n) = m.samples {
-            s.mcs.samples = n;
-        }
-        if let Some(seed) = m.seed {
-            s.mcs.seed = seed;
-            s.form.seed = seed;
-            s.fuzzy.seed = seed;
-        }
-        s.mcs.target_cov = m.target_cov;
-        s.model = m.model;
-        if let Some(f) = m.sample_fuzzy_as {
-            s.sample_fuzzy_as = f;
-        }
-        if let Some(o) = &m.optimizer {
-            s.fuzzy.optimizer = o.parse().map_err(|e: Error| invalid("methods.optimizer", e.to_string()))?;
-        }
-        if let Some(l) = &m.alpha_levels {
-            s.fuzzy.alpha_levels.clone_from(l);
-        }
-        if let Some(c) = &m.alpha_cut {
-            s.fuzzy.cut = c.parse().map_err(|e: Error| invalid("methods.alpha_cut", e.to_string()))?;
-        }
-        Ok(s)
-    }
-}
-
-/// The methods a study's `[methods]` section names, if it names any.
-pub fn study_methods(study: &Study) -> Result<Option<Vec<Method>>> {
-    let Some(list) = study.spec.methods.as_ref().and_then(|m| m.methods.as_ref()) else { return Ok(None) };
-    let mut out = Vec::new();
-    for name in list {
-        let m: Method = name.parse().map_err(|e: Error| invalid("methods.methods", e.to_string()))?;
-        if !out.contains(&m) {
-            out.push(m);
-        }
-    }
-    Ok(Some(out))
-}
-
-/// Where an analysis is evaluated.
-#[derive(Debug, Clone, PartialEq)]
-pub enum At {
-    /// An end-effector (platform) position, length unit.
-    Position(Vector3<f64>),
-    /// Joint values, internal units (serial robots).
-    Configuration(Vec<f64>),
-}
-
 /// The resolved pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
@@ -171,19 +131,20 @@ pub struct Pose {
     pub limbs: Option<Vec<Vec<f64>>>,
 }
 
-/// Resolves `at` for `study`: inverse kinematics (the solution closest to the robot's home, see
-/// [`configuration_for`]) or the platform's limb configurations.
-pub fn resolve(study: &Study, at: &At) -> Result<Pose> {
-    let chain = &study.robot.chain;
-    if let Some(par) = &study.parallel {
-        let At::Position(p) = at else {
+/// Resolves `at` for `scenario`: inverse kinematics (the solution closest to the robot's home,
+/// see [`configuration_for`]) or the platform's limb configurations.
+pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
+    let robot = scenario.robot();
+    let chain = &robot.chain;
+    if let Some(par) = scenario.parallel_manipulator() {
+        let Target::Position(p) = at else {
             return Err(invalid("q", "a parallel study is evaluated at a platform position, not at joint values"));
         };
         let limbs = par.limb_configurations(p)?;
         return Ok(Pose { position: *p, q: None, ik_residual: None, limbs: Some(limbs) });
     }
     match at {
-        At::Position(p) => {
+        Target::Position(p) => {
             // Beyond the reach bound no configuration exists: skip the multi-start search (most of
             // a workspace map's cost lies in nodes out of reach).
             let bounded = chain.joints.iter().all(|j| j.kind == JointKind::Revolute || j.limits.is_some());
@@ -194,10 +155,10 @@ pub fn resolve(study: &Study, at: &At) -> Result<Pose> {
                     message: format!("it lies {distance} from the base, beyond the chain's reach {}", chain.reach()),
                 });
             }
-            let (q, res) = configuration_for(chain, &study.robot.home, p)?;
+            let (q, res) = configuration_for(chain, &robot.home, p)?;
             Ok(Pose { position: chain.pose(&q).translation.vector, q: Some(q), ik_residual: Some(res), limbs: None })
         }
-        At::Configuration(q) => {
+        Target::Configuration(q) => {
             chain.check_q(q)?;
             chain.check_limits(q)?;
             Ok(Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None })
@@ -205,58 +166,48 @@ pub fn resolve(study: &Study, at: &At) -> Result<Pose> {
     }
 }
 
-/// The error model of `study` at a resolved pose.
-pub fn model_at(study: &Study, pose: &Pose, kind: ModelKind) -> Result<PointModel> {
-    if let Some(par) = &study.parallel {
+/// The error model of `scenario` at a resolved pose.
+pub fn model_at(scenario: &Scenario, pose: &Pose, kind: ModelKind) -> Result<PointModel> {
+    if let Some(par) = scenario.parallel_manipulator() {
         return Ok(PointModel::Parallel(par.model(&pose.position, kind)?));
     }
     let q = pose.q.as_ref().ok_or_else(|| invalid("q", "a serial pose needs its configuration"))?;
-    let chain = &study.robot.chain;
+    let (chain, inputs) = (scenario.chain(), scenario.inputs());
     Ok(match kind {
-        ModelKind::Linear => PointModel::Linear(LinearModel::new(chain, &study.inputs, q)),
-        ModelKind::Exact => PointModel::Exact(ExactModel::new(chain, &study.inputs, q)),
+        ModelKind::Linear => PointModel::Linear(LinearModel::new(chain, inputs, q)?),
+        ModelKind::Exact => PointModel::Exact(ExactModel::new(chain, inputs, q)?),
     })
 }
 
-/// The study's uncertain parameters (serial or parallel).
-pub fn parameters(study: &Study) -> &[InputParameter] {
-    study.parallel.as_ref().map_or(&study.inputs.parameters, |p| &p.parameters)
-}
-
-/// The response and limit of a study, with an optional override of `e_max`.
-pub fn limit(study: &Study, e_max: Option<f64>) -> Result<(ErrorKind, f64)> {
-    let response = study.limit.map_or(ErrorKind::Translation, |l| l.error);
-    let e = match (e_max, study.limit) {
-        (Some(e), _) => e,
-        (None, Some(l)) => l.e_max,
-        (None, None) => {
-            return Err(invalid("limit", "the study has no [limit]: add `[limit] e_max = …` or pass --e-max"));
-        }
-    };
-    if !(e > 0.0 && e.is_finite()) {
-        return Err(invalid("e_max", format!("e_max = {e} must be a positive number")));
-    }
-    // The study's limit is validated into radians; a command-line limit is in the angle unit.
-    let e =
-        if response == ErrorKind::Rotation && e_max.is_some() { study.robot.chain.units.angle.to_rad(e) } else { e };
-    Ok((response, e))
+/// The problem of a probabilistic method at a pose: the model, the scenario's parameters and
+/// marginals (fitted once per scenario), the limit.
+fn problem<'a>(
+    scenario: &'a Scenario,
+    model: &'a PointModel,
+    limit: Limit,
+    fuzzy_as: SampleFuzzyAs,
+) -> Result<Problem<'a>> {
+    let marginals = scenario.marginals(fuzzy_as)?;
+    Problem::with_marginals(model, scenario.parameters(), marginals, limit.error, limit.e_max)
 }
 
 /// Runs one method on a problem at a pose (models built as needed by the caller).
 pub fn run_method(
     method: Method,
-    study: &Study,
+    scenario: &Scenario,
     model: &PointModel,
-    response: ErrorKind,
-    e_max: f64,
+    limit: Limit,
     settings: &Settings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<(MethodResult, Option<Vec<f64>>)> {
-    let params = parameters(study);
+    let params = scenario.parameters();
     if method == Method::Fuzzy {
-        return Ok((run_fuzzy(study, model, response, e_max, settings)?, None));
+        return Ok((run_fuzzy(scenario, model, limit, settings)?, None));
     }
-    let p = Problem::new(model, params, response, e_max, settings.sample_fuzzy_as)?;
+    if params.is_empty() {
+        return Err(no_inputs());
+    }
+    let p = problem(scenario, model, limit, settings.sample_fuzzy_as)?;
     let has_fuzzy = params.iter().any(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy);
     let r = match method {
         Method::Mcs => {
@@ -274,32 +225,34 @@ pub fn run_method(
     Ok((r, None))
 }
 
-/// Which inputs are magnitudes (their null-core cut is `[0, (1 − α) r]`): everything but γ.
-pub fn magnitudes(params: &[InputParameter]) -> Vec<bool> {
-    params.iter().map(|p| !matches!(p.role, Role::Clearance { component: 2, .. })).collect()
+/// The error of a probabilistic method on a scenario without uncertain inputs.
+fn no_inputs() -> Error {
+    invalid(
+        "inputs",
+        "the study has no uncertain inputs: give [clearance], [joint_error] or [link_error] values that are not crisp",
+    )
 }
 
-fn run_fuzzy(
-    study: &Study,
-    model: &PointModel,
-    response: ErrorKind,
-    e_max: f64,
-    settings: &Settings,
-) -> Result<MethodResult> {
+/// Which inputs are magnitudes (their null-core cut is `[0, (1 − α) r]`): everything but γ.
+pub fn magnitudes(params: &[InputParameter]) -> Vec<bool> {
+    params.iter().map(InputParameter::is_magnitude).collect()
+}
+
+fn run_fuzzy(scenario: &Scenario, model: &PointModel, limit: Limit, settings: &Settings) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
-    let params = parameters(study);
+    let params = scenario.parameters();
     let mut opts = settings.fuzzy.clone();
-    opts.e_max = e_max;
-    opts.response = response;
+    opts.e_max = limit.e_max;
+    opts.response = limit.error;
     let r: FuzzyResult = match model {
-        PointModel::Linear(m) if study.parallel.is_none() => {
-            crate::reliability::fuzzy::fuzzy_serial_linear(m, &study.inputs, &opts)?
+        PointModel::Linear(m) if scenario.parallel_manipulator().is_none() => {
+            crate::reliability::fuzzy::fuzzy_serial_linear(m, scenario.inputs(), &opts)?
         }
         PointModel::Parallel(m) => crate::reliability::fuzzy::fuzzy_parallel(m, params, &opts)?,
         _ => {
             let numbers =
                 params.iter().map(|p| FuzzyNumber::from_uncertain(&p.value, &p.name)).collect::<Result<Vec<_>>>()?;
-            let f = |x: &[f64]| model.response(response, x);
+            let f = |x: &[f64]| model.response(limit.error, x);
             crate::reliability::fuzzy::fuzzy_general(&f, &numbers, &magnitudes(params), &opts)?
         }
     };
@@ -323,25 +276,25 @@ pub struct PoseReliability {
 
 /// Runs `methods` at `at`.
 pub fn analyze(
-    study: &Study,
-    at: &At,
+    scenario: &Scenario,
+    at: &Target,
     methods: &[Method],
     settings: &Settings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<PoseReliability> {
-    let pose = resolve(study, at)?;
-    analyze_pose(study, pose, methods, settings, progress)
+    let pose = resolve(scenario, at)?;
+    analyze_pose(scenario, pose, methods, settings, progress)
 }
 
 /// Runs `methods` at a resolved pose.
 pub fn analyze_pose(
-    study: &Study,
+    scenario: &Scenario,
     pose: Pose,
     methods: &[Method],
     settings: &Settings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<PoseReliability> {
-    let (response, e_max) = limit(study, settings.e_max)?;
+    let limit = scenario.limit_or(settings.e_max)?;
     let mut models: [Option<PointModel>; 2] = [None, None];
     let mut results = Vec::with_capacity(methods.len());
     let mut samples = None;
@@ -349,17 +302,17 @@ pub fn analyze_pose(
         let kind = settings.model.unwrap_or_else(|| m.default_model());
         let slot = usize::from(kind == ModelKind::Exact);
         if models[slot].is_none() {
-            models[slot] = Some(model_at(study, &pose, kind)?);
+            models[slot] = Some(model_at(scenario, &pose, kind)?);
         }
         let model = models[slot].as_ref().expect("built above");
-        let (mut r, s) = run_method(m, study, model, response, e_max, settings, progress)?;
+        let (mut r, s) = run_method(m, scenario, model, limit, settings, progress)?;
         r.model = Some(kind);
         if s.is_some() {
             samples = s;
         }
         results.push(r);
     }
-    Ok(PoseReliability { pose, response, e_max, results, samples })
+    Ok(PoseReliability { pose, response: limit.error, e_max: limit.e_max, results, samples })
 }
 
 /// The reliability of a tool path: every method at every point, and the path as a series system.
@@ -371,20 +324,17 @@ pub struct PathReliability {
     pub series: Option<MethodResult>,
 }
 
-/// Runs `methods` at every point of the study's path, and the path-wide MCS if `mcs` is among
-/// them: one sample draws the link errors once for the whole path and the joint clearances and
-/// joint errors at each point (or once, with `[path] clearances = "once"`); it fails if any point
-/// fails.
+/// Runs `methods` at every point of `path`, and the path-wide MCS if `mcs` is among them: one
+/// sample draws the link errors once for the whole path and the joint clearances and joint
+/// errors at each point (or once, with [`Draw::Once`]); it fails if any point fails.
 pub fn analyze_path(
-    study: &Study,
+    scenario: &Scenario,
+    path: &Path,
     methods: &[Method],
     settings: &Settings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<PathReliability> {
-    let path = study.tool_path.as_ref().ok_or_else(|| {
-        invalid("path", "the study has no [path]: add one with `points = [[x, y, z], …]` or a `curve`")
-    })?;
-    let chain = &study.robot.chain;
+    let chain = scenario.chain();
     let qs = path_configurations(chain, path)?;
     // With a fixed sample count, one Monte Carlo pass gives every point's Pf and the path's: each
     // sample draws the link errors once and the joint clearances and errors at each point, and
@@ -396,17 +346,17 @@ pub fn analyze_path(
     for q in &qs {
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
-        points.push(analyze_pose(study, pose, &per_point, settings, &|_, _| {})?);
+        points.push(analyze_pose(scenario, pose, &per_point, settings, &|_, _| {})?);
     }
     let series = if joint_mcs {
-        let (series, each) = path_mcs_all_points(study, &qs, path.clearances, settings, progress)?;
+        let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, progress)?;
         let k = methods.iter().position(|m| *m == Method::Mcs).unwrap_or(0);
         for (pt, r) in points.iter_mut().zip(each) {
             pt.results.insert(k.min(pt.results.len()), r);
         }
         Some(series)
     } else if methods.contains(&Method::Mcs) {
-        Some(path_mcs(study, &qs, path.clearances, settings, progress)?)
+        Some(path_mcs(scenario, &qs, path.clearances, settings, progress)?)
     } else {
         None
     };
@@ -414,13 +364,13 @@ pub fn analyze_path(
 }
 
 /// The error model at every configuration of a path, and its kind.
-fn path_models(study: &Study, qs: &[Vec<f64>], settings: &Settings) -> Result<(ModelKind, Vec<PointModel>)> {
+fn path_models(scenario: &Scenario, qs: &[Vec<f64>], settings: &Settings) -> Result<(ModelKind, Vec<PointModel>)> {
     let kind = settings.model.unwrap_or(ModelKind::Exact);
     let models = qs
         .iter()
         .map(|q| {
             let pose = Pose { position: Vector3::zeros(), q: Some(q.clone()), ik_residual: None, limbs: None };
-            model_at(study, &pose, kind)
+            model_at(scenario, &pose, kind)
         })
         .collect::<Result<_>>()?;
     Ok((kind, models))
@@ -459,7 +409,7 @@ struct PathBlock {
 /// The path-wide Monte Carlo evaluated at every point: the series-system result and one MCS
 /// result per point (same samples, exactly `samples` of them at every point).
 fn path_mcs_all_points(
-    study: &Study,
+    scenario: &Scenario,
     qs: &[Vec<f64>],
     draw: Draw,
     settings: &Settings,
@@ -467,11 +417,12 @@ fn path_mcs_all_points(
 ) -> Result<(MethodResult, Vec<MethodResult>)> {
     use std::sync::atomic::{AtomicU64, Ordering};
     let t0 = std::time::Instant::now();
-    let (response, e_max) = limit(study, settings.e_max)?;
-    let (kind, models) = path_models(study, qs, settings)?;
-    let params = parameters(study);
-    let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
-    let marginals = &p.marginals;
+    let limit = scenario.limit_or(settings.e_max)?;
+    let (response, e_max) = (limit.error, limit.e_max);
+    let (kind, models) = path_models(scenario, qs, settings)?;
+    let params = scenario.parameters();
+    let p = problem(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
+    let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<bool> = params.iter().map(|par| drawn_per_point(par, draw)).collect();
     let counts: Vec<AtomicU64> = (0..qs.len()).map(|_| AtomicU64::new(0)).collect();
     let init = || PathBlock { samples: SampleBlock::new(params.len()), e: vec![0.0; mcs::CHUNK] };
@@ -516,18 +467,19 @@ fn path_mcs_all_points(
 }
 
 fn path_mcs(
-    study: &Study,
+    scenario: &Scenario,
     qs: &[Vec<f64>],
     draw: Draw,
     settings: &Settings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
-    let (response, e_max) = limit(study, settings.e_max)?;
-    let (kind, models) = path_models(study, qs, settings)?;
-    let params = parameters(study);
-    let p = Problem::new(&models[0], params, response, e_max, settings.sample_fuzzy_as)?;
-    let marginals = &p.marginals;
+    let limit = scenario.limit_or(settings.e_max)?;
+    let (response, e_max) = (limit.error, limit.e_max);
+    let (kind, models) = path_models(scenario, qs, settings)?;
+    let params = scenario.parameters();
+    let p = problem(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
+    let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
     let d = params.len();
     let sample = |rng: &mut crate::random::Stream, x: &mut Vec<f64>| {
@@ -560,20 +512,23 @@ fn path_mcs(
 /// `n` end-effector positions drawn with the study's input distributions at a pose (exact
 /// model): the cloud of the SOFM paper's Figs. 7–9. Deterministic for a seed.
 pub fn sample_positions(
-    study: &Study,
+    scenario: &Scenario,
     pose: &Pose,
     n: usize,
     seed: u64,
     fuzzy_as: SampleFuzzyAs,
 ) -> Result<Vec<[f64; 3]>> {
-    let model = model_at(study, pose, ModelKind::Exact)?;
-    let params = parameters(study);
-    let p = Problem::new(&model, params, ErrorKind::Translation, 1.0, fuzzy_as)?;
+    let model = model_at(scenario, pose, ModelKind::Exact)?;
+    let params = scenario.parameters();
+    if params.is_empty() {
+        return Err(no_inputs());
+    }
+    let p = problem(scenario, &model, Limit::translation(1.0)?, fuzzy_as)?;
     let mut rng = mcs::chunk_rng(seed, 0);
     let mut x = vec![0.0; params.len()];
     let mut out = Vec::with_capacity(n);
     for _ in 0..n {
-        for (xi, m) in x.iter_mut().zip(&p.marginals) {
+        for (xi, m) in x.iter_mut().zip(p.marginals.iter()) {
             *xi = m.sample(&mut rng);
         }
         let d = crate::propagation::PoseErrorModel::pose_error(&model, &x);

@@ -10,6 +10,8 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::reliability::{Method, Settings, analyze_pose, model_at, resolve};
+use super::scenario::{Scenario, Target};
 use crate::error::{Error, Result, invalid};
 
 /// The largest grid evaluated without `force`.
@@ -175,6 +177,21 @@ impl Grid {
     }
 }
 
+/// A named map to compute: a grid, its metrics and their settings (one `[[map]]` of a study).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRequest {
+    /// A name, used for the file names (`<name>.csv`, `<name>-<column>.png`).
+    pub name: String,
+    /// The grid.
+    pub grid: Grid,
+    /// The metrics.
+    pub metrics: Vec<Metric>,
+    /// Monte Carlo samples per node (overrides the run's).
+    pub samples: Option<u64>,
+    /// Colour scale of the figures: logarithmic (for small probabilities).
+    pub log_scale: bool,
+}
+
 /// Part `index` (1-based) of `count` interleaved parts of a grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Shard {
@@ -294,26 +311,25 @@ pub fn node_seed(seed: u64, k: usize) -> u64 {
 /// The metrics at grid node `k` (position `p`), in file units, or `None` where the position is
 /// out of reach (inverse kinematics within the joint limits finds no configuration).
 pub fn metrics_at(
-    study: &crate::study::Study,
+    scenario: &Scenario,
     k: usize,
     p: &Vector3<f64>,
     metrics: &[Metric],
-    settings: &super::reliability::Settings,
+    settings: &Settings,
 ) -> Result<Option<Vec<f64>>> {
-    use super::reliability::{At, Method, analyze_pose, resolve};
-    let pose = match resolve(study, &At::Position(*p)) {
+    let pose = match resolve(scenario, &Target::Position(*p)) {
         Ok(pose) => pose,
         Err(Error::Unreachable { .. }) => return Ok(None),
         Err(e) => return Err(e),
     };
-    let units = study.robot.chain.units;
+    let units = scenario.chain().units;
     let mut out = Vec::new();
     for &m in metrics {
         match m {
             Metric::Error => {
                 let kind = settings.model.unwrap_or(crate::propagation::ModelKind::Linear);
-                let model = super::reliability::model_at(study, &pose, kind)?;
-                let params = super::reliability::parameters(study);
+                let model = model_at(scenario, &pose, kind)?;
+                let params = scenario.parameters();
                 let x: Vec<f64> = params.iter().map(|p| p.value.nominal()).collect();
                 let dp = crate::propagation::PoseErrorModel::pose_error(&model, &x);
                 out.push(crate::propagation::ErrorKind::Translation.of(&dp));
@@ -326,7 +342,7 @@ pub fn metrics_at(
                         "dexterity maps are for serial robots (a Cartesian parallel manipulator has J = I)",
                     ));
                 };
-                out.push(study.robot.chain.dexterity(q, crate::mechanism::JacobianKind::Translational).dexterity);
+                out.push(scenario.chain().dexterity(q, crate::mechanism::JacobianKind::Translational).dexterity);
             }
             Metric::Pf | Metric::AlphaF => {
                 let mut s = settings.clone();
@@ -339,9 +355,9 @@ pub fn metrics_at(
                     s.fuzzy.alpha_levels = Vec::new();
                 }
                 let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
-                let r = analyze_pose(study, pose.clone(), &[method], &s, &|_, _| {})?;
+                let r = analyze_pose(scenario, pose.clone(), &[method], &s, &|_, _| {})?;
                 let mut res = r.results[0].clone();
-                res.to_file_units(units, r.response, super::reliability::parameters(study));
+                res.to_file_units(units, r.response, scenario.parameters());
                 if m == Metric::Pf {
                     out.push(res.pf.unwrap_or(f64::NAN));
                 } else {

@@ -10,6 +10,7 @@ use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::se3::{Iso3, Twist, rot_z, trans_z};
+pub use crate::units::Dimension;
 use crate::units::Units;
 
 /// The kind of a joint.
@@ -20,6 +21,16 @@ pub enum JointKind {
     Revolute,
     /// Translation along the joint's z axis; its value is a length.
     Prismatic,
+}
+
+impl JointKind {
+    /// Whether the joint's value is an angle (revolute) or a length (prismatic).
+    pub fn dimension(self) -> Dimension {
+        match self {
+            Self::Revolute => Dimension::Angle,
+            Self::Prismatic => Dimension::Length,
+        }
+    }
 }
 
 /// One joint of a chain, in internal units (radians, the study's length unit).
@@ -80,15 +91,6 @@ pub enum Site {
     AfterMotion(usize),
     /// After the tool transform: the end-effector frame.
     Tool,
-}
-
-/// Whether a geometric parameter is a length or an angle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Dimension {
-    /// A length, in the study's length unit.
-    Length,
-    /// An angle, radians inside.
-    Angle,
 }
 
 /// A geometric parameter of the chain (a DH parameter) whose deviation is an exact elementary

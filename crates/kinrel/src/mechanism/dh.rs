@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::chain::{Chain, Dimension, Joint, JointKind, LinkParameter, Site};
+use crate::error::{Result, input};
 use crate::se3::{Iso3, Twist, adjoint, rot_x, rot_z, trans_x, trans_z};
 use crate::units::Units;
 
@@ -37,6 +38,11 @@ pub struct DhRow {
     pub d: f64,
     /// Angle θ (revolute: the constant added to the joint value).
     pub theta: f64,
+}
+
+impl DhRow {
+    /// Every parameter zero (for struct-update syntax: `DhRow { a: 0.3, ..DhRow::ZERO }`).
+    pub const ZERO: Self = Self { alpha: 0.0, a: 0.0, d: 0.0, theta: 0.0 };
 }
 
 /// A joint row of a DH table.
@@ -71,6 +77,150 @@ fn x_part_modified(r: &DhRow) -> Iso3 {
 /// that ends at `site`: the twist moved to the end is `adj(R⁻¹) ξ`.
 fn param(name: String, site: Site, right: &Iso3, twist: Twist, nominal: f64, dimension: Dimension) -> LinkParameter {
     LinkParameter { name, site, twist: adjoint(&right.inverse()) * twist, nominal, dimension }
+}
+
+/// A joint row of [`DhBuilder`]: its kind, parameters and limits, in the builder's units.
+type BuilderRow = (JointKind, DhRow, Option<(f64, f64)>);
+
+/// A checked builder of a chain from DH rows given in the builder's units: angles (`alpha`,
+/// `theta`, revolute limits) in `units.angle`, lengths (`a`, `d`, prismatic limits) in
+/// `units.length`. The study parser builds its DH robots with it.
+///
+/// # Examples
+/// The SOFM paper's 6-DOF arm (Table 1, standard DH, mm and degrees):
+/// ```
+/// use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
+/// use kinrel::units::Units;
+///
+/// let mut b = DhBuilder::new(DhConvention::Standard, Units::MM_DEG).name("sofm arm");
+/// for (a, d, alpha) in [(40.0, 330.0, -90.0), (315.0, 0.0, 0.0), (70.0, 0.0, -90.0),
+///                       (0.0, 310.0, 90.0), (0.0, 0.0, -90.0), (0.0, 70.0, 0.0)] {
+///     b = b.revolute(DhRow { a, d, alpha, theta: 0.0 }).limits(-180.0, 180.0);
+/// }
+/// let chain = b.build()?;
+/// assert_eq!(chain.dof(), 6);
+/// # Ok::<(), kinrel::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct DhBuilder {
+    name: String,
+    units: Units,
+    convention: DhConvention,
+    joints: Vec<BuilderRow>,
+    tool: Option<DhRow>,
+    base: Iso3,
+    limits_without_joint: bool,
+}
+
+impl DhBuilder {
+    /// An empty table in `convention`, with its values in `units`.
+    pub fn new(convention: DhConvention, units: Units) -> Self {
+        Self {
+            name: "robot".to_owned(),
+            units,
+            convention,
+            joints: Vec::new(),
+            tool: None,
+            base: Iso3::identity(),
+            limits_without_joint: false,
+        }
+    }
+
+    /// The chain's name (`robot` by default).
+    pub fn name(mut self, name: &str) -> Self {
+        name.clone_into(&mut self.name);
+        self
+    }
+
+    /// Adds a revolute joint; its value adds to the row's `theta`.
+    pub fn revolute(mut self, row: DhRow) -> Self {
+        self.joints.push((JointKind::Revolute, row, None));
+        self
+    }
+
+    /// Adds a prismatic joint; its value adds to the row's `d`.
+    pub fn prismatic(mut self, row: DhRow) -> Self {
+        self.joints.push((JointKind::Prismatic, row, None));
+        self
+    }
+
+    /// Adds a joint of `kind`.
+    pub fn joint(mut self, kind: JointKind, row: DhRow) -> Self {
+        self.joints.push((kind, row, None));
+        self
+    }
+
+    /// Limits `[lower, upper]` of the last joint added (an angle or a length as the joint is);
+    /// with no joint yet, [`DhBuilder::build`] refuses them.
+    pub fn limits(mut self, lower: f64, upper: f64) -> Self {
+        match self.joints.last_mut() {
+            Some(j) => j.2 = Some((lower, upper)),
+            None => self.limits_without_joint = true,
+        }
+        self
+    }
+
+    /// The fixed last row, without a joint variable.
+    pub fn tool(mut self, row: DhRow) -> Self {
+        self.tool = Some(row);
+        self
+    }
+
+    /// The fixed transform of the first frame in the world (internal units).
+    pub fn base(mut self, base: Iso3) -> Self {
+        self.base = base;
+        self
+    }
+
+    /// The chain, in internal units (radians).
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the row and parameter (`joint 3 alpha`, `tool d`,
+    /// `joint 2 limits`): no joint, a number that is not finite, or limits with lower > upper.
+    pub fn build(self) -> Result<Chain> {
+        if self.limits_without_joint {
+            return Err(input("limits", "limits were given before any joint: call `limits` after the joint's row"));
+        }
+        if self.joints.is_empty() {
+            return Err(input("joints", "the robot has no joints: give at least one DH row with a joint variable"));
+        }
+        let angle = self.units.angle;
+        let row = |label: &str, r: &DhRow| -> Result<DhRow> {
+            for (name, v) in [("alpha", r.alpha), ("a", r.a), ("d", r.d), ("theta", r.theta)] {
+                if !v.is_finite() {
+                    return Err(input(format!("{label} {name}"), format!("{v} is not a finite number")));
+                }
+            }
+            Ok(DhRow { alpha: angle.to_rad(r.alpha), a: r.a, d: r.d, theta: angle.to_rad(r.theta) })
+        };
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for (i, (kind, r, limits)) in self.joints.iter().enumerate() {
+            let label = format!("joint {}", i + 1);
+            let r = row(&label, r)?;
+            let limits = match *limits {
+                None => None,
+                Some((lo, hi)) => {
+                    let name = format!("{label} limits");
+                    if let Some(v) = [lo, hi].into_iter().find(|v| !v.is_finite()) {
+                        return Err(input(name, format!("{v} is not a finite number")));
+                    }
+                    if lo > hi {
+                        return Err(input(
+                            name,
+                            format!("lower limit {lo} is above upper limit {hi}: write [lower, upper]"),
+                        ));
+                    }
+                    Some(match kind {
+                        JointKind::Revolute => (angle.to_rad(lo), angle.to_rad(hi)),
+                        JointKind::Prismatic => (lo, hi),
+                    })
+                }
+            };
+            joints.push(DhJoint { kind: *kind, row: r, limits });
+        }
+        let tool = self.tool.as_ref().map(|t| row("tool", t)).transpose()?;
+        Ok(chain_from_dh(&self.name, self.units, self.convention, &joints, tool, self.base))
+    }
 }
 
 /// Builds a chain from a DH table.

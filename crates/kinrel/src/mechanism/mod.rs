@@ -7,5 +7,5 @@ pub mod ik;
 pub mod urdf;
 
 pub use chain::{Chain, Dexterity, Frames, JacobianKind, Joint, JointKind, LinkParameter, Site};
-pub use dh::{DhConvention, DhJoint, DhRow, chain_from_dh};
+pub use dh::{DhBuilder, DhConvention, DhJoint, DhRow, chain_from_dh};
 pub use ik::{IkOptions, IkSolution, IkTarget};

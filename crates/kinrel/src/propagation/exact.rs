@@ -34,6 +34,7 @@ use nalgebra::{Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vect
 
 use super::PoseErrorModel;
 use super::inputs::{Inputs, JointClearance, SiteTerm, Slot};
+use crate::error::Result;
 use crate::mechanism::chain::{Chain, Site};
 use crate::se3::{
     Iso3, Twist, asin_ratio_small, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_lanes,
@@ -366,12 +367,25 @@ pub const TRANSLATION_LANES: usize = 2;
 
 impl ExactModel {
     /// Builds the model of `chain` with `inputs` at configuration `q` (internal units).
-    pub fn new(chain: &Chain, inputs: &Inputs, q: &[f64]) -> Self {
+    ///
+    /// # Errors
+    /// `q` without one value per joint, or inputs that act on joints or parameters the chain
+    /// does not have.
+    pub fn new(chain: &Chain, inputs: &Inputs, q: &[f64]) -> Result<Self> {
         Self::with_outer(chain, inputs, q, &Iso3::identity())
     }
 
     /// As [`ExactModel::new`], with results in the frame `outer` maps the chain's base into.
-    pub fn with_outer(chain: &Chain, inputs: &Inputs, q: &[f64], outer: &Iso3) -> Self {
+    ///
+    /// # Errors
+    /// As [`ExactModel::new`].
+    pub fn with_outer(chain: &Chain, inputs: &Inputs, q: &[f64], outer: &Iso3) -> Result<Self> {
+        chain.check_q(q)?;
+        inputs.check_for(chain)?;
+        Ok(Self::build(chain, inputs, q, outer))
+    }
+
+    fn build(chain: &Chain, inputs: &Inputs, q: &[f64], outer: &Iso3) -> Self {
         let n = chain.joints.len();
         let mut before: Vec<Vec<SiteTerm>> = vec![Vec::new(); n];
         let mut after: Vec<Vec<SiteTerm>> = vec![Vec::new(); n];
@@ -1094,14 +1108,54 @@ mod tests {
     // clearances does not.
     #[test]
     fn examples_take_the_expected_batch_path() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-        let s6 = crate::study::Study::load(&dir.join("sofm-6dof-normal.toml")).unwrap();
+        use crate::mechanism::{DhBuilder, DhConvention, DhRow};
+        use crate::uncertainty::Uncertain;
+        use crate::units::Units;
+        // the SOFM arm (standard DH, mm, degrees) with its link and joint errors
+        let mut b = DhBuilder::new(DhConvention::Standard, Units::MM_DEG);
+        for (a, d, alpha) in [
+            (40.0, 330.0, -90.0),
+            (315.0, 0.0, 0.0),
+            (70.0, 0.0, -90.0),
+            (0.0, 310.0, 90.0),
+            (0.0, 0.0, -90.0),
+            (0.0, 70.0, 0.0),
+        ] {
+            b = b.revolute(DhRow { a, d, alpha, theta: 0.0 });
+        }
+        let c6 = b.build().unwrap();
+        let mut i6 =
+            Inputs::builder(&c6).joint_error_all(Uncertain::normal(0.0, 0.5f64.to_radians()).unwrap()).unwrap();
+        for (name, std) in [("a1", 0.04), ("a2", 0.32), ("a3", 0.07), ("d1", 0.33), ("d4", 0.31), ("d6", 0.07)] {
+            i6 = i6.link_error(name, Uncertain::normal(0.0, std).unwrap()).unwrap();
+        }
+        let i6 = i6.build();
         let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
-        let m6 = ExactModel::new(&s6.robot.chain, &s6.inputs, &q6);
+        let m6 = ExactModel::new(&c6, &i6, &q6).unwrap();
         assert!(m6.pair_eligible());
         assert!(m6.steps.iter().skip(1).all(|s| s.dh.is_some() && s.merge_z));
-        let s3 = crate::study::Study::load(&dir.join("fuzzy-3r.toml")).unwrap();
-        let m3 = ExactModel::new(&s3.robot.chain, &s3.inputs, &[0.1, 0.2, 0.3]);
+        // the fuzzy paper's 3R arm (modified DH, m, degrees) with triangular clearances
+        let c3 = DhBuilder::new(DhConvention::Modified, Units::M_DEG)
+            .revolute(DhRow::ZERO)
+            .revolute(DhRow { alpha: -90.0, ..DhRow::ZERO })
+            .revolute(DhRow { a: 0.15, d: 0.01, ..DhRow::ZERO })
+            .tool(DhRow { alpha: -90.0, d: 0.10, ..DhRow::ZERO })
+            .build()
+            .unwrap();
+        let t = |l: f64, m: f64, r: f64| Uncertain::triangular(l, m, r).unwrap();
+        let deg = 1f64.to_radians();
+        let clearance = super::super::inputs::Clearance {
+            beta_xy: t(0.0, 0.05 * deg, 0.1 * deg),
+            beta_z: t(0.0, 0.025 * deg, 0.05 * deg),
+            gamma: t(0.0, 180.0 * deg, 360.0 * deg),
+            b_xy: t(0.0, 0.5e-4, 1e-4),
+            b_z: t(0.0, 0.5e-4, 1e-4),
+        };
+        let i3 = Inputs::builder(&c3).clearance_all(clearance).unwrap().build();
+        let m3 = ExactModel::new(&c3, &i3, &[0.1, 0.2, 0.3]).unwrap();
         assert!(!m3.pair_eligible());
+        // bad input is an error, not a panic
+        assert!(matches!(ExactModel::new(&c3, &i3, &[0.1]), Err(crate::Error::JointCount { expected: 3, found: 1 })));
+        assert!(ExactModel::new(&c3, &i6, &[0.1, 0.2, 0.3]).is_err());
     }
 }

@@ -9,7 +9,8 @@
 //!
 //! Crisp values are constants, not parameters: `x` holds only what is uncertain.
 
-use crate::mechanism::chain::{Chain, Dimension, JointKind, Site};
+use crate::error::{Result, input};
+use crate::mechanism::chain::{Chain, Dimension, Site};
 use crate::se3::Twist;
 use crate::uncertainty::value::Uncertain;
 
@@ -19,6 +20,71 @@ pub const CLEARANCE_NAMES: [&str; 5] = ["beta_z", "beta_xy", "gamma", "b_xy", "b
 /// Whether each clearance parameter is an angle (β_z, β_xy, γ) or a length (b_xy, b_z).
 pub const CLEARANCE_DIMENSIONS: [Dimension; 5] =
     [Dimension::Angle, Dimension::Angle, Dimension::Angle, Dimension::Length, Dimension::Length];
+
+/// The index of γ, the direction of the radial clearance, in [`CLEARANCE_NAMES`]: the one
+/// clearance parameter that is not a magnitude.
+pub const GAMMA: usize = 2;
+
+/// The axisymmetric clearance of one joint (fuzzy paper §3.1, Eq. 1), in internal units
+/// (radians, the chain's length unit): the screw is
+/// `δe = [β_xy cos γ, β_xy sin γ, β_z, b_xy cos γ, b_xy sin γ, b_z]` in the joint's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    /// Tilt of the axis (an angle, ≥ 0).
+    pub beta_xy: Uncertain,
+    /// Rotation about the axis (an angle, ≥ 0; 0 for a passive joint).
+    pub beta_z: Uncertain,
+    /// Direction of the radial clearance in the joint's xy plane (an angle of any sign).
+    pub gamma: Uncertain,
+    /// Radial clearance (a length, ≥ 0).
+    pub b_xy: Uncertain,
+    /// Axial clearance (a length, ≥ 0).
+    pub b_z: Uncertain,
+}
+
+impl Clearance {
+    /// No clearance: every parameter the crisp zero.
+    pub const NONE: Self = Self {
+        beta_xy: Uncertain::Crisp(0.0),
+        beta_z: Uncertain::Crisp(0.0),
+        gamma: Uncertain::Crisp(0.0),
+        b_xy: Uncertain::Crisp(0.0),
+        b_z: Uncertain::Crisp(0.0),
+    };
+
+    /// The five values in the order of [`CLEARANCE_NAMES`] (`[β_z, β_xy, γ, b_xy, b_z]`).
+    pub fn values(&self) -> [Uncertain; 5] {
+        [self.beta_z, self.beta_xy, self.gamma, self.b_xy, self.b_z]
+    }
+
+    /// The clearance from values in the order of [`CLEARANCE_NAMES`].
+    pub fn from_values(v: [Uncertain; 5]) -> Self {
+        Self { beta_z: v[0], beta_xy: v[1], gamma: v[2], b_xy: v[3], b_z: v[4] }
+    }
+
+    /// Checks every parameter (finite, ordered, σ > 0, possible moments) and that the
+    /// magnitudes (all but γ) are not negative; `joint` (0-based) names it in errors.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the joint and the parameter, e.g. `joint 2 b_xy`.
+    pub fn check(&self, joint: usize) -> Result<()> {
+        for (k, v) in self.values().into_iter().enumerate() {
+            let name = format!("joint {} {}", joint + 1, CLEARANCE_NAMES[k]);
+            v.validate(&name).map_err(|e| e.at_input(&name))?;
+            if k != GAMMA && (v.support().0 < 0.0 || v.nominal() < 0.0) {
+                return Err(input(
+                    name,
+                    format!(
+                        "{} is a magnitude and cannot be negative (support starts at {})",
+                        CLEARANCE_NAMES[k],
+                        v.support().0
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
 
 /// The value of one slot of the model: an uncertain parameter of `x`, or a constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +200,80 @@ pub struct Inputs {
     pub terms: Vec<SiteTerm>,
 }
 
+impl InputParameter {
+    /// Whether the parameter is a magnitude (its null-core α-cut is `[0, (1 − α) r]`): every
+    /// input but a clearance's direction γ.
+    pub fn is_magnitude(&self) -> bool {
+        !matches!(self.role, Role::Clearance { component: GAMMA, .. })
+    }
+}
+
 impl Inputs {
+    /// A checked builder of the inputs of `chain` (the rules of the study parser, which uses it).
+    ///
+    /// # Examples
+    /// ```
+    /// use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
+    /// use kinrel::propagation::inputs::{Clearance, Inputs};
+    /// use kinrel::uncertainty::Uncertain;
+    /// use kinrel::units::Units;
+    ///
+    /// let chain = DhBuilder::new(DhConvention::Standard, Units::default())
+    ///     .revolute(DhRow { a: 0.1, ..DhRow::ZERO })
+    ///     .revolute(DhRow { a: 0.1, ..DhRow::ZERO })
+    ///     .build()?;
+    /// let inputs = Inputs::builder(&chain)
+    ///     .joint_error_all(Uncertain::normal(0.0, 1e-3)?)?
+    ///     .clearance(1, Clearance { b_xy: Uncertain::triangular(0.0, 1e-5, 2e-5)?, ..Clearance::NONE })?
+    ///     .build();
+    /// assert_eq!(inputs.dim(), 3);
+    /// // a negative radial clearance is refused, naming the joint and the parameter
+    /// let bad = Clearance { b_xy: Uncertain::uniform(-2e-5, -1e-5)?, ..Clearance::NONE };
+    /// let e = Inputs::builder(&chain).clearance(0, bad).unwrap_err();
+    /// assert!(e.to_string().contains("joint 1 b_xy"));
+    /// # Ok::<(), kinrel::Error>(())
+    /// ```
+    pub fn builder(chain: &Chain) -> InputsBuilder<'_> {
+        let n = chain.dof();
+        InputsBuilder {
+            chain,
+            clearances: vec![None; n],
+            joint_errors: vec![None; n],
+            link_errors: vec![None; chain.link_parameters.len()],
+        }
+    }
+
+    /// Checks that every input acts on a joint or DH parameter `chain` has.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the first input that does not.
+    pub fn check_for(&self, chain: &Chain) -> Result<()> {
+        let n = chain.dof();
+        let links = chain.link_parameters.len();
+        let fits = |role: Role| match role {
+            Role::Clearance { joint, component } => joint < n && component < 5,
+            Role::JointError { joint } => joint < n,
+            Role::LinkError { parameter } => parameter < links,
+        };
+        let bad_param = self.parameters.iter().find(|p| !fits(p.role)).map(|p| p.name.clone());
+        let bad_clearance =
+            self.clearances.iter().find(|c| c.joint >= n).map(|c| format!("joint {} clearance", c.joint + 1));
+        let bad_term = self.terms.iter().any(|t| match t.site {
+            Site::BeforeMotion(j) | Site::AfterMotion(j) => j >= n,
+            Site::Tool => false,
+        });
+        match (bad_param, bad_clearance) {
+            (Some(name), _) | (None, Some(name)) => Err(input(
+                name,
+                format!("the input acts on a joint or DH parameter the chain `{}` does not have", chain.name),
+            )),
+            (None, None) if bad_term => {
+                Err(input("inputs", format!("an input acts at a joint the chain `{}` does not have", chain.name)))
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// Number of uncertain parameters.
     pub fn dim(&self) -> usize {
         self.parameters.len()
@@ -154,8 +293,10 @@ impl Inputs {
         Slot::Param(self.parameters.len() - 1)
     }
 
-    /// Adds joint `joint`'s clearance, values in internal units and [`CLEARANCE_NAMES`] order.
-    pub fn add_clearance(&mut self, prefix: &str, joint: usize, values: [Uncertain; 5]) {
+    /// Adds joint `joint`'s clearance, values in internal units and [`CLEARANCE_NAMES`] order,
+    /// with no check of their domain (model tests use it for screws of any sign; build inputs
+    /// with [`Inputs::builder`]).
+    pub fn add_clearance_unchecked(&mut self, prefix: &str, joint: usize, values: [Uncertain; 5]) {
         if values.iter().all(|v| *v == Uncertain::Crisp(0.0)) {
             return;
         }
@@ -167,22 +308,172 @@ impl Inputs {
         self.clearances.push(JointClearance { joint, slots });
     }
 
-    /// Adds an error on joint `joint`'s value (internal units).
-    pub fn add_joint_error(&mut self, prefix: &str, chain: &Chain, joint: usize, value: Uncertain) {
+    /// Adds an error on joint `joint`'s value (internal units), unchecked (see
+    /// [`Inputs::builder`]).
+    ///
+    /// # Panics
+    /// If `joint` is not a joint of `chain`.
+    pub fn add_joint_error_unchecked(&mut self, prefix: &str, chain: &Chain, joint: usize, value: Uncertain) {
         let j = &chain.joints[joint];
-        let dimension = match j.kind {
-            JointKind::Revolute => Dimension::Angle,
-            JointKind::Prismatic => Dimension::Length,
-        };
+        let dimension = j.kind.dimension();
         let slot =
             self.slot(format!("{prefix}joint {} error", joint + 1), value, dimension, Role::JointError { joint });
         self.terms.push(SiteTerm { site: Site::AfterMotion(joint), twist: j.unit_twist(), slot });
     }
 
-    /// Adds a deviation of DH parameter `parameter` (index into the chain's link parameters).
-    pub fn add_link_error(&mut self, prefix: &str, chain: &Chain, parameter: usize, value: Uncertain) {
+    /// Adds a deviation of DH parameter `parameter` (index into the chain's link parameters),
+    /// unchecked (see [`Inputs::builder`]).
+    ///
+    /// # Panics
+    /// If `parameter` is not a link parameter of `chain`.
+    pub fn add_link_error_unchecked(&mut self, prefix: &str, chain: &Chain, parameter: usize, value: Uncertain) {
         let p = &chain.link_parameters[parameter];
         let slot = self.slot(format!("{prefix}link {}", p.name), value, p.dimension, Role::LinkError { parameter });
         self.terms.push(SiteTerm { site: p.site, twist: p.twist, slot });
+    }
+}
+
+/// A joint of a chain named by its 0-based index or by its name (`joint 2`, or the URDF joint's
+/// name).
+pub trait JointId {
+    /// The joint's 0-based index in `chain`.
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] when the chain has no such joint.
+    fn index_in(self, chain: &Chain) -> Result<usize>;
+}
+
+impl JointId for usize {
+    fn index_in(self, chain: &Chain) -> Result<usize> {
+        let n = chain.dof();
+        if self < n {
+            Ok(self)
+        } else {
+            Err(input(
+                format!("joint index {self}"),
+                format!("the chain has {n} joints, indexed 0 to {}", n.saturating_sub(1)),
+            ))
+        }
+    }
+}
+
+impl JointId for &str {
+    fn index_in(self, chain: &Chain) -> Result<usize> {
+        chain.joints.iter().position(|j| j.name == self).ok_or_else(|| {
+            let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+            input(format!("joint `{self}`"), format!("the chain has no joint of that name; it has {names:?}"))
+        })
+    }
+}
+
+/// The checked builder of [`Inputs`] (see [`Inputs::builder`]): values in internal units
+/// (radians, the chain's length unit); each call checks its value and returns the builder.
+/// Whatever the order of the calls, the parameter vector `x` holds the clearances (by joint),
+/// then the joint errors (by joint), then the link errors (in the chain's parameter order).
+#[derive(Debug, Clone)]
+pub struct InputsBuilder<'a> {
+    chain: &'a Chain,
+    clearances: Vec<Option<Clearance>>,
+    joint_errors: Vec<Option<Uncertain>>,
+    link_errors: Vec<Option<Uncertain>>,
+}
+
+impl InputsBuilder<'_> {
+    /// Sets the clearance of one joint (replacing an earlier one).
+    ///
+    /// # Errors
+    /// An unknown joint, or a parameter out of its domain ([`Clearance::check`]).
+    pub fn clearance(mut self, joint: impl JointId, clearance: Clearance) -> Result<Self> {
+        let j = joint.index_in(self.chain)?;
+        clearance.check(j)?;
+        self.clearances[j] = Some(clearance);
+        Ok(self)
+    }
+
+    /// Sets the same clearance on every joint.
+    ///
+    /// # Errors
+    /// A parameter out of its domain ([`Clearance::check`]).
+    pub fn clearance_all(mut self, clearance: Clearance) -> Result<Self> {
+        for j in 0..self.chain.dof() {
+            self = self.clearance(j, clearance)?;
+        }
+        Ok(self)
+    }
+
+    /// Removes the clearance of one joint.
+    ///
+    /// # Errors
+    /// An unknown joint.
+    pub fn no_clearance(mut self, joint: impl JointId) -> Result<Self> {
+        let j = joint.index_in(self.chain)?;
+        self.clearances[j] = None;
+        Ok(self)
+    }
+
+    /// Sets the error added to one joint's value (an angle for a revolute joint, a length for a
+    /// prismatic one; the SOFM paper's `θ = θ̄ + χ`).
+    ///
+    /// # Errors
+    /// An unknown joint, or a value out of its domain.
+    pub fn joint_error(mut self, joint: impl JointId, value: Uncertain) -> Result<Self> {
+        let j = joint.index_in(self.chain)?;
+        let name = format!("joint {} error", j + 1);
+        self.joint_errors[j] = Some(value.validate(&name).map_err(|e| e.at_input(&name))?);
+        Ok(self)
+    }
+
+    /// Sets the same error on every joint's value.
+    ///
+    /// # Errors
+    /// A value out of its domain.
+    pub fn joint_error_all(mut self, value: Uncertain) -> Result<Self> {
+        for j in 0..self.chain.dof() {
+            self = self.joint_error(j, value)?;
+        }
+        Ok(self)
+    }
+
+    /// Sets the deviation of the DH parameter `name` (`a2`, `d4`, `alpha1`, `theta3`, …; a
+    /// length or an angle as the parameter is).
+    ///
+    /// # Errors
+    /// A chain without DH parameters, an unknown name, or a value out of its domain.
+    pub fn link_error(mut self, name: &str, value: Uncertain) -> Result<Self> {
+        let params = &self.chain.link_parameters;
+        let label = format!("link {name}");
+        if params.is_empty() {
+            return Err(input(
+                label,
+                "link errors are deviations of DH parameters: the robot must be given by DH rows",
+            ));
+        }
+        let Some(k) = params.iter().position(|p| p.name == name) else {
+            let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+            return Err(input(label, format!("the robot has no DH parameter `{name}`; it has {names:?}")));
+        };
+        self.link_errors[k] = Some(value.validate(&label).map_err(|e| e.at_input(&label))?);
+        Ok(self)
+    }
+
+    /// The inputs.
+    pub fn build(self) -> Inputs {
+        let mut inputs = Inputs::default();
+        for (j, c) in self.clearances.iter().enumerate() {
+            if let Some(c) = c {
+                inputs.add_clearance_unchecked("", j, c.values());
+            }
+        }
+        for (j, v) in self.joint_errors.iter().enumerate() {
+            if let Some(v) = v {
+                inputs.add_joint_error_unchecked("", self.chain, j, *v);
+            }
+        }
+        for (k, v) in self.link_errors.iter().enumerate() {
+            if let Some(v) = v {
+                inputs.add_link_error_unchecked("", self.chain, k, *v);
+            }
+        }
+        inputs
     }
 }

@@ -10,6 +10,7 @@ use nalgebra::{Matrix3, Matrix6, Matrix6xX, Vector3};
 
 use super::PoseErrorModel;
 use super::inputs::{Inputs, JointClearance, Slot};
+use crate::error::Result;
 use crate::mechanism::chain::{Chain, Frames};
 use crate::se3::{Iso3, Twist, sin_cos_lanes, skew};
 
@@ -77,9 +78,15 @@ pub struct LinearModel {
 
 impl LinearModel {
     /// Precomputes the model of `chain` with `inputs` at configuration `q` (internal units).
-    pub fn new(chain: &Chain, inputs: &Inputs, q: &[f64]) -> Self {
+    ///
+    /// # Errors
+    /// `q` without one value per joint, or inputs that act on joints or parameters the chain
+    /// does not have.
+    pub fn new(chain: &Chain, inputs: &Inputs, q: &[f64]) -> Result<Self> {
+        chain.check_q(q)?;
+        inputs.check_for(chain)?;
         let frames = chain.frames(q);
-        Self::from_frames(&frames, inputs, &Iso3::identity())
+        Ok(Self::from_frames(&frames, inputs, &Iso3::identity()))
     }
 
     /// Precomputes the model from the chain's frames; `outer` maps the chain's base frame into

@@ -24,15 +24,14 @@ use nalgebra::{Matrix3, Matrix6, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::exact::ExactModel;
-use super::inputs::{InputParameter, Inputs, JointClearance, Role, Slot};
+use super::inputs::{Clearance, InputParameter, Inputs, JointClearance, Role, Slot};
 use super::linear::screw_map;
 use super::{ModelKind, PoseErrorModel};
-use crate::error::{Error, Result, invalid};
-use crate::mechanism::chain::{Chain, Dimension, JointKind};
+use crate::error::{Error, Result, input, invalid};
+use crate::mechanism::chain::{Chain, JointKind};
 use crate::optimize::support::LimbsClearance;
 use crate::se3::{Iso3, Twist};
-use crate::study::inputs::{ClearanceSpec, clearance_values};
-use crate::uncertainty::{Uncertain, UncertainSpec};
+use crate::uncertainty::Uncertain;
 
 /// Where limb errors are turned into the base frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -87,62 +86,6 @@ pub enum Elbow {
     Positive,
     /// θ2 < 0.
     Negative,
-}
-
-/// One limb as written: its frame in the base, and optionally its platform angle and elbow.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct LimbSpec {
-    /// Roll, pitch, yaw of the limb frame (angle unit, URDF order).
-    #[serde(default, deserialize_with = "crate::study::exact_array::<_, 3>")]
-    pub rotation: [f64; 3],
-    /// Origin of the limb frame (length unit).
-    #[serde(default, deserialize_with = "crate::study::exact_array::<_, 3>")]
-    pub origin: [f64; 3],
-    /// φ_i = θ1 + θ2 + θ3 (angle unit); from `reference` when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub phi: Option<f64>,
-    /// Elbow branch.
-    #[serde(default)]
-    pub elbow: Elbow,
-}
-
-/// The `[parallel]` section.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ParallelSpec {
-    /// The actuated joint of the limb chain (from 1).
-    #[serde(default = "one")]
-    pub active_joint: usize,
-    /// The limbs.
-    pub limbs: Vec<LimbSpec>,
-    /// A platform position (length unit) that fixes each limb's φ_i as the direction of the
-    /// platform point in the limb's xy plane.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::study::exact_array_opt::<_, 3>"
-    )]
-    pub reference: Option<[f64; 3]>,
-    /// The error of every actuator Δq (length unit for prismatic actuators).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub actuator_error: Option<UncertainSpec>,
-    /// Where limb errors are rotated into the base.
-    #[serde(default)]
-    pub rotate: Rotate,
-    /// How limb errors combine.
-    #[serde(default)]
-    pub combine: Combine,
-    /// Shared or independent passive clearances.
-    #[serde(default)]
-    pub clearances: Sharing,
-    /// The actuator Jacobian of Eq. 10.
-    #[serde(default)]
-    pub actuator_jacobian: ActuatorJacobian,
-}
-
-fn one() -> usize {
-    1
 }
 
 /// The echo of a parallel model's readings, for results.
@@ -204,7 +147,7 @@ fn planar_geometry(chain: &Chain, active: usize) -> Result<PlanarLimb> {
                alpha = 0, theta = 0); describe the limb that way";
     let kinds: Vec<JointKind> = chain.joints.iter().map(|j| j.kind).collect();
     if active != 0 || kinds != [JointKind::Prismatic, JointKind::Revolute, JointKind::Revolute, JointKind::Revolute] {
-        return Err(invalid("parallel", msg));
+        return Err(input("limb", msg));
     }
     let flat = |t: &Iso3| t.rotation.angle() < 1e-12;
     let along_x = |t: &Iso3| t.translation.y.abs() < 1e-12 && t.translation.z.abs() < 1e-12;
@@ -213,7 +156,7 @@ fn planar_geometry(chain: &Chain, active: usize) -> Result<PlanarLimb> {
     if !(j.iter().all(|j| flat(&j.fixed)) && flat(&chain.tool) && xy0(&j[0].fixed) && xy0(&j[1].fixed))
         || !(along_x(&j[2].fixed) && along_x(&j[3].fixed) && along_x(&chain.tool))
     {
-        return Err(invalid("parallel", msg));
+        return Err(input("limb", msg));
     }
     Ok(PlanarLimb {
         l1: j[2].fixed.translation.x,
@@ -223,110 +166,106 @@ fn planar_geometry(chain: &Chain, active: usize) -> Result<PlanarLimb> {
     })
 }
 
-/// Validates `[parallel]` with the limb chain and the `[clearance]` section.
-pub fn validate(spec: &ParallelSpec, limb: &Chain, clearance: Option<&ClearanceSpec>) -> Result<Parallel> {
-    let units = limb.units;
-    if spec.limbs.is_empty() {
-        return Err(invalid("parallel.limbs", "give at least one limb"));
+impl Parallel {
+    /// Checks that the limb is of the family whose inverse kinematics is in closed form: a
+    /// prismatic actuator (joint `active` = 0) along the limb's z axis followed by three revolute
+    /// joints with parallel axes and links along x.
+    ///
+    /// # Errors
+    /// [`Error::Input`] `limb` saying how to describe the limb.
+    pub fn check_limb(limb: &Chain, active: usize) -> Result<()> {
+        planar_geometry(limb, active).map(|_| ())
     }
-    if spec.active_joint == 0 || spec.active_joint > limb.dof() {
-        return Err(invalid("parallel.active_joint", format!("the limb has joints 1 to {}", limb.dof())));
-    }
-    let active = spec.active_joint - 1;
-    let planar = planar_geometry(limb, active)?;
-    let readings = Readings {
-        rotate: spec.rotate,
-        combine: spec.combine,
-        clearances: spec.clearances,
-        actuator_jacobian: spec.actuator_jacobian,
-    };
-    let mut limbs = Vec::new();
-    for (i, l) in spec.limbs.iter().enumerate() {
-        let field = format!("parallel.limbs[{i}]");
-        let t = crate::study::TransformSpec { xyz: l.origin, rpy: l.rotation };
-        let frame = crate::study::transform_from_spec(&field, &t, units.angle)?;
-        let phi = match (l.phi, spec.reference) {
-            (Some(phi), _) if phi.is_finite() => units.angle.to_rad(phi),
-            (Some(phi), _) => return Err(invalid(format!("{field}.phi"), format!("{phi} is not a finite number"))),
-            (None, Some(r)) => {
-                let local = frame.inverse_transform_point(&nalgebra::Point3::new(r[0], r[1], r[2]));
-                if local.x.hypot(local.y) < 1e-12 {
-                    return Err(invalid(
-                        "parallel.reference",
-                        format!("the reference lies on limb {}'s axis: give its `phi`", i + 1),
-                    ));
-                }
-                local.y.atan2(local.x)
-            }
-            (None, None) => {
-                return Err(invalid(
-                    format!("{field}.phi"),
-                    "give each limb's `phi` or a platform `reference` position",
-                ));
-            }
-        };
-        limbs.push(Limb { frame, phi, elbow: l.elbow });
-    }
-    if spec.actuator_jacobian == ActuatorJacobian::Identity && limbs.len() != 3 && spec.actuator_error.is_some() {
-        return Err(invalid("parallel.actuator_jacobian", "J = I needs three limbs (one actuator per base axis)"));
-    }
-    // Parameters: clearances (shared: once; independent: per limb), then one actuator error per limb.
-    let mut acc = Inputs::default();
-    let mut limb_clearances: Vec<Vec<JointClearance>> = Vec::new();
-    for i in 0..limbs.len() {
-        if spec.clearances == Sharing::Shared && i > 0 {
-            limb_clearances.push(limb_clearances[0].clone());
-            continue;
+
+    /// An identical-limb parallel manipulator: every limb is `limb` (internal units), placed by
+    /// its [`Limb`] frame, actuated at joint `active` (0-based). `clearances` holds the
+    /// clearance of each joint of the limb (`None`: none); with [`Sharing::Shared`] one set of
+    /// parameters serves every limb, with [`Sharing::Independent`] each limb gets its own.
+    /// `actuator_error` is the error Δq of every actuator (internal units).
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming what is wrong: no limb (`limbs`), an actuated joint the limb does
+    /// not have (`active joint`), a limb outside the closed-form family (`limb`), `J = I` with
+    /// other than three limbs (`actuator_jacobian`), a clearance or actuator error out of its
+    /// domain.
+    pub fn new(
+        limb: &Chain,
+        limbs: Vec<Limb>,
+        active: usize,
+        readings: Readings,
+        clearances: &[Option<Clearance>],
+        actuator_error: Option<Uncertain>,
+    ) -> Result<Self> {
+        if limbs.is_empty() {
+            return Err(input("limbs", "give at least one limb"));
         }
-        let start = acc.clearances.len();
-        let prefix = if spec.clearances == Sharing::Shared { String::new() } else { format!("limb {} ", i + 1) };
-        if let Some(c) = clearance {
-            for key in c.joint.keys() {
-                crate::study::inputs::joint_key("clearance.joint", key, limb.dof())?;
-            }
-            for j in 0..limb.dof() {
-                if let Some(values) = clearance_values(c, j, units)? {
-                    acc.add_clearance(&prefix, j, values);
-                }
+        if active >= limb.dof() {
+            return Err(input("active joint", format!("the limb has joints 1 to {}", limb.dof())));
+        }
+        let planar = planar_geometry(limb, active)?;
+        if clearances.len() != limb.dof() {
+            return Err(input(
+                "clearances",
+                format!("give one entry per joint of the limb ({}), found {}", limb.dof(), clearances.len()),
+            ));
+        }
+        for (j, c) in clearances.iter().enumerate() {
+            if let Some(c) = c {
+                c.check(j)?;
             }
         }
-        limb_clearances.push(acc.clearances[start..].to_vec());
-    }
-    let mut actuators = Vec::new();
-    for i in 0..limbs.len() {
-        let slot = match spec.actuator_error {
-            None => Slot::Const(0.0),
-            Some(v) => {
-                let v = v.0.validate("parallel.actuator_error")?;
-                let (v, dimension) = match limb.joints[active].kind {
-                    JointKind::Prismatic => (v, Dimension::Length),
-                    JointKind::Revolute => (v.scaled(units.angle.to_rad(1.0)), Dimension::Angle),
-                };
-                if let Uncertain::Crisp(c) = v {
-                    Slot::Const(c)
-                } else {
+        if readings.actuator_jacobian == ActuatorJacobian::Identity && limbs.len() != 3 && actuator_error.is_some() {
+            return Err(input("actuator_jacobian", "J = I needs three limbs (one actuator per base axis)"));
+        }
+        // Parameters: clearances (shared: once; independent: per limb), then one actuator error
+        // per limb.
+        let mut acc = Inputs::default();
+        let mut limb_clearances: Vec<Vec<JointClearance>> = Vec::new();
+        for i in 0..limbs.len() {
+            if readings.clearances == Sharing::Shared && i > 0 {
+                limb_clearances.push(limb_clearances[0].clone());
+                continue;
+            }
+            let start = acc.clearances.len();
+            let prefix =
+                if readings.clearances == Sharing::Shared { String::new() } else { format!("limb {} ", i + 1) };
+            for (j, c) in clearances.iter().enumerate() {
+                if let Some(c) = c {
+                    acc.add_clearance_unchecked(&prefix, j, c.values());
+                }
+            }
+            limb_clearances.push(acc.clearances[start..].to_vec());
+        }
+        let mut actuators = Vec::new();
+        for i in 0..limbs.len() {
+            let slot = match actuator_error {
+                None => Slot::Const(0.0),
+                Some(Uncertain::Crisp(c)) => Slot::Const(c),
+                Some(v) => {
+                    let name = format!("limb {} actuator error", i + 1);
+                    let v = v.validate(&name).map_err(|e| e.at_input(&name))?;
                     acc.parameters.push(InputParameter {
-                        name: format!("limb {} actuator error", i + 1),
+                        name,
                         value: v,
-                        dimension,
+                        dimension: limb.joints[active].kind.dimension(),
                         role: Role::JointError { joint: active },
                     });
                     Slot::Param(acc.parameters.len() - 1)
                 }
-            }
-        };
-        actuators.push(slot);
+            };
+            actuators.push(slot);
+        }
+        Ok(Self {
+            limb: limb.clone(),
+            limbs,
+            active,
+            readings,
+            parameters: acc.parameters,
+            limb_clearances,
+            actuators,
+            planar,
+        })
     }
-    Ok(Parallel {
-        limb: limb.clone(),
-        limbs,
-        active,
-        readings,
-        parameters: acc.parameters,
-        limb_clearances,
-        actuators,
-        planar,
-    })
 }
 
 impl Parallel {
@@ -445,7 +384,7 @@ impl Parallel {
                         ));
                     }
                     let inputs = Inputs { parameters: Vec::new(), clearances: clearances.clone(), terms: Vec::new() };
-                    LimbModel::Exact(ExactModel::with_outer(&self.limb, &inputs, q, &limb.frame))
+                    LimbModel::Exact(ExactModel::with_outer(&self.limb, &inputs, q, &limb.frame)?)
                 }
             };
             limbs.push(m);
@@ -751,7 +690,7 @@ mod tests {
             text = text.replace(from, to);
         }
         let s = Study::from_spec(crate::study::parse_spec(&text, &path).unwrap(), &path).unwrap();
-        s.parallel.unwrap()
+        s.scenario.parallel_manipulator().unwrap().clone()
     }
 
     /// Parameter vectors spread over the supports (nominal × [0, 2]: the fuzzy numbers are

@@ -61,6 +61,17 @@ pub struct Moments {
     pub kurtosis: f64,
 }
 
+/// How a performance function Z scales with the response's unit: `Z = e_max − ε` is in the
+/// response's unit, `Z = e_max² − ε²` in its square.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ZUnit {
+    /// Z in the response's unit.
+    #[default]
+    Response,
+    /// Z in the square of the response's unit.
+    ResponseSquared,
+}
+
 /// The result of one method at one pose. Fields a method does not produce are `None` (left out
 /// of JSON).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
@@ -152,6 +163,9 @@ pub struct MethodResult {
     /// The performance function the method used.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub performance: Option<String>,
+    /// How the performance function Z (and its moments) scales with the response's unit.
+    #[serde(skip)]
+    pub z_unit: ZUnit,
     /// Model evaluations (pose errors, and gradients counted as one each).
     pub evaluations: u64,
     /// Wall-clock seconds of the method.
@@ -174,58 +188,6 @@ impl MethodResult {
             evaluations,
             seconds: t0.elapsed().as_secs_f64(),
             ..Self::default()
-        }
-    }
-
-    /// Converts the result from internal units (radians) to the study's file units: design points
-    /// per input dimension; for a rotation response, errors and their moments to the angle unit.
-    pub fn to_file_units(
-        &mut self,
-        units: crate::units::Units,
-        response: crate::propagation::ErrorKind,
-        parameters: &[crate::propagation::inputs::InputParameter],
-    ) {
-        use crate::analysis::pose::to_file_units;
-        use crate::mechanism::chain::Dimension;
-        if let Some(dps) = self.design_points.as_mut() {
-            for d in dps {
-                for (x, p) in d.x.iter_mut().zip(parameters) {
-                    *x = to_file_units(units, p.dimension, *x);
-                }
-            }
-        }
-        if response != crate::propagation::ErrorKind::Rotation {
-            return;
-        }
-        let f = to_file_units(units, Dimension::Angle, 1.0);
-        let squared = self.performance.as_deref().is_some_and(|s| s.contains('²'));
-        let fz = if squared { f * f } else { f };
-        for v in [&mut self.e_alpha0, &mut self.upper_bound, &mut self.gap].into_iter().flatten() {
-            *v *= f;
-        }
-        if let Some(c) = self.error_density.as_mut() {
-            for (e, d) in c.iter_mut() {
-                *e *= f;
-                *d /= f;
-            }
-        }
-        if let Some(m) = self.membership.as_mut() {
-            for row in m {
-                row[1] *= f;
-                row[2] *= f;
-            }
-        }
-        if let Some(m) = self.dp_mean.as_mut() {
-            for v in m.iter_mut() {
-                *v *= f;
-            }
-        }
-        if let Some(c) = self.dp_cov.as_mut() {
-            c.iter_mut().flatten().for_each(|v| *v *= f * f);
-        }
-        if let Some(m) = self.moments.as_mut() {
-            m.mean *= fz;
-            m.std *= fz;
         }
     }
 
@@ -256,7 +218,7 @@ pub fn run_mcs(
 ) -> Result<(MethodResult, Option<Vec<f64>>)> {
     let t0 = Instant::now();
     let d = p.dim();
-    let marginals = &p.marginals;
+    let marginals: &[Distribution] = &p.marginals;
     // Block sampling: each input is drawn for the whole block at once, then the samples are
     // assembled row by row and the model evaluated on the block.
     let block = |rng: &mut Stream, st: &mut SampleBlock, out: &mut [f64]| {
@@ -355,7 +317,7 @@ struct UState<'a, 'b> {
 
 impl UState<'_, '_> {
     fn x_of(&self, u: &[f64]) -> Vec<f64> {
-        u.iter().zip(&self.p.marginals).map(|(&u, m)| m.from_standard_normal(u)).collect()
+        u.iter().zip(self.p.marginals.iter()).map(|(&u, m)| m.from_standard_normal(u)).collect()
     }
 }
 
@@ -421,6 +383,7 @@ pub fn run_form(p: &Problem, opts: &FormOptions) -> Result<MethodResult> {
         pf_series_bounds: Some([r.pf_series_bounds.0, r.pf_series_bounds.1]),
         design_points: Some(points),
         performance: Some("Z = e_max² − ε²".into()),
+        z_unit: ZUnit::ResponseSquared,
         evaluations: st.evaluations.load(std::sync::atomic::Ordering::Relaxed),
         seconds: t0.elapsed().as_secs_f64(),
         notes,
@@ -571,6 +534,7 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         pf_johnson,
         error_density: Some(curve),
         performance: Some(performance.into()),
+        z_unit: if paper { ZUnit::Response } else { ZUnit::ResponseSquared },
         notes,
         evaluations: 2 + 2 * n as u64,
         seconds: t0.elapsed().as_secs_f64(),

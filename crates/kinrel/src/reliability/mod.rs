@@ -1,5 +1,6 @@
 //! Reliability methods: probabilistic (MCS, FOSM, FORM, SOFM) and possibilistic (fuzzy α-cuts).
 
+pub mod event;
 pub mod form;
 pub mod fuzzy;
 pub mod gchisq;

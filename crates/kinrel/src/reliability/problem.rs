@@ -1,10 +1,12 @@
 //! A reliability problem at one pose: the error model at that pose, the response, the limit and
 //! the uncertain inputs.
 
+use std::borrow::Cow;
+
 use nalgebra::{Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, invalid};
+use crate::error::{Error, Result, input, invalid};
 use crate::propagation::exact::ExactModel;
 use crate::propagation::inputs::InputParameter;
 use crate::propagation::linear::LinearModel;
@@ -216,8 +218,8 @@ pub struct Problem<'a> {
     pub model: &'a PointModel,
     /// The uncertain parameters (names, values, units).
     pub parameters: &'a [InputParameter],
-    /// Their distributions (probabilistic methods).
-    pub marginals: Vec<Distribution>,
+    /// Their distributions (probabilistic methods), fitted by [`Problem::new`] or shared.
+    pub marginals: Cow<'a, [Distribution]>,
     /// The response.
     pub response: ErrorKind,
     /// The limit: failure when the response exceeds it.
@@ -233,15 +235,7 @@ impl<'a> Problem<'a> {
         e_max: f64,
         fuzzy_as: SampleFuzzyAs,
     ) -> Result<Self> {
-        if !(e_max > 0.0 && e_max.is_finite()) {
-            return Err(invalid("limit.e_max", format!("e_max = {e_max} must be a positive number")));
-        }
-        if parameters.is_empty() {
-            return Err(invalid(
-                "inputs",
-                "the study has no uncertain inputs: give [clearance], [joint_error] or [link_error] values that are not crisp",
-            ));
-        }
+        Self::check(model, parameters, e_max)?;
         // Inputs that share a value share its distribution: a moment fit (Johnson SB near the
         // lognormal line, max-entropy) runs once per distinct value.
         let mut marginals: Vec<Distribution> = Vec::with_capacity(parameters.len());
@@ -252,7 +246,54 @@ impl<'a> Problem<'a> {
             };
             marginals.push(d);
         }
-        Ok(Self { model, parameters, marginals, response, e_max })
+        Ok(Self { model, parameters, marginals: Cow::Owned(marginals), response, e_max })
+    }
+
+    /// Builds the problem with marginals fitted before (one per parameter, in `x` order): a map
+    /// or a path fits them once for all its poses.
+    ///
+    /// # Errors
+    /// As [`Problem::new`], and a marginal count that is not the parameter count.
+    pub fn with_marginals(
+        model: &'a PointModel,
+        parameters: &'a [InputParameter],
+        marginals: &'a [Distribution],
+        response: ErrorKind,
+        e_max: f64,
+    ) -> Result<Self> {
+        Self::check(model, parameters, e_max)?;
+        if marginals.len() != parameters.len() {
+            return Err(input(
+                "marginals",
+                format!(
+                    "{} marginals given for {} parameters: give one per parameter",
+                    marginals.len(),
+                    parameters.len()
+                ),
+            ));
+        }
+        Ok(Self { model, parameters, marginals: Cow::Borrowed(marginals), response, e_max })
+    }
+
+    /// The checks every problem passes: a positive limit, uncertain inputs, as many as the model
+    /// takes.
+    fn check(model: &PointModel, parameters: &[InputParameter], e_max: f64) -> Result<()> {
+        if !(e_max > 0.0 && e_max.is_finite()) {
+            return Err(input("e_max", format!("e_max = {e_max} must be a positive number")));
+        }
+        if parameters.is_empty() {
+            return Err(input(
+                "inputs",
+                "there are no uncertain inputs: give clearances, joint errors or link errors that are not crisp",
+            ));
+        }
+        if model.dim() != parameters.len() {
+            return Err(input(
+                "inputs",
+                format!("the model takes {} parameters, {} given", model.dim(), parameters.len()),
+            ));
+        }
+        Ok(())
     }
 
     /// Number of inputs.

@@ -5,11 +5,13 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::value::UncertainSpec;
 use crate::error::{Result, invalid};
-use crate::mechanism::chain::{Chain, Dimension, JointKind};
+use crate::mechanism::chain::{Chain, Dimension};
 use crate::propagation::ErrorKind;
-use crate::propagation::inputs::{CLEARANCE_DIMENSIONS, CLEARANCE_NAMES, Inputs};
-use crate::uncertainty::{Uncertain, UncertainSpec};
+use crate::propagation::inputs::{CLEARANCE_DIMENSIONS, CLEARANCE_NAMES, Clearance, GAMMA, Inputs};
+use crate::reliability::event::Limit;
+use crate::uncertainty::Uncertain;
 use crate::units::Units;
 
 /// The five clearance parameters as written (any may be absent).
@@ -91,15 +93,6 @@ pub struct LimitSpec {
     pub e_max: f64,
 }
 
-/// A validated limit: the response and the admissible error (internal units).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limit {
-    /// Which error.
-    pub error: ErrorKind,
-    /// Admissible error, internal units (> 0).
-    pub e_max: f64,
-}
-
 /// Parses a 1-based joint key of a per-joint table.
 pub(crate) fn joint_key(section: &str, key: &str, n: usize) -> Result<usize> {
     match key.parse::<usize>() {
@@ -120,8 +113,11 @@ fn to_internal(field: &str, v: Uncertain, dim: Dimension, units: Units) -> Resul
     })
 }
 
-/// The values of one joint's clearance, validated, internal units, or `None` for no clearance.
-pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units) -> Result<Option<[Uncertain; 5]>> {
+/// The hint the study adds to a negative magnitude.
+const MAGNITUDE_HINT: &str = "; write e.g. { triangular = [0, m, r] }";
+
+/// One joint's clearance, validated, internal units, or `None` for no clearance.
+pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units) -> Result<Option<Clearance>> {
     let over = spec.joint.iter().find(|(k, _)| k.parse::<usize>().ok() == Some(joint + 1)).map(|(_, o)| o);
     if over.is_some_and(|o| o.none == Some(true)) {
         return Ok(None);
@@ -134,28 +130,31 @@ pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units)
         b_xy: spec.b_xy,
         b_z: spec.b_z,
     };
-    let mut out = [Uncertain::Crisp(0.0); 5];
+    let mut values = [Uncertain::Crisp(0.0); 5];
+    let mut fields: [String; 5] = Default::default();
     for (k, name) in CLEARANCE_NAMES.iter().enumerate() {
         let (v, field) = match over.and_then(|o| o.get(k)) {
             Some(v) => (v, format!("clearance.joint.{}.{name}", joint + 1)),
             None => (top.get(k).unwrap_or(Uncertain::Crisp(0.0)), format!("clearance.{name}")),
         };
-        let v = to_internal(&field, v, CLEARANCE_DIMENSIONS[k], units)?;
-        if *name != "gamma" && (v.support().0 < 0.0 || v.nominal() < 0.0) {
-            return Err(invalid(
-                field,
-                format!(
-                    "{name} is a magnitude and cannot be negative (support starts at {}); write e.g. {{ triangular = [0, m, r] }}",
-                    v.support().0
-                ),
-            ));
-        }
-        out[k] = v;
+        values[k] = to_internal(&field, v, CLEARANCE_DIMENSIONS[k], units)?;
+        fields[k] = field;
     }
-    Ok(Some(out))
+    let c = Clearance::from_values(values);
+    if let Err(e) = c.check(joint) {
+        // the check names `joint N <parameter>`: place it at the field the value came from
+        let k = match &e {
+            crate::Error::Input { input, .. } => CLEARANCE_NAMES.iter().position(|n| input.ends_with(n)),
+            _ => None,
+        };
+        let hint = if k == Some(GAMMA) { "" } else { MAGNITUDE_HINT };
+        return Err(e.at_field(k.map_or_else(|| fields[0].clone(), |k| fields[k].clone()), hint));
+    }
+    Ok(Some(c))
 }
 
-/// Validates the uncertainty sections of a serial study into [`Inputs`].
+/// Validates the uncertainty sections of a serial study into [`Inputs`] (by
+/// [`Inputs::builder`], which applies the domain's rules).
 pub fn validate_inputs(
     chain: &Chain,
     clearance: Option<&ClearanceSpec>,
@@ -164,14 +163,14 @@ pub fn validate_inputs(
 ) -> Result<Inputs> {
     let n = chain.dof();
     let units = chain.units;
-    let mut inputs = Inputs::default();
+    let mut b = Inputs::builder(chain);
     if let Some(c) = clearance {
         for key in c.joint.keys() {
             joint_key("clearance.joint", key, n)?;
         }
         for j in 0..n {
             if let Some(values) = clearance_values(c, j, units)? {
-                inputs.add_clearance("", j, values);
+                b = b.clearance(j, values)?;
             }
         }
     }
@@ -188,12 +187,8 @@ pub fn validate_inputs(
         }
         for (j, p) in per.into_iter().enumerate() {
             if let Some((v, field)) = p {
-                let dim = match chain.joints[j].kind {
-                    JointKind::Revolute => Dimension::Angle,
-                    JointKind::Prismatic => Dimension::Length,
-                };
-                let v = to_internal(&field, v, dim, units)?;
-                inputs.add_joint_error("", chain, j, v);
+                let v = to_internal(&field, v, chain.joints[j].kind.dimension(), units)?;
+                b = b.joint_error(j, v).map_err(|e| e.at_field(&field, ""))?;
             }
         }
     }
@@ -213,25 +208,24 @@ pub fn validate_inputs(
                 ));
             }
         }
-        // x order follows the chain's parameter order, not the file's.
-        for (k, p) in chain.link_parameters.iter().enumerate() {
+        for p in &chain.link_parameters {
             if let Some(v) = le.get(&p.name) {
-                let v = to_internal(&format!("link_error.{}", p.name), v.0, p.dimension, units)?;
-                inputs.add_link_error("", chain, k, v);
+                let field = format!("link_error.{}", p.name);
+                let v = to_internal(&field, v.0, p.dimension, units)?;
+                b = b.link_error(&p.name, v).map_err(|e| e.at_field(&field, ""))?;
             }
         }
     }
-    Ok(inputs)
+    Ok(b.build())
 }
 
-/// Validates `[limit]` (or an `--e-max` override, file units) into a [`Limit`].
+/// Validates `[limit]` (file units) into a [`Limit`] (internal units).
 pub fn validate_limit(spec: &LimitSpec, units: Units) -> Result<Limit> {
-    if !spec.e_max.is_finite() || spec.e_max <= 0.0 {
-        return Err(invalid("limit.e_max", format!("e_max = {} must be a positive number", spec.e_max)));
-    }
-    let e_max = match spec.error {
+    let e = match spec.error {
         ErrorKind::Translation => spec.e_max,
         ErrorKind::Rotation => units.angle.to_rad(spec.e_max),
     };
-    Ok(Limit { error: spec.error, e_max })
+    // the check in file units: its message quotes the value as written
+    Limit::new(spec.error, spec.e_max).map_err(|e| e.at_field("limit.e_max", ""))?;
+    Limit::new(spec.error, e).map_err(|e| e.at_field("limit.e_max", ""))
 }

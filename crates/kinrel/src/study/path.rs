@@ -4,11 +4,11 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::exact_array;
 use super::expr::Expr;
+use super::value::{exact_array, exact_array_opt};
+use crate::analysis::path::{Draw, Path};
 use crate::error::{Result, invalid};
 use crate::mechanism::Chain;
-use crate::mechanism::ik::Orientation;
 
 /// A number, or an expression such as `"4*pi"`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -73,20 +73,8 @@ pub struct OrientationSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q: Option<Vec<f64>>,
     /// Roll, pitch, yaw (URDF order, the angle unit).
-    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "super::exact_array_opt::<_, 3>")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact_array_opt::<_, 3>")]
     pub rpy: Option<[f64; 3]>,
-}
-
-/// How a path-wide Monte Carlo draws the joint clearances and joint errors.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Draw {
-    /// Independently at each point (clearance varies as the joint moves); link errors are drawn
-    /// once per path (they are manufactured once).
-    #[default]
-    PerPoint,
-    /// Once per path, like the link errors.
-    Once,
 }
 
 /// The `[path]` section as written.
@@ -117,23 +105,6 @@ pub struct PathSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(transparent)]
 pub struct PointSpec(#[serde(deserialize_with = "exact_array::<_, 3>")] pub [f64; 3]);
-
-/// A validated path (internal units).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Path {
-    /// A name for results.
-    pub name: String,
-    /// The points.
-    pub points: Vec<Vector3<f64>>,
-    /// The curve parameter of each point (`None` for explicit points).
-    pub t: Option<Vec<f64>>,
-    /// The orientation to hold.
-    pub orientation: Option<Orientation>,
-    /// The warm start of the first point.
-    pub start: Vec<f64>,
-    /// How the path-wide Monte Carlo draws joint clearances and joint errors.
-    pub clearances: Draw,
-}
 
 /// The largest number of points a path may have.
 pub const MAX_PATH_POINTS: usize = 100_000;
@@ -255,12 +226,12 @@ mod tests {
         let t9 = 9.0f64 * 1.396;
         assert_eq!(p.points[9], Vector3::new(100.0 * t9.sin() + 350.0, 100.0 * t9.cos(), 10.0 * t9 + 645.0));
         assert!(p.orientation.is_some());
-        assert_eq!(p.start, s.robot.home);
+        assert_eq!(p.start, s.scenario.robot().home);
     }
 
     #[test]
     fn bad_ranges_are_refused() {
-        let chain = example("fuzzy-3r.toml").robot.chain;
+        let chain = example("fuzzy-3r.toml").scenario.chain().clone();
         let mk = |t: &str| -> String {
             let spec: PathSpec =
                 toml::from_str(&format!("curve = {{ x = \"t\", y = \"0\", z = \"0\", t = {t} }}")).unwrap();

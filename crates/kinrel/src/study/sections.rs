@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, invalid};
+use crate::analysis::reliability::{Method, Settings};
+use crate::analysis::workspace::{Grid, MapRequest, Metric, Plane};
+use crate::error::{Error, Result, invalid};
 
 /// `[methods]`: the methods `kinrel run` uses at every `[[analysis]]` and along the `[path]`, and
 /// their settings (each can be overridden on the command line of `analyze`, `path` and `map`).
@@ -38,6 +40,49 @@ pub struct MethodsSpec {
     pub target_cov: Option<f64>,
 }
 
+impl MethodsSpec {
+    /// The settings this section sets (defaults elsewhere).
+    pub fn settings(&self) -> Result<Settings> {
+        let mut s = Settings::default();
+        if let Some(n) = self.samples {
+            s.mcs.samples = n;
+        }
+        if let Some(seed) = self.seed {
+            s.mcs.seed = seed;
+            s.form.seed = seed;
+            s.fuzzy.seed = seed;
+        }
+        s.mcs.target_cov = self.target_cov;
+        s.model = self.model;
+        if let Some(f) = self.sample_fuzzy_as {
+            s.sample_fuzzy_as = f;
+        }
+        if let Some(o) = &self.optimizer {
+            s.fuzzy.optimizer = o.parse().map_err(|e: Error| invalid("methods.optimizer", e.to_string()))?;
+        }
+        if let Some(l) = &self.alpha_levels {
+            s.fuzzy.alpha_levels.clone_from(l);
+        }
+        if let Some(c) = &self.alpha_cut {
+            s.fuzzy.cut = c.parse().map_err(|e: Error| invalid("methods.alpha_cut", e.to_string()))?;
+        }
+        Ok(s)
+    }
+
+    /// The methods the section names (repeats dropped), if it names any.
+    pub fn method_list(&self) -> Result<Option<Vec<Method>>> {
+        let Some(list) = &self.methods else { return Ok(None) };
+        let mut out = Vec::new();
+        for name in list {
+            let m: Method = name.parse().map_err(|e: Error| invalid("methods.methods", e.to_string()))?;
+            if !out.contains(&m) {
+                out.push(m);
+            }
+        }
+        Ok(Some(out))
+    }
+}
+
 /// `[[map]]`: one workspace map of `kinrel run`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -64,19 +109,18 @@ pub struct MapSpec {
 }
 
 impl MapSpec {
-    /// Checks the map: a usable file name, known metrics, a valid plane and grid.
-    pub fn validate(&self, i: usize) -> Result<()> {
-        use crate::analysis::workspace::{Grid, Metric, Plane};
+    /// Validates the map (`i`: its index in the file): a usable file name, known metrics, a
+    /// valid plane and grid.
+    pub fn validate(&self, i: usize) -> Result<MapRequest> {
         let field = |f: &str| format!("map[{i}].{f}");
         let wrap = |f: &str, e: crate::error::Error| invalid(field(f), e.to_string());
         if self.metrics.is_empty() {
             return Err(invalid(field("metrics"), "name at least one metric: error, dexterity, pf, alpha_f"));
         }
-        for m in &self.metrics {
-            m.parse::<Metric>().map_err(|e| wrap("metrics", e))?;
-        }
+        let metrics =
+            self.metrics.iter().map(|m| m.parse::<Metric>().map_err(|e| wrap("metrics", e))).collect::<Result<_>>()?;
         let plane: Plane = self.plane.parse().map_err(|e| wrap("plane", e))?;
-        Grid::new(plane, self.offset, &self.range, self.step, false).map_err(|e| wrap("range", e))?;
+        let grid = Grid::new(plane, self.offset, &self.range, self.step, false).map_err(|e| wrap("range", e))?;
         let ok = !self.name.is_empty() && self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
         if !ok {
             return Err(invalid(
@@ -84,6 +128,6 @@ impl MapSpec {
                 format!("`{}` must be a non-empty file name of letters, digits, - and _", self.name),
             ));
         }
-        Ok(())
+        Ok(MapRequest { name: self.name.clone(), grid, metrics, samples: self.samples, log_scale: self.log_scale })
     }
 }

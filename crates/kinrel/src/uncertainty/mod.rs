@@ -7,4 +7,4 @@ pub mod johnson;
 pub mod maxent;
 pub mod value;
 
-pub use value::{Nature, Uncertain, UncertainSpec};
+pub use value::{Nature, Uncertain};

@@ -1,31 +1,26 @@
-//! Uncertain values as written in study files: a crisp number, a fuzzy number (triangular,
-//! trapezoidal, interval) or a random variable (uniform, normal, four moments).
+//! Uncertain values: a crisp number, a fuzzy number (triangular, trapezoidal, interval) or a
+//! random variable (uniform, normal, truncated normal, four moments).
 //!
-//! In TOML an uncertain value is a bare number or a one-key table:
-//! `{ triangular = [a, m, b] }`, `{ trapezoidal = [a, b, c, d] }`, `{ interval = [lo, hi] }`,
-//! `{ uniform = [lo, hi] }`, `{ normal = { mean, std } }`,
-//! `{ moments = { mean, std, skewness, kurtosis } }`.
+//! Build them with the checked constructors ([`Uncertain::triangular`], [`Uncertain::normal`],
+//! …), which apply the same rules as the study parser: finite numbers, ordered bounds, σ > 0 and
+//! moments that some distribution has. How a value is written in a study file lives in the study
+//! layer.
 
-use serde::de::{self, Deserializer, MapAccess, Visitor};
-use serde::{Deserialize, Serialize};
-
-use crate::error::{Result, invalid};
+use crate::error::{Result, input, invalid};
 
 /// An uncertain value, validated (finite, ordered, σ > 0).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Uncertain {
     /// A crisp (certain) number.
-    #[serde(skip)]
     Crisp(f64),
     /// Triangular fuzzy number ⟨l, m, r⟩.
-    Triangular(#[serde(deserialize_with = "crate::study::exact_array::<_, 3>")] [f64; 3]),
+    Triangular([f64; 3]),
     /// Trapezoidal fuzzy number ⟨a, b, c, d⟩ with core [b, c].
-    Trapezoidal(#[serde(deserialize_with = "crate::study::exact_array::<_, 4>")] [f64; 4]),
+    Trapezoidal([f64; 4]),
     /// An interval (a fuzzy number whose every α-cut is the interval).
-    Interval(#[serde(deserialize_with = "crate::study::exact_array::<_, 2>")] [f64; 2]),
+    Interval([f64; 2]),
     /// Uniform random variable on [lo, hi].
-    Uniform(#[serde(deserialize_with = "crate::study::exact_array::<_, 2>")] [f64; 2]),
+    Uniform([f64; 2]),
     /// Normal random variable.
     Normal {
         /// Mean.
@@ -44,7 +39,6 @@ pub enum Uncertain {
         /// Kurtosis (fourth standardized moment, 3 for a normal; not the excess).
         kurtosis: f64,
         /// The distribution fitted to the moments: `johnson` (default) or `max-entropy`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         family: Option<crate::uncertainty::distribution::MomentFamily>,
     },
     /// A normal random variable truncated to `[lo, hi]`.
@@ -61,8 +55,7 @@ pub enum Uncertain {
 }
 
 /// The kind of uncertainty a value expresses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Nature {
     /// No uncertainty.
     Crisp,
@@ -72,52 +65,88 @@ pub enum Nature {
     Random,
 }
 
-impl<'de> Deserialize<'de> for UncertainSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = UncertainSpec;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str(
-                    "a number or one of { triangular = [l, m, r] }, { trapezoidal = [a, b, c, d] }, \
-                     { interval = [lo, hi] }, { uniform = [lo, hi] }, { normal = { mean, std } }, \
-                     { moments = { mean, std, skewness, kurtosis } }",
-                )
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
-                Ok(UncertainSpec(Uncertain::Crisp(v)))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
-                Ok(UncertainSpec(Uncertain::Crisp(v as f64)))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
-                Ok(UncertainSpec(Uncertain::Crisp(v as f64)))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                Uncertain::deserialize(de::value::MapAccessDeserializer::new(map)).map(UncertainSpec)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-impl Serialize for UncertainSpec {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self.0 {
-            Uncertain::Crisp(v) => s.serialize_f64(v),
-            ref other => other.serialize(s),
-        }
-    }
-}
-
-/// An uncertain value as written in a file (a number or a one-key table), not yet validated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UncertainSpec(pub Uncertain);
-
 impl Uncertain {
+    /// A crisp (certain) number.
+    ///
+    /// # Errors
+    /// A non-finite number.
+    pub fn crisp(v: f64) -> Result<Self> {
+        Self::Crisp(v).check().map_err(|m| input("crisp", m))
+    }
+
+    /// The triangular fuzzy number ⟨l, m, r⟩ (fuzzy paper §3.3).
+    ///
+    /// # Errors
+    /// Non-finite numbers, or not `l ≤ m ≤ r`.
+    pub fn triangular(l: f64, m: f64, r: f64) -> Result<Self> {
+        Self::Triangular([l, m, r]).check().map_err(|m| input("triangular", m))
+    }
+
+    /// The trapezoidal fuzzy number ⟨a, b, c, d⟩ with core `[b, c]`.
+    ///
+    /// # Errors
+    /// Non-finite numbers, or not `a ≤ b ≤ c ≤ d`.
+    pub fn trapezoidal(a: f64, b: f64, c: f64, d: f64) -> Result<Self> {
+        Self::Trapezoidal([a, b, c, d]).check().map_err(|m| input("trapezoidal", m))
+    }
+
+    /// The interval `[lo, hi]`, a fuzzy number whose every α-cut is the interval.
+    ///
+    /// # Errors
+    /// Non-finite bounds, or `lo > hi`.
+    pub fn interval(lo: f64, hi: f64) -> Result<Self> {
+        Self::Interval([lo, hi]).check().map_err(|m| input("interval", m))
+    }
+
+    /// The uniform random variable on `[lo, hi]`.
+    ///
+    /// # Errors
+    /// Non-finite bounds, `lo > hi`, or zero width (write the crisp number instead).
+    pub fn uniform(lo: f64, hi: f64) -> Result<Self> {
+        Self::Uniform([lo, hi]).check().map_err(|m| input("uniform", m))
+    }
+
+    /// The normal random variable N(mean, std²).
+    ///
+    /// # Errors
+    /// Non-finite numbers, or `std ≤ 0`.
+    pub fn normal(mean: f64, std: f64) -> Result<Self> {
+        Self::Normal { mean, std }.check().map_err(|m| input("normal", m))
+    }
+
+    /// The normal N(mean, std²) truncated to `[lo, hi]`.
+    ///
+    /// # Errors
+    /// Non-finite numbers, `std ≤ 0`, or `lo ≥ hi`.
+    pub fn truncated_normal(mean: f64, std: f64, lo: f64, hi: f64) -> Result<Self> {
+        Self::TruncatedNormal { mean, std, lo, hi }.check().map_err(|m| input("truncated_normal", m))
+    }
+
+    /// A random variable known by its first four moments (SOFM paper §3.2), represented by
+    /// `family` (the Johnson system when `None`). `kurtosis` is the fourth standardized moment
+    /// (3 for a normal), not the excess.
+    ///
+    /// # Errors
+    /// Non-finite numbers, `std ≤ 0`, or `kurtosis < 1 + skewness²` (no distribution has such
+    /// moments).
+    pub fn moments(
+        mean: f64,
+        std: f64,
+        skewness: f64,
+        kurtosis: f64,
+        family: Option<crate::uncertainty::distribution::MomentFamily>,
+    ) -> Result<Self> {
+        Self::Moments { mean, std, skewness, kurtosis, family }.check().map_err(|m| input("moments", m))
+    }
+
     /// Checks the value: finite numbers, `l ≤ m ≤ r`, `lo ≤ hi`, `std > 0`, and
     /// `kurtosis ≥ 1 + skewness²` (no distribution has other moments). `field` names it in errors.
     pub fn validate(self, field: &str) -> Result<Self> {
+        self.check().map_err(|message| invalid(field, message))
+    }
+
+    /// The rules of [`Uncertain::validate`]: the value, or what is wrong with it.
+    fn check(self) -> std::result::Result<Self, String> {
         let nums: Vec<f64> = match self {
             Self::Crisp(v) => vec![v],
             Self::Triangular(a) => a.to_vec(),
@@ -128,35 +157,30 @@ impl Uncertain {
             Self::TruncatedNormal { mean, std, lo, hi } => vec![mean, std, lo, hi],
         };
         if let Some(v) = nums.iter().find(|v| !v.is_finite()) {
-            return Err(invalid(field, format!("{v} is not a finite number")));
+            return Err(format!("{v} is not a finite number"));
         }
         let ordered = |a: &[f64]| a.windows(2).all(|w| w[0] <= w[1]);
         match self {
             Self::Triangular(a) if !ordered(&a) => {
-                Err(invalid(field, format!("triangular {a:?} must have l ≤ m ≤ r (lower, mode, upper)")))
+                Err(format!("triangular {a:?} must have l ≤ m ≤ r (lower, mode, upper)"))
             }
-            Self::Trapezoidal(a) if !ordered(&a) => {
-                Err(invalid(field, format!("trapezoidal {a:?} must have a ≤ b ≤ c ≤ d")))
-            }
+            Self::Trapezoidal(a) if !ordered(&a) => Err(format!("trapezoidal {a:?} must have a ≤ b ≤ c ≤ d")),
             Self::Interval(a) | Self::Uniform(a) if !ordered(&a) => {
-                Err(invalid(field, format!("{a:?} must be [lower, upper] with lower ≤ upper")))
+                Err(format!("{a:?} must be [lower, upper] with lower ≤ upper"))
             }
             Self::Uniform(a) if a[0] == a[1] => {
-                Err(invalid(field, format!("uniform {a:?} has zero width: write the number itself for a crisp value")))
+                Err(format!("uniform {a:?} has zero width: write the number itself for a crisp value"))
             }
             Self::TruncatedNormal { lo, hi, .. } if lo >= hi => {
-                Err(invalid(field, format!("truncated_normal bounds lo = {lo}, hi = {hi} must have lo < hi")))
+                Err(format!("truncated_normal bounds lo = {lo}, hi = {hi} must have lo < hi"))
             }
             Self::Normal { std, .. } | Self::Moments { std, .. } | Self::TruncatedNormal { std, .. } if std <= 0.0 => {
-                Err(invalid(field, format!("std = {std} must be > 0 (write the number itself for a crisp value)")))
+                Err(format!("std = {std} must be > 0 (write the number itself for a crisp value)"))
             }
-            Self::Moments { skewness, kurtosis, .. } if kurtosis < 1.0 + skewness * skewness => Err(invalid(
-                field,
-                format!(
-                    "no distribution has skewness {skewness} and kurtosis {kurtosis}: kurtosis must be ≥ 1 + skewness² = {} \
+            Self::Moments { skewness, kurtosis, .. } if kurtosis < 1.0 + skewness * skewness => Err(format!(
+                "no distribution has skewness {skewness} and kurtosis {kurtosis}: kurtosis must be ≥ 1 + skewness² = {} \
                      (kurtosis is the fourth standardized moment, 3 for a normal, not the excess)",
-                    1.0 + skewness * skewness
-                ),
+                1.0 + skewness * skewness
             )),
             _ => Ok(self),
         }
@@ -243,37 +267,6 @@ impl Uncertain {
 mod tests {
     use super::*;
 
-    #[derive(Deserialize)]
-    struct W {
-        v: UncertainSpec,
-    }
-
-    fn parse(s: &str) -> std::result::Result<Uncertain, String> {
-        toml::from_str::<W>(&format!("v = {s}")).map(|w| w.v.0).map_err(|e| e.to_string())
-    }
-
-    #[test]
-    fn parses_every_form() {
-        assert_eq!(parse("3").unwrap(), Uncertain::Crisp(3.0));
-        assert_eq!(parse("-2.5").unwrap(), Uncertain::Crisp(-2.5));
-        assert_eq!(parse("{ triangular = [0, 0.05, 0.1] }").unwrap(), Uncertain::Triangular([0.0, 0.05, 0.1]));
-        assert_eq!(parse("{ trapezoidal = [0, 1, 2, 3] }").unwrap(), Uncertain::Trapezoidal([0.0, 1.0, 2.0, 3.0]));
-        assert_eq!(parse("{ interval = [-1, 1] }").unwrap(), Uncertain::Interval([-1.0, 1.0]));
-        assert_eq!(parse("{ uniform = [-0.5, 0.5] }").unwrap(), Uncertain::Uniform([-0.5, 0.5]));
-        assert_eq!(parse("{ normal = { mean = 0, std = 0.5 } }").unwrap(), Uncertain::Normal { mean: 0.0, std: 0.5 });
-        assert_eq!(
-            parse("{ moments = { mean = 0, std = 0.5, skewness = 0.45, kurtosis = 4.36 } }").unwrap(),
-            Uncertain::Moments { mean: 0.0, std: 0.5, skewness: 0.45, kurtosis: 4.36, family: None }
-        );
-    }
-
-    #[test]
-    fn refuses_unknown_forms_and_keys() {
-        assert!(parse("{ gaussian = [0, 1] }").unwrap_err().contains("unknown variant"));
-        assert!(parse("{ normal = { mean = 0, sigma = 1 } }").unwrap_err().contains("sigma"));
-        assert!(parse("\"abc\"").is_err());
-    }
-
     #[test]
     fn validation_names_the_problem() {
         let e = Uncertain::Triangular([0.0, 0.2, 0.1]).validate("x").unwrap_err().to_string();
@@ -290,6 +283,20 @@ mod tests {
                 .validate("x")
                 .is_ok()
         );
+    }
+
+    #[test]
+    fn constructors_apply_the_rules() {
+        assert_eq!(Uncertain::triangular(0.0, 0.05, 0.1).unwrap(), Uncertain::Triangular([0.0, 0.05, 0.1]));
+        assert!(Uncertain::triangular(0.0, 0.2, 0.1).is_err());
+        assert!(Uncertain::uniform(1.0, 1.0).unwrap_err().to_string().contains("zero width"));
+        assert!(Uncertain::normal(0.0, 0.0).is_err());
+        assert!(Uncertain::interval(1.0, 0.0).is_err());
+        assert!(Uncertain::trapezoidal(0.0, 2.0, 1.0, 3.0).is_err());
+        assert!(Uncertain::truncated_normal(0.0, 1.0, 1.0, 1.0).is_err());
+        assert!(Uncertain::moments(0.0, 1.0, 2.0, 4.0, None).is_err());
+        assert!(Uncertain::crisp(f64::INFINITY).is_err());
+        assert_eq!(Uncertain::normal(1.0, 0.5).unwrap(), Uncertain::Normal { mean: 1.0, std: 0.5 });
     }
 
     #[test]

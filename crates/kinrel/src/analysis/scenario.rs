@@ -1,0 +1,206 @@
+//! What a user builds: a robot (serial, or the limb of an identical-limb parallel manipulator),
+//! its uncertain inputs and the failure limit. Every analysis — a pose, a path, a workspace map —
+//! takes a [`Scenario`]; the study file is one way to make one.
+
+use std::sync::OnceLock;
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, Result};
+use crate::mechanism::Chain;
+use crate::propagation::inputs::{InputParameter, Inputs};
+use crate::propagation::parallel::Parallel;
+use crate::reliability::event::Limit;
+use crate::reliability::problem::{SampleFuzzyAs, distribution_of};
+use crate::uncertainty::distribution::Distribution;
+
+/// A robot: its chain and reference ("home") configuration, internal units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// The kinematic chain.
+    pub chain: Chain,
+    /// The reference configuration (internal units): the branch rule of inverse kinematics
+    /// picks the solution closest to it.
+    pub home: Vec<f64>,
+}
+
+impl Robot {
+    /// A robot with home configuration `home` (internal units), or zero moved into the joint
+    /// limits where zero is outside them.
+    ///
+    /// # Errors
+    /// A home with the wrong number of values, or outside the joint limits.
+    pub fn new(chain: Chain, home: Option<Vec<f64>>) -> Result<Self> {
+        let home = match home {
+            Some(q) => {
+                chain.check_q(&q)?;
+                chain.check_limits(&q)?;
+                q
+            }
+            None => chain.joints.iter().map(|j| j.limits.map_or(0.0, |(lo, hi)| 0.0f64.clamp(lo, hi))).collect(),
+        };
+        Ok(Self { chain, home })
+    }
+}
+
+/// Where an analysis is evaluated: an end-effector (platform) position, or joint values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Target {
+    /// An end-effector position in the length unit (a platform position for a parallel
+    /// manipulator).
+    Position(Vector3<f64>),
+    /// A configuration, internal units (serial robots).
+    Configuration(Vec<f64>),
+}
+
+/// The mechanism of a scenario.
+#[derive(Debug, Clone)]
+pub enum Mechanism {
+    /// A serial robot with its uncertain inputs.
+    Serial {
+        /// The robot.
+        robot: Robot,
+        /// Its uncertain inputs.
+        inputs: Inputs,
+    },
+    /// An identical-limb parallel manipulator (it holds its own inputs); `limb` is the limb
+    /// robot.
+    Parallel {
+        /// The limb as a robot (for its joint units and limits).
+        limb: Robot,
+        /// The manipulator.
+        parallel: Box<Parallel>,
+    },
+}
+
+/// A robot, its uncertain inputs and the failure limit: what every analysis takes.
+///
+/// The marginal distributions of the inputs are fitted once per scenario (a four-moment fit
+/// costs up to milliseconds) and shared by every pose, path point and map node.
+#[derive(Debug)]
+pub struct Scenario {
+    mechanism: Mechanism,
+    limit: Option<Limit>,
+    marginals: [OnceLock<Vec<Distribution>>; 2],
+}
+
+impl Clone for Scenario {
+    fn clone(&self) -> Self {
+        Self { mechanism: self.mechanism.clone(), limit: self.limit, marginals: Default::default() }
+    }
+}
+
+impl Scenario {
+    /// A serial robot with its inputs.
+    ///
+    /// # Errors
+    /// Inputs that refer to joints or link parameters the robot does not have.
+    pub fn serial(robot: Robot, inputs: Inputs) -> Result<Self> {
+        inputs.check_for(&robot.chain)?;
+        Ok(Self::new(Mechanism::Serial { robot, inputs }))
+    }
+
+    /// An identical-limb parallel manipulator whose limb is `limb`.
+    pub fn parallel(limb: Robot, parallel: Parallel) -> Self {
+        Self::new(Mechanism::Parallel { limb, parallel: Box::new(parallel) })
+    }
+
+    fn new(mechanism: Mechanism) -> Self {
+        Self { mechanism, limit: None, marginals: Default::default() }
+    }
+
+    /// The same scenario with the failure limit `limit`.
+    #[must_use]
+    pub fn with_limit(mut self, limit: Limit) -> Self {
+        self.limit = Some(limit);
+        self
+    }
+
+    /// The mechanism.
+    pub fn mechanism(&self) -> &Mechanism {
+        &self.mechanism
+    }
+
+    /// The serial robot, or the limb of a parallel manipulator.
+    pub fn robot(&self) -> &Robot {
+        match &self.mechanism {
+            Mechanism::Serial { robot, .. } => robot,
+            Mechanism::Parallel { limb, .. } => limb,
+        }
+    }
+
+    /// The chain of [`Scenario::robot`].
+    pub fn chain(&self) -> &Chain {
+        &self.robot().chain
+    }
+
+    /// The inputs of a serial robot (empty for a parallel manipulator, which holds its own).
+    pub fn inputs(&self) -> &Inputs {
+        static EMPTY: OnceLock<Inputs> = OnceLock::new();
+        match &self.mechanism {
+            Mechanism::Serial { inputs, .. } => inputs,
+            Mechanism::Parallel { .. } => EMPTY.get_or_init(Inputs::default),
+        }
+    }
+
+    /// The parallel manipulator, if the scenario is one.
+    pub fn parallel_manipulator(&self) -> Option<&Parallel> {
+        match &self.mechanism {
+            Mechanism::Parallel { parallel, .. } => Some(parallel.as_ref()),
+            Mechanism::Serial { .. } => None,
+        }
+    }
+
+    /// The uncertain parameters, in `x` order.
+    pub fn parameters(&self) -> &[InputParameter] {
+        match &self.mechanism {
+            Mechanism::Serial { inputs, .. } => &inputs.parameters,
+            Mechanism::Parallel { parallel, .. } => &parallel.parameters,
+        }
+    }
+
+    /// The failure limit, if set.
+    pub fn limit(&self) -> Option<Limit> {
+        self.limit
+    }
+
+    /// The marginal distributions of the parameters for probabilistic methods (fuzzy inputs
+    /// sampled as `fuzzy_as`), fitted on first use and kept.
+    ///
+    /// # Errors
+    /// A crisp value (it has no distribution) or a four-moment fit that fails.
+    pub fn marginals(&self, fuzzy_as: SampleFuzzyAs) -> Result<&[Distribution]> {
+        let cell = &self.marginals[usize::from(fuzzy_as == SampleFuzzyAs::Uniform)];
+        if let Some(m) = cell.get() {
+            return Ok(m);
+        }
+        let params = self.parameters();
+        // Inputs that share a value share its distribution: a moment fit (Johnson SB near the
+        // lognormal line, max-entropy) runs once per distinct value.
+        let mut marginals: Vec<Distribution> = Vec::with_capacity(params.len());
+        for (k, p) in params.iter().enumerate() {
+            let d = match params[..k].iter().position(|q| q.value == p.value) {
+                Some(j) => marginals[j].clone(),
+                None => distribution_of(&p.value, &p.name, fuzzy_as)?,
+            };
+            marginals.push(d);
+        }
+        Ok(cell.get_or_init(|| marginals))
+    }
+
+    /// The limit with `e_max` overridden (internal units) when given.
+    ///
+    /// # Errors
+    /// No limit at all, or an override that is not a positive number.
+    pub fn limit_or(&self, e_max: Option<f64>) -> Result<Limit> {
+        let response = self.limit.map_or(crate::propagation::ErrorKind::Translation, |l| l.error);
+        match (e_max, self.limit) {
+            (Some(e), _) => Limit::new(response, e).map_err(|e| e.at_field("e_max", "")),
+            (None, Some(l)) => Ok(l),
+            (None, None) => Err(Error::Invalid {
+                field: "limit".into(),
+                message: "the study has no [limit]: add `[limit] e_max = …` or pass --e-max".into(),
+            }),
+        }
+    }
+}
