@@ -3,7 +3,7 @@
 //! sits at a vertex), hand-made membership functions, and the paper's 3R and CPM cases.
 #![allow(clippy::too_many_lines, clippy::cast_precision_loss)]
 
-use std::path::{Path, PathBuf};
+mod common;
 
 use kinrel::analysis::pose::configuration_for;
 use kinrel::optimize::Goal;
@@ -22,17 +22,11 @@ use kinrel::uncertainty::Uncertain;
 use kinrel::uncertainty::fuzzy::CutReading;
 use nalgebra::Vector3;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn load(name: &str) -> Study {
-    Study::load(&example(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
+use common::{example, load_example};
 
 /// The 3R study, its IK configuration at [0.2, 0, 0] m.
 fn three_r() -> (Study, Vec<f64>) {
-    let s = load("fuzzy-3r.toml");
+    let s = load_example("fuzzy-3r.toml");
     let (q, res) = configuration_for(&s.robot.chain, &s.robot.home, &Vector3::new(0.2, 0.0, 0.0)).unwrap();
     assert!(res < 1e-9);
     (s, q)
@@ -244,7 +238,7 @@ fn cpm_global_search_against_a_vertex_gamma_grid() {
     // the 3 γ, then the 4 best grid points polished in γ with magnitudes fixed. The global
     // search must reach the grid's best (1e-12) and agree with the polished vertex maximum to
     // 1e-9 relative; the paper's DE stays below it.
-    let cpm = load("fuzzy-cpm.toml");
+    let cpm = load_example("fuzzy-cpm.toml");
     let par = cpm.parallel.as_ref().unwrap();
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
@@ -344,7 +338,7 @@ fn bad_inputs_are_refused_with_clear_messages() {
 
 /// The CPM's linear model at the paper's reference pose.
 fn cpm_model() -> (Study, kinrel::propagation::parallel::ParallelModel) {
-    let cpm = load("fuzzy-cpm.toml");
+    let cpm = load_example("fuzzy-cpm.toml");
     let m = cpm.parallel.as_ref().unwrap().model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
     (cpm, m)
 }
@@ -514,7 +508,7 @@ fn cpm_certified_bounds_hold_across_the_workspace() {
     // the search must lie below it and the certified e_α0 within 1e-9 of the search or above;
     // where it does not (a tie between limbs at the maximiser), the bound must still hold and
     // the value come from the search. At least half of the poses must certify.
-    let cpm = load("fuzzy-cpm.toml");
+    let cpm = load_example("fuzzy-cpm.toml");
     let par = cpm.parallel.as_ref().unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();

@@ -5,21 +5,21 @@
 //! rotation ≤ 1e-10 rad); the 3R arm's joint values at [0.2, 0, 0] m (the fuzzy paper's pose,
 //! Lara-Molina & Dumur 2021, Fig. 7) are compared with ≈ [−2.866, −29.023, −14.280]° to ±0.01°.
 
-use std::path::Path;
+mod common;
 
 use kinrel::Error;
 use kinrel::mechanism::ik::{self, IkOptions, IkTarget, POSITION_TOLERANCE, ROTATION_TOLERANCE};
 use kinrel::mechanism::{Chain, DhConvention, DhJoint, DhRow, JointKind, chain_from_dh};
 use kinrel::se3::{Iso3, log_rotation, rpy};
-use kinrel::study::Study;
 use kinrel::units::Units;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use common::load_example;
+
 fn chain(file: &str) -> Chain {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(file);
-    Study::load(&path).expect("example loads").robot.chain
+    load_example(file).robot.chain
 }
 
 /// A configuration drawn uniformly within the limits (continuous joints in [−π, π]).

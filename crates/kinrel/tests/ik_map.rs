@@ -7,22 +7,20 @@
 //!   stop were added (commit b36c93d), at a row and three columns of the grid;
 //! - brute-force sampling of the joint box, for the distance bound of the unreachability proof.
 
+mod common;
+
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use std::path::Path;
 
 use kinrel::Error;
 use kinrel::analysis::reliability::{At, Settings, resolve};
 use kinrel::analysis::workspace::{Grid, Metric, Plane, metrics_at};
 use kinrel::mechanism::Chain;
 use kinrel::mechanism::ik::{self, PROOF_GIVE_UP, PROOF_MARGIN, unreachable_bound};
-use kinrel::study::Study;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn study(file: &str) -> Study {
-    Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(file)).expect("example loads")
-}
+use common::load_example;
 
 /// The grid of the study's `[[map]] fig6-error`.
 fn fig6_grid() -> Grid {
@@ -87,7 +85,7 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 // makes the map fast) at least 95% of the unreachable ones inside the reach sphere.
 #[test]
 fn map_grid_matches_the_closed_form() {
-    let study = study("fuzzy-3r.toml");
+    let study = load_example("fuzzy-3r.toml");
     let chain = &study.robot.chain;
     let home = &study.robot.home;
     let grid = fig6_grid();
@@ -135,7 +133,7 @@ fn map_grid_matches_the_closed_form() {
 // relative 1e-12, and every other node of the strip must stay out of reach.
 #[test]
 fn map_strip_equals_the_values_before() {
-    let study = study("fuzzy-3r.toml");
+    let study = load_example("fuzzy-3r.toml");
     let settings = Settings::from_study(&study).unwrap();
     let grid = fig6_grid();
     let golden: Vec<[f64; 4]> = GOLDEN
@@ -176,7 +174,7 @@ fn map_strip_equals_the_values_before() {
 #[test]
 fn proof_gap_never_exceeds_the_distance_to_a_reachable_point() {
     for file in ["fuzzy-3r.toml", "sofm-6dof-normal.toml"] {
-        let chain = study(file).robot.chain;
+        let chain = load_example(file).robot.chain;
         let reach = chain.reach();
         let mut rng = ChaCha8Rng::seed_from_u64(17);
         let mut proofs = 0;
@@ -210,7 +208,7 @@ fn proof_gap_never_exceeds_the_distance_to_a_reachable_point() {
 // the joint limits) with the same Unreachable error as the search, naming the joint limits.
 #[test]
 fn proof_gap_is_below_the_sampled_distance() {
-    let chain = study("fuzzy-3r.toml").robot.chain;
+    let chain = load_example("fuzzy-3r.toml").robot.chain;
     let n = 61;
     let lims: Vec<(f64, f64)> = chain.joints.iter().map(|j| j.limits.unwrap()).collect();
     let at = |i: usize, (lo, hi): (f64, f64)| lo + (hi - lo) * i as f64 / (n - 1) as f64;

@@ -5,8 +5,10 @@
 //!
 //! Every test says which independent reference it uses and with which tolerance.
 
+mod common;
+
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::LazyLock;
 
 use kinrel::Error;
@@ -19,20 +21,10 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::Config as ProptestConfig;
 
+use common::{data, example, load};
+
 // ---------------------------------------------------------------------------------------------
 // Files and robots
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
-}
-
-fn load(path: &Path) -> Study {
-    Study::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 /// The `[robot]` section of a file, as parsed (no validation): the input of the hand products.
 fn robot_spec(path: &Path) -> RobotSpec {
@@ -99,15 +91,15 @@ fn from_text(name: &'static str, text: &str) -> TestRobot {
 
 static ROBOTS: LazyLock<Vec<TestRobot>> = LazyLock::new(|| {
     vec![
-        from_file("fuzzy-3r", &examples().join("fuzzy-3r.toml")),
-        from_file("fuzzy-cpm", &data().join("cpm-planar-limb.toml")),
-        from_file("sofm", &examples().join("sofm-6dof-normal.toml")),
-        from_file("ur5", &examples().join("ur5.toml")),
+        from_file("fuzzy-3r", &example("fuzzy-3r.toml")),
+        from_file("fuzzy-cpm", &data("cpm-planar-limb.toml")),
+        from_file("sofm", &example("sofm-6dof-normal.toml")),
+        from_file("ur5", &example("ur5.toml")),
         from_text("standard-prismatic", STANDARD_PRISMATIC),
         from_text("modified-prismatic", MODIFIED_PRISMATIC),
-        from_file("ur5-urdf", &examples().join("ur5-urdf.toml")),
-        from_file("tilted-urdf", &data().join("tilted.toml")),
-        from_file("tilted-urdf-mm", &data().join("tilted-mm.toml")),
+        from_file("ur5-urdf", &example("ur5-urdf.toml")),
+        from_file("tilted-urdf", &data("tilted.toml")),
+        from_file("tilted-urdf-mm", &data("tilted-mm.toml")),
     ]
 });
 
@@ -245,7 +237,7 @@ fn assert_pose_eq(actual: &Iso3, expected: &Matrix4<f64>, scale: f64, tol: f64, 
 /// reference is printed to 3 decimals).
 #[test]
 fn sofm_arm_reaches_point_a() {
-    let study = load(&examples().join("sofm-6dof-normal.toml"));
+    let study = load(&example("sofm-6dof-normal.toml"));
     let chain = &study.robot.chain;
     let q = chain.q_from_file(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]).unwrap();
     let p = chain.position(&q);

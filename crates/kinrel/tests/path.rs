@@ -1,19 +1,17 @@
 //! Inverse kinematics along the SOFM paper's Eq. 27 path.
 
-use std::path::Path;
+mod common;
 
 use kinrel::analysis::path::path_configurations;
 use kinrel::study::Study;
 
-fn example(name: &str) -> Study {
-    Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).unwrap()
-}
+use common::{example, load_example};
 
 #[test]
 fn eq27_path_is_followed_on_one_branch_holding_the_orientation() {
     // Reference: forward kinematics of each IK solution (position to 1e-6 mm, rotation to 1e-9),
     // and continuity (consecutive points ≤ 60° apart in every joint: one branch).
-    let s = example("sofm-6dof-normal.toml");
+    let s = load_example("sofm-6dof-normal.toml");
     let path = s.tool_path.as_ref().unwrap();
     let qs = path_configurations(&s.robot.chain, path).unwrap();
     assert_eq!(qs.len(), 10);
@@ -39,7 +37,7 @@ fn unreachable_path_point_is_named() {
         &f,
         format!(
             "include = \"{}\"\n[path]\npoints = [[350, 100, 645], [5000, 0, 0]]\n",
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sofm-6dof-normal.toml").display()
+            example("sofm-6dof-normal.toml").display()
         ),
     )
     .unwrap();

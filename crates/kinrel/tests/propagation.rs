@@ -3,7 +3,7 @@
 //! perturbed DH tables, and closed forms for parallel limbs.
 #![allow(clippy::too_many_lines, clippy::cast_precision_loss, clippy::format_push_string)]
 
-use std::path::{Path, PathBuf};
+mod common;
 
 use kinrel::mechanism::Chain;
 use kinrel::propagation::exact::ExactModel;
@@ -17,13 +17,7 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn load(name: &str) -> Study {
-    Study::load(&example(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
+use common::{example, load_example};
 
 fn study_from(text: &str) -> kinrel::Result<Study> {
     let path = example("inline.toml");
@@ -125,7 +119,7 @@ fn pure_beta_z_equals_the_jacobian_column() {
         ("fuzzy-3r.toml", vec![-2.866f64, -29.023, -14.280]),
         ("sofm-6dof-normal.toml", vec![15.94, -87.43, -2.62, 0.0, 90.06, 61.68]),
     ] {
-        let chain = load(name).robot.chain;
+        let chain = load_example(name).robot.chain;
         let q: Vec<f64> = q.iter().map(|v| v.to_radians()).collect();
         let jac = chain.jacobian(&q);
         for j in 0..chain.dof() {
@@ -147,7 +141,7 @@ fn pure_beta_z_equals_the_jacobian_column() {
 // 1e-15 (a pure translation is exact at first order).
 #[test]
 fn pure_b_z_translates_along_the_joint_axis() {
-    let chain = load("sofm-6dof-normal.toml").robot.chain;
+    let chain = load_example("sofm-6dof-normal.toml").robot.chain;
     let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
     let frames = chain.frames(&q);
     for j in 0..chain.dof() {
@@ -177,7 +171,7 @@ fn linear_and_exact_agree_to_first_order() {
         if !example(name).exists() {
             continue;
         }
-        let chain = load(name).robot.chain;
+        let chain = load_example(name).robot.chain;
         for _ in 0..3 {
             check_second_order(&chain, &mut rng, !chain.link_parameters.is_empty());
         }
@@ -194,7 +188,7 @@ fn linear_and_exact_agree_to_first_order() {
 // (1e-12 relative).
 #[test]
 fn joint_error_columns_equal_the_jacobian() {
-    let study = load("sofm-6dof-normal.toml");
+    let study = load_example("sofm-6dof-normal.toml");
     let chain = &study.robot.chain;
     let q: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
     let lin = LinearModel::new(chain, &study.inputs, &q);
@@ -427,7 +421,7 @@ fn parallel_linear_matches_exact_per_limb() {
 // echoed and differ.
 #[test]
 fn cpm_example_crisp_error_is_stable() {
-    let s = load("fuzzy-cpm.toml");
+    let s = load_example("fuzzy-cpm.toml");
     let par = s.parallel.as_ref().expect("the CPM example is a parallel study");
     let p = Vector3::new(0.069, 0.089, 0.089);
     let (r, _) = kinrel::analysis::pose::parallel_error(par, &p, ModelKind::Linear, ErrorKind::Translation).unwrap();

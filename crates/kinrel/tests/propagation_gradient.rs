@@ -4,7 +4,7 @@
 //! linear model's derivatives at `x = 0`.
 #![allow(clippy::cast_precision_loss, clippy::format_push_string, clippy::needless_range_loop)]
 
-use std::path::{Path, PathBuf};
+mod common;
 
 use kinrel::mechanism::Chain;
 use kinrel::mechanism::chain::{Dimension, JointKind, Site};
@@ -19,13 +19,7 @@ use nalgebra::Matrix6xX;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn load(name: &str) -> Study {
-    Study::load(&example(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
+use common::{example, load_example};
 
 fn deg(q: &[f64]) -> Vec<f64> {
     q.iter().map(|v| v.to_radians()).collect()
@@ -174,9 +168,9 @@ struct Case {
 fn cases() -> Vec<Case> {
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     let mut out = Vec::new();
-    let s3 = load("fuzzy-3r.toml");
+    let s3 = load_example("fuzzy-3r.toml");
     let q3 = deg(&[-2.866, -29.023, -14.280]);
-    let s6 = load("sofm-6dof-normal.toml");
+    let s6 = load_example("sofm-6dof-normal.toml");
     let q6 = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
     for (name, study, q, len, ang) in [("fuzzy 3R", &s3, &q3, 1e-3, 0.02), ("SOFM 6-DOF", &s6, &q6, 1.0, 0.02)] {
         let chain = study.robot.chain.clone();
@@ -279,9 +273,9 @@ fn check_batches(model: &ExactModel, xs: &[f64], singles: &[Twist], reach: f64, 
 fn batch_paths_equal_single_evaluations() {
     let mut rng = ChaCha8Rng::seed_from_u64(31);
     let mut cases = Vec::new();
-    let s6 = load("sofm-6dof-normal.toml");
+    let s6 = load_example("sofm-6dof-normal.toml");
     cases.push(("SOFM", s6.robot.chain.clone(), s6.inputs.clone(), deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68])));
-    let s3 = load("fuzzy-3r.toml");
+    let s3 = load_example("fuzzy-3r.toml");
     cases.push(("3R", s3.robot.chain.clone(), s3.inputs.clone(), deg(&[-2.866, -29.023, -14.280])));
     for conv in ["standard", "modified"] {
         let chain = random_dh_chain(&mut rng, conv, "m", 0.3);
@@ -319,7 +313,7 @@ fn batch_paths_equal_single_evaluations() {
 // transforms) and a γ far outside [0, 2π] (range reduction); same tolerances.
 #[test]
 fn crisp_inputs_are_folded_exactly() {
-    let study = load("sofm-6dof-normal.toml");
+    let study = load_example("sofm-6dof-normal.toml");
     let chain = &study.robot.chain;
     let q = deg(&[15.94, -87.43, -2.62, 0.0, 90.06, 61.68]);
     let mut inputs = Inputs::default();
@@ -452,7 +446,7 @@ fn many_axis_rotations_take_the_heap_path() {
 #[test]
 fn folded_linear_model_equals_the_full_maps() {
     let mut rng = ChaCha8Rng::seed_from_u64(23);
-    let mut chains = vec![(load("fuzzy-3r.toml").robot.chain, deg(&[-2.866, -29.023, -14.280]))];
+    let mut chains = vec![(load_example("fuzzy-3r.toml").robot.chain, deg(&[-2.866, -29.023, -14.280]))];
     let chain = random_dh_chain(&mut rng, "standard", "m", 0.3);
     let q = vec![0.3; chain.dof()];
     chains.push((chain, q));

@@ -2,20 +2,16 @@
 //! linear model with normal joint errors), the SOFM paper's arm at point A against Monte Carlo,
 //! and reproducibility of the random methods.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 
 use kinrel::analysis::reliability::{At, Method, PoseReliability, Settings, analyze};
 use kinrel::propagation::ModelKind;
 use kinrel::reliability::methods::MethodResult;
 use kinrel::study::{Study, parse_spec};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
+use common::{data, example};
 
 /// A study from a file's text with one substring replaced (variants of a test study).
 fn study_variant(path: &Path, from: &str, to: &str) -> Study {

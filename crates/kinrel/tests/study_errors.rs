@@ -3,18 +3,12 @@
 //! key or field. The reference of every test is the valid robot `GOOD` below, changed in one
 //! place.
 
-use std::path::{Path, PathBuf};
+mod common;
 
 use kinrel::Error;
 use kinrel::study::{Study, Target, parse_spec};
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
-}
+use common::{data, example};
 
 /// A valid robot: modified DH, a prismatic joint, limits, a tool row, a base and an analysis.
 const GOOD: &str = r#"
@@ -38,7 +32,7 @@ q = [10, -20, 0.05]
 
 /// Parses and validates a study text as if it were the file tests/data/virtual.toml.
 fn study(text: &str) -> kinrel::Result<Study> {
-    let path = data().join("virtual.toml");
+    let path = data("virtual.toml");
     Study::from_spec(parse_spec(text, &path)?, &path)
 }
 
@@ -304,7 +298,7 @@ fn malformed_toml_is_refused() {
 
 #[test]
 fn a_missing_file_is_refused() {
-    let path = data().join("no-such-study.toml");
+    let path = data("no-such-study.toml");
     let e = Study::load(&path).unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e:?}");
     assert!(e.to_string().contains("no-such-study.toml"), "{e}");
@@ -322,8 +316,8 @@ fn a_file_without_robot_is_refused() {
 /// Reference: examples/fuzzy-3r.toml loaded directly.
 #[test]
 fn include_of_a_robot_file_works() {
-    let direct = Study::load(&examples().join("fuzzy-3r.toml")).unwrap();
-    let s = Study::load(&data().join("include-3r.toml")).unwrap();
+    let direct = Study::load(&example("fuzzy-3r.toml")).unwrap();
+    let s = Study::load(&data("include-3r.toml")).unwrap();
     assert_eq!(s.robot, direct.robot);
     // the study's own analyses, not those of the included file
     assert_eq!(s.analyses.len(), 1);
@@ -331,7 +325,7 @@ fn include_of_a_robot_file_works() {
     let Target::Configuration(q) = &s.analyses[0].target else { panic!("{:?}", s.analyses[0]) };
     assert!((q[2] - 30f64.to_radians()).abs() < 1e-15);
     // the same from text: the include path is relative to the including file
-    let path = examples().join("virtual.toml");
+    let path = example("virtual.toml");
     let s = Study::from_spec(parse_spec("include = \"fuzzy-3r.toml\"\n", &path).unwrap(), &path).unwrap();
     assert_eq!(s.robot, direct.robot);
     // a URDF robot through include: the URDF path is relative to the included file
@@ -341,7 +335,7 @@ fn include_of_a_robot_file_works() {
 
 #[test]
 fn include_of_a_missing_file_is_refused() {
-    let e = Study::load(&data().join("include-missing.toml")).unwrap_err();
+    let e = Study::load(&data("include-missing.toml")).unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e:?}");
     assert!(e.to_string().contains("no-such-robot.toml"), "{e}");
 }

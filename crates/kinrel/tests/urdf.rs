@@ -4,8 +4,10 @@
 //!
 //! Every test says which independent reference it uses and with which tolerance.
 
+mod common;
+
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use kinrel::Error;
 use kinrel::mechanism::urdf::{chain_from_urdf, chain_from_urdf_robot};
@@ -17,16 +19,10 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::Config as ProptestConfig;
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
-}
+use common::{data, example, load};
 
 fn chain(path: &Path) -> Chain {
-    Study::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).robot.chain
+    load(path).robot.chain
 }
 
 const METRE_RAD: Units = Units { length: LengthUnit::Metre, angle: AngleUnit::Radian };
@@ -46,8 +42,8 @@ fn pose_distance(a: &Iso3, b: &Iso3) -> (f64, f64) {
 // UR5: URDF against DH
 
 fn check_ur5(q_deg: &[f64]) -> Result<(), TestCaseError> {
-    let dh = chain(&examples().join("ur5.toml"));
-    let urdf = chain(&examples().join("ur5-urdf.toml"));
+    let dh = chain(&example("ur5.toml"));
+    let urdf = chain(&example("ur5-urdf.toml"));
     let q_dh = dh.q_from_file(q_deg).unwrap();
     let q_urdf = urdf.q_from_file(q_deg).unwrap();
     prop_assert_eq!(&q_dh, &q_urdf);
@@ -64,7 +60,7 @@ fn check_ur5(q_deg: &[f64]) -> Result<(), TestCaseError> {
 fn ur5_urdf_equals_ur5_dh_at_zero() {
     check_ur5(&[0.0; 6]).unwrap();
     // and the zero pose is the stretched arm of the DH table (see the comment in ur5.toml)
-    let dh = chain(&examples().join("ur5.toml"));
+    let dh = chain(&example("ur5.toml"));
     let p = dh.position(&[0.0; 6]);
     let expected = Vector3::new(-0.81725, -0.19145, 0.089159 - 0.09465);
     assert!((p.coords - expected).norm() < 1e-12, "{p}");
@@ -83,7 +79,7 @@ proptest! {
 /// Reference: the joint list of examples/ur5.urdf.
 #[test]
 fn ur5_urdf_joints_and_limits() {
-    let urdf = chain(&examples().join("ur5-urdf.toml"));
+    let urdf = chain(&example("ur5-urdf.toml"));
     let names: Vec<&str> = urdf.joints.iter().map(|j| j.name.as_str()).collect();
     assert_eq!(
         names,
@@ -96,7 +92,7 @@ fn ur5_urdf_joints_and_limits() {
     }
     assert!(urdf.link_parameters.is_empty());
     // ee_link is tool0 turned: x of ee_link is the tool axis (z of tool0)
-    let path = examples().join("ur5.urdf");
+    let path = example("ur5.urdf");
     let ee = chain_from_urdf(&path, "base_link", "ee_link", METRE_RAD).unwrap();
     let tool0 = chain_from_urdf(&path, "base_link", "tool0", METRE_RAD).unwrap();
     let q = [0.3, -1.0, 1.4, -0.2, 0.9, 2.0];
@@ -165,10 +161,10 @@ proptest! {
     /// prismatic value in mm).
     #[test]
     fn tilted_axes_match_rodrigues(q in prop::array::uniform4(-3.0..3.0f64)) {
-        let m = chain(&data().join("tilted.toml"));
+        let m = chain(&data("tilted.toml"));
         let pose = m.pose(&q);
         assert_matrix_pose(&pose, &tilted_by_hand(&q, 1.0), 1e-12, "m");
-        let mm = chain(&data().join("tilted-mm.toml"));
+        let mm = chain(&data("tilted-mm.toml"));
         let q_mm = [q[0], q[1] * 1000.0, q[2], q[3]];
         assert_matrix_pose(&mm.pose(&q_mm), &tilted_by_hand(&q_mm, 1000.0), 1e-9, "mm");
     }
@@ -179,7 +175,7 @@ proptest! {
 /// URDF axis (in the child frame) — checked against the hand computation at q = 0.
 #[test]
 fn tilted_chain_structure() {
-    let m = chain(&data().join("tilted.toml"));
+    let m = chain(&data("tilted.toml"));
     let names: Vec<&str> = m.joints.iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, ["j1", "j2", "j4", "j5"]);
     let kinds: Vec<JointKind> = m.joints.iter().map(|j| j.kind).collect();
@@ -209,10 +205,10 @@ fn tilted_chain_structure() {
         assert!((p - f.fixed_view::<3, 1>(0, 3)).norm() < 1e-12, "joint {k}: origin");
     }
     // the side branch (camera) is not on the path, and a chain to it is one joint long
-    let cam = chain_from_urdf(&data().join("tilted.urdf"), "base", "camera", METRE_RAD).unwrap();
+    let cam = chain_from_urdf(&data("tilted.urdf"), "base", "camera", METRE_RAD).unwrap();
     assert_eq!(cam.dof(), 1);
     // a chain may start inside the tree
-    let inner = chain_from_urdf(&data().join("tilted.urdf"), "l2", "tool", METRE_RAD).unwrap();
+    let inner = chain_from_urdf(&data("tilted.urdf"), "l2", "tool", METRE_RAD).unwrap();
     assert_eq!(inner.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["j4", "j5"]);
 }
 
@@ -220,8 +216,8 @@ fn tilted_chain_structure() {
 /// prismatic limits and values) and nothing else; tolerance 1e-12 relative.
 #[test]
 fn urdf_lengths_scale_with_the_length_unit() {
-    let m = chain(&data().join("tilted.toml"));
-    let mm = chain(&data().join("tilted-mm.toml"));
+    let m = chain(&data("tilted.toml"));
+    let mm = chain(&data("tilted-mm.toml"));
     assert_eq!(mm.units.length, LengthUnit::Millimetre);
     for (a, b) in m.joints.iter().zip(&mm.joints) {
         assert!((a.fixed.translation.vector * 1000.0 - b.fixed.translation.vector).norm() < 1e-12);
@@ -236,22 +232,18 @@ fn urdf_lengths_scale_with_the_length_unit() {
         assert!(pm.rotation.angle_to(&pmm.rotation) < 1e-12);
     }
     // the same through chain_from_urdf directly
-    let direct = chain_from_urdf(
-        &data().join("tilted.urdf"),
-        "base",
-        "tool",
-        Units { length: LengthUnit::Millimetre, ..METRE_RAD },
-    )
-    .unwrap();
+    let direct =
+        chain_from_urdf(&data("tilted.urdf"), "base", "tool", Units { length: LengthUnit::Millimetre, ..METRE_RAD })
+            .unwrap();
     assert!((direct.joints[0].fixed.translation.vector - Vector3::new(100.0, -50.0, 300.0)).norm() < 1e-12);
     // and the UR5 in mm reaches 817.25 mm at zero
     let spec = parse_spec(
         "[robot]\nlength_unit = \"mm\"\nangle_unit = \"deg\"\nurdf = \"ur5.urdf\"\nbase_link = \"base_link\"\n\
          tip_link = \"tool0\"\nbase = { rpy = [0, 0, 180] }\n",
-        &examples().join("virtual.toml"),
+        &example("virtual.toml"),
     )
     .unwrap();
-    let ur5_mm = Study::from_spec(spec, &examples().join("virtual.toml")).unwrap().robot.chain;
+    let ur5_mm = Study::from_spec(spec, &example("virtual.toml")).unwrap().robot.chain;
     let p = ur5_mm.position(&[0.0; 6]);
     assert!((p.coords - Vector3::new(-817.25, -191.45, -5.491)).norm() < 1e-9, "{p}");
 }
@@ -270,7 +262,7 @@ fn urdf_message(r: kinrel::Result<Chain>) -> String {
 /// Reference: the link names of tests/data/tilted.urdf.
 #[test]
 fn missing_links_are_named() {
-    let path = data().join("tilted.urdf");
+    let path = data("tilted.urdf");
     let msg = urdf_message(chain_from_urdf(&path, "base", "gripper", METRE_RAD));
     assert!(msg.contains("tip_link `gripper` is not a link"), "{msg}");
     assert!(msg.contains("tilted.urdf") && msg.contains("\"flange\""), "lists the links: {msg}");
@@ -279,7 +271,7 @@ fn missing_links_are_named() {
     // through a robot file too
     let text = "[robot]\nlength_unit = \"m\"\nangle_unit = \"rad\"\nurdf = \"tilted.urdf\"\nbase_link = \"base\"\n\
                 tip_link = \"gripper\"\n";
-    let p = data().join("virtual.toml");
+    let p = data("virtual.toml");
     let err = Study::from_spec(parse_spec(text, &p).unwrap(), &p).unwrap_err();
     assert!(matches!(err, Error::Urdf { .. }) && err.to_string().contains("gripper"), "{err}");
 }
@@ -287,7 +279,7 @@ fn missing_links_are_named() {
 /// Reference: the tree of tests/data/tilted.urdf (camera hangs off l1; tool is below l2).
 #[test]
 fn tip_must_descend_from_base() {
-    let path = data().join("tilted.urdf");
+    let path = data("tilted.urdf");
     for (base, tip) in [("l2", "camera"), ("tool", "base"), ("camera", "tool")] {
         let msg = urdf_message(chain_from_urdf(&path, base, tip, METRE_RAD));
         assert!(msg.contains(&format!("link `{tip}` does not descend from `{base}`")), "{msg}");
@@ -302,7 +294,7 @@ fn tip_must_descend_from_base() {
 /// Reference: tests/data/bad-zero-axis.urdf, whose joint `no_axis` has axis 0 0 0.
 #[test]
 fn zero_axis_is_refused() {
-    let path = data().join("bad-zero-axis.urdf");
+    let path = data("bad-zero-axis.urdf");
     let msg = urdf_message(chain_from_urdf(&path, "base", "tip", METRE_RAD));
     assert!(msg.contains("joint `no_axis` has a zero or non-finite axis"), "{msg}");
     // the part of the file before that joint is fine
@@ -312,7 +304,7 @@ fn zero_axis_is_refused() {
 /// Reference: tests/data/bad-floating.urdf, whose joint `free_flyer` (world → base) is floating.
 #[test]
 fn floating_joint_on_the_path_is_refused() {
-    let path = data().join("bad-floating.urdf");
+    let path = data("bad-floating.urdf");
     let msg = urdf_message(chain_from_urdf(&path, "world", "tip", METRE_RAD));
     assert!(msg.contains("joint `free_flyer` is of type Floating"), "{msg}");
     assert!(msg.contains("revolute, continuous, prismatic and fixed"), "says what is accepted: {msg}");
@@ -323,7 +315,7 @@ fn floating_joint_on_the_path_is_refused() {
 /// Reference: tests/data/bad-malformed.urdf is not well-formed XML (an unclosed element).
 #[test]
 fn malformed_xml_is_refused() {
-    let path = data().join("bad-malformed.urdf");
+    let path = data("bad-malformed.urdf");
     let msg = urdf_message(chain_from_urdf(&path, "base", "tip", METRE_RAD));
     assert!(msg.starts_with("URDF ") && msg.contains("bad-malformed.urdf"), "names the file: {msg}");
     assert!(msg.contains("not properly nested"), "says what is wrong: {msg}");
@@ -331,7 +323,7 @@ fn malformed_xml_is_refused() {
     let robot = urdf_rs::read_from_string("this is not xml");
     assert!(robot.is_err());
     // a missing URDF file is an I/O error naming it
-    let err = chain_from_urdf(&data().join("no-such.urdf"), "base", "tip", METRE_RAD).unwrap_err();
+    let err = chain_from_urdf(&data("no-such.urdf"), "base", "tip", METRE_RAD).unwrap_err();
     assert!(matches!(err, Error::Io { .. }) && err.to_string().contains("no-such.urdf"), "{err}");
 }
 

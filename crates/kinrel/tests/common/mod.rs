@@ -1,0 +1,30 @@
+//! Helpers shared by the integration tests of `kinrel`: the paths of the bundled examples and of
+//! the test data, and loading a study from them.
+//!
+//! Each test binary compiles its own copy of this module (`mod common;`) and calls only some of
+//! the helpers, so the ones a binary leaves unused must not warn.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use kinrel::study::Study;
+
+/// A file of the workspace's `examples/` folder.
+pub fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+/// A file of this crate's `tests/data/` folder.
+pub fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+}
+
+/// The study of a file; panics with the file's path and the error.
+pub fn load(path: &Path) -> Study {
+    Study::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The study of a file of `examples/`.
+pub fn load_example(name: &str) -> Study {
+    load(&example(name))
+}
