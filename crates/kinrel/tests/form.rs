@@ -2,12 +2,11 @@
 
 #![allow(clippy::needless_range_loop)] // index loops over u, α and the references together
 
+mod common;
+
 use kinrel::reliability::form::{FormOptions, LimitStateU, bivariate_normal_cdf, form};
 
-/// Φ(x) = ½ erfc(−x/√2).
-fn phi(x: f64) -> f64 {
-    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
-}
+use common::phi;
 
 /// A limit state from a closure returning G and filling the gradient.
 struct Fn<F: std::ops::Fn(&[f64], &mut [f64]) -> f64 + Sync>(usize, F);

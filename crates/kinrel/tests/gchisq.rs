@@ -1,18 +1,17 @@
 //! The generalized chi-square survival function and `P(‖y‖ > t)` against closed forms, series and
 //! Monte Carlo.
 
+mod common;
+
 use kinrel::reliability::gchisq::{gchisq_sf, prob_norm_exceeds};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use common::phi;
+
 fn erfc(x: f64) -> f64 {
     libm::erfc(x)
-}
-
-/// Φ(x) = ½ erfc(−x/√2).
-fn phi(x: f64) -> f64 {
-    0.5 * erfc(-x / std::f64::consts::SQRT_2)
 }
 
 /// Central χ²_ν survival function by the recurrence Q_{ν+2}(x) = Q_ν(x) + (x/2)^{ν/2} e^{−x/2}/Γ(ν/2 + 1)

@@ -19,9 +19,8 @@ use kinrel::study::{DhRowSpec, JointSpec, RobotSpec, Study, TransformSpec, parse
 use kinrel::units::{AngleUnit, LengthUnit};
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::Config as ProptestConfig;
 
-use common::{data, example, load};
+use common::{data, example, load, proptest_config};
 
 // ---------------------------------------------------------------------------------------------
 // Files and robots
@@ -118,11 +117,6 @@ fn config(chain: &Chain, u: &[f64]) -> Vec<f64> {
             JointKind::Prismatic => u * 0.3 * chain.units.length.per_metre(),
         })
         .collect()
-}
-
-fn proptest_config(cases: u32) -> ProptestConfig {
-    // no regression files in the source tree
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,18 +11,13 @@ use kinrel::propagation::ModelKind;
 use kinrel::reliability::methods::MethodResult;
 use kinrel::study::{Study, parse_spec};
 
-use common::{data, example};
+use common::{data, example, phi};
 
 /// A study from a file's text with one substring replaced (variants of a test study).
 fn study_variant(path: &Path, from: &str, to: &str) -> Study {
     let text = std::fs::read_to_string(path).unwrap();
     assert!(text.contains(from), "`{from}` not in {}", path.display());
     Study::from_spec(parse_spec(&text.replace(from, to), path).unwrap(), path).unwrap()
-}
-
-/// Φ(x) = ½ erfc(−x/√2), independent of the crate's own normal CDF.
-fn phi(x: f64) -> f64 {
-    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
 }
 
 fn result<'a>(r: &'a PoseReliability, method: &str) -> &'a MethodResult {

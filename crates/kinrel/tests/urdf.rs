@@ -17,19 +17,14 @@ use kinrel::study::{Study, parse_spec};
 use kinrel::units::{AngleUnit, LengthUnit, Units};
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::Config as ProptestConfig;
 
-use common::{data, example, load};
+use common::{data, example, load, proptest_config};
 
 fn chain(path: &Path) -> Chain {
     load(path).robot.chain
 }
 
 const METRE_RAD: Units = Units { length: LengthUnit::Metre, angle: AngleUnit::Radian };
-
-fn proptest_config(cases: u32) -> ProptestConfig {
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
-}
 
 /// Translation distance and rotation angle between two poses.
 fn pose_distance(a: &Iso3, b: &Iso3) -> (f64, f64) {

@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests of `kinrel`: the paths of the bundled examples and of
-//! the test data, and loading a study from them.
+//! the test data, loading a study from them, the standard normal CDF as an independent reference,
+//! and the proptest settings.
 //!
 //! Each test binary compiles its own copy of this module (`mod common;`) and calls only some of
 //! the helpers, so the ones a binary leaves unused must not warn.
@@ -8,6 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use kinrel::study::Study;
+use proptest::test_runner::Config as ProptestConfig;
 
 /// A file of the workspace's `examples/` folder.
 pub fn example(name: &str) -> PathBuf {
@@ -27,4 +29,14 @@ pub fn load(path: &Path) -> Study {
 /// The study of a file of `examples/`.
 pub fn load_example(name: &str) -> Study {
     load(&example(name))
+}
+
+/// Φ(x) = ½ erfc(−x/√2), from libm's erfc: independent of the crate's own normal CDF.
+pub fn phi(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// Proptest settings with `cases` cases and no regression files in the source tree.
+pub fn proptest_config(cases: u32) -> ProptestConfig {
+    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
 }
