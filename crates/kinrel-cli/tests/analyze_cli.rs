@@ -1,39 +1,12 @@
 //! `kinrel analyze` and `kinrel path` end to end: reproducibility across thread counts, the
 //! series system of a path, and bad input refused with a message naming the problem.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
-}
-
-fn kinrel_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_kinrel"));
-    c.args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("the binary runs")
-}
-
-fn kinrel(args: &[&str]) -> Output {
-    kinrel_env(args, &[])
-}
-
-fn json_env(args: &[&str], env: &[(&str, &str)]) -> serde_json::Value {
-    let out = kinrel_env(args, env);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("one JSON document")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    json_env(args, &[])
-}
+use common::{data, example, json, json_env, kinrel};
 
 /// Runs `args`, expects a non-zero exit, no panic, no result on stdout, and every needle in stderr.
 fn fails_with(args: &[&str], needles: &[&str]) {

@@ -1,43 +1,16 @@
 //! The `kinrel` binary end to end: fk, error and run on the bundled examples, and bad input
 //! refused with a message and a non-zero exit code.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn kinrel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = kinrel(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("one JSON document")
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = kinrel(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` missing from: {err}");
-    }
-}
-
-fn nums(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
+use common::{example, fails_with, json, kinrel, numbers};
 
 // Reference: CONVENTIONS.md, FK of the SOFM arm at θ̄ = [350.053, 99.980, 644.954] mm (±1e-3).
 #[test]
 fn fk_json_of_the_sofm_arm() {
     let sofm = example("sofm-6dof-normal.toml");
     let v = json(&["fk", sofm.to_str().unwrap(), "--q", "15.94,-87.43,-2.62,0,90.06,61.68", "--json"]);
-    let p = nums(&v["position"]);
+    let p = numbers(&v["position"]);
     for (a, b) in p.iter().zip([350.053, 99.980, 644.954]) {
         assert!((a - b).abs() < 1e-3, "{p:?}");
     }
@@ -56,8 +29,8 @@ fn error_command_linear_and_exact() {
     assert_eq!(ex["model"], "exact");
     let (et, ee) = (lin["e_t"].as_f64().unwrap(), ex["e_t"].as_f64().unwrap());
     assert!(et > 1e-5 && (et - ee).abs() / et < 1e-3, "{et} vs {ee}");
-    assert_eq!(nums(&lin["dp"]).len(), 6);
-    let q = nums(&lin["q"]);
+    assert_eq!(numbers(&lin["dp"]).len(), 6);
+    let q = numbers(&lin["q"]);
     for (a, b) in q.iter().zip([-2.866, -29.023, -14.280]) {
         assert!((a - b).abs() < 1e-2, "{q:?}");
     }

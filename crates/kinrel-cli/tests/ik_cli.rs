@@ -4,27 +4,13 @@
 //! ≈ [−2.866, −29.023, −14.280]°, ±0.01°); `kinrel fk` of the returned joint values is the
 //! reference of every round trip, to 1e-9 m (the JSON numbers are printed in full precision).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
 
 use serde_json::Value;
 
-fn example(file: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(file)
-}
-
-fn kinrel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
-}
-
-fn json(out: &Output) -> Value {
-    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("one JSON document on stdout")
-}
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array().expect("a list").iter().map(|x| x.as_f64().expect("a number")).collect()
-}
+use common::{example, json, kinrel, numbers};
 
 fn join(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
@@ -33,14 +19,14 @@ fn join(v: &[f64]) -> String {
 /// The position `kinrel fk` gives at `q` (file units).
 fn fk_position(file: &Path, q: &[f64]) -> Vec<f64> {
     let q = join(q);
-    numbers(&json(&kinrel(&["fk", file.to_str().unwrap(), "--q", &q, "--json"]))["position"])
+    numbers(&json(&["fk", file.to_str().unwrap(), "--q", &q, "--json"])["position"])
 }
 
 /// Reference: the fuzzy paper's pose, ±0.01°; the reached position to 1e-9 m.
 #[test]
 fn ik_json_gives_the_one_solution_of_the_paper_pose() {
     let file = example("fuzzy-3r.toml");
-    let doc = json(&kinrel(&["ik", file.to_str().unwrap(), "--position", "0.2,0,0", "--json"]));
+    let doc = json(&["ik", file.to_str().unwrap(), "--position", "0.2,0,0", "--json"]);
     let solutions = doc["solutions"].as_array().expect("solutions");
     assert_eq!(solutions.len(), 1, "{doc}");
     assert!(solutions[0]["rotation_residual"].is_null());
@@ -62,7 +48,7 @@ fn ik_json_gives_the_one_solution_of_the_paper_pose() {
 #[test]
 fn leading_minus_position_round_trips_through_fk() {
     let file = example("fuzzy-3r.toml");
-    let doc = json(&kinrel(&["ik", file.to_str().unwrap(), "--position", "-0.02,-0.21,-0.11", "--json"]));
+    let doc = json(&["ik", file.to_str().unwrap(), "--position", "-0.02,-0.21,-0.11", "--json"]);
     let q = numbers(&doc["q"]);
     for (got, want) in fk_position(&file, &q).iter().zip([-0.02, -0.21, -0.11]) {
         assert!((got - want).abs() <= 1e-9, "fk {got} vs {want}");
@@ -75,13 +61,13 @@ fn leading_minus_position_round_trips_through_fk() {
 fn full_pose_with_warm_start_returns_the_nearby_solution() {
     let file = example("sofm-6dof-normal.toml");
     let q0 = [15.94, -87.43, -2.62, 10.0, 90.06, 61.68];
-    let fk = json(&kinrel(&["fk", file.to_str().unwrap(), "--q", &join(&q0), "--json"]));
+    let fk = json(&["fk", file.to_str().unwrap(), "--q", &join(&q0), "--json"]);
     let p = numbers(&fk["position"]);
     let r: Vec<Vec<f64>> = fk["rotation"].as_array().unwrap().iter().map(numbers).collect();
     let matrix: Vec<f64> = r.concat();
     let from = join(&q0.map(|v| v + 1.0));
     let args = ["ik", file.to_str().unwrap(), "--position", &join(&p), "--orientation", &join(&matrix)];
-    let doc = json(&kinrel(&[&args[..], &["--from", &from, "--json"]].concat()));
+    let doc = json(&[&args[..], &["--from", &from, "--json"]].concat());
     let q = numbers(&doc["q"]);
     for (got, want) in q.iter().zip(q0) {
         assert!((got - want).abs() <= 1e-6, "{q:?}");

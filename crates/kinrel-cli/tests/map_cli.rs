@@ -1,51 +1,17 @@
 //! `kinrel map` and `kinrel merge` end to end: map values equal the single-pose commands at the
 //! same nodes, shards merge into the unsharded CSV byte for byte, figure files, bad input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 use kinrel::analysis::reliability::{At, resolve};
 use kinrel::analysis::workspace::node_seed;
 use kinrel::mechanism::JacobianKind;
 use kinrel::study::Study;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn kinrel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = kinrel(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    out
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    serde_json::from_slice(&ok(args).stdout).expect("one JSON document")
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = kinrel(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` missing from: {err}");
-    }
-}
-
-/// A fresh temporary folder for one test.
-fn tmp(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("kinrel-map-cli-{}-{test}", std::process::id()));
-    if d.exists() {
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{example, fails_with, json, ok, png_size, tmp};
 
 /// The rows of a map CSV: the header, then numbers.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -298,15 +264,6 @@ fn negative_step_as_a_separate_value_names_the_step() {
         &["step", "positive"],
     );
     std::fs::remove_dir_all(&d).ok();
-}
-
-/// The width and height in a PNG's IHDR chunk (PNG specification §11.2.2).
-fn png_size(bytes: &[u8]) -> (u32, u32) {
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
-    assert_eq!(&bytes[12..16], b"IHDR");
-    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
-    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
-    (w, h)
 }
 
 // Reference: the PNG specification (signature, IHDR width and height) and SVG's root element:

@@ -1,35 +1,10 @@
 //! `kinrel run` end to end: the folder's files, re-running, and folders kinrel did not make.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
-}
+use std::path::Path;
 
-fn kinrel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kinrel")).args(args).output().expect("the binary runs")
-}
-
-fn ok(args: &[&str]) {
-    let out = kinrel(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-}
-
-fn tmp(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("kinrel-run-cli-{}-{test}", std::process::id()));
-    if d.exists() {
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn png_size(bytes: &[u8]) -> (u32, u32) {
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
-    assert_eq!(&bytes[12..16], b"IHDR");
-    (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()))
-}
+use common::{data, kinrel, ok, png_size, tmp};
 
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =
