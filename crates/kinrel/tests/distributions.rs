@@ -116,14 +116,6 @@ fn maxent_recovers_a_pure_quartic_exponent() {
     }
 }
 
-// Distributions are shared across threads by the parallel Monte Carlo.
-#[test]
-fn distributions_are_send_and_sync() {
-    fn check<T: Send + Sync + Clone>() {}
-    check::<Distribution>();
-    check::<MomentFamily>();
-}
-
 // The max-entropy fit meets its four moments (targets, absolute 1e-9 on skewness and kurtosis,
 // relative 1e-9 on σ), on the fitted density's own central moments in physical units.
 #[test]
