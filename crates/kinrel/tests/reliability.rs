@@ -2,7 +2,9 @@
 //! linear model with normal joint errors), the SOFM paper's arm at point A against Monte Carlo,
 //! and reproducibility of the random methods.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 
 use kinrel::analysis::reliability::{Method, PoseReliability, Settings, analyze};
 use kinrel::analysis::scenario::Target;
@@ -10,24 +12,13 @@ use kinrel::propagation::ModelKind;
 use kinrel::reliability::methods::MethodResult;
 use kinrel::study::{Study, parse_spec};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
+use common::{data, example, phi};
 
 /// A study from a file's text with one substring replaced (variants of a test study).
 fn study_variant(path: &Path, from: &str, to: &str) -> Study {
     let text = std::fs::read_to_string(path).unwrap();
     assert!(text.contains(from), "`{from}` not in {}", path.display());
     Study::from_spec(parse_spec(&text.replace(from, to), path).unwrap(), path).unwrap()
-}
-
-/// Φ(x) = ½ erfc(−x/√2), independent of the crate's own normal CDF.
-fn phi(x: f64) -> f64 {
-    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
 }
 
 fn result<'a>(r: &'a PoseReliability, method: &str) -> &'a MethodResult {
