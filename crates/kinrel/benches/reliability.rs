@@ -13,11 +13,13 @@ use kinrel::analysis::scenario::Target;
 use kinrel::optimize::Goal;
 use kinrel::optimize::de::{DeSettings, differential_evolution};
 use kinrel::propagation::ModelKind;
+use kinrel::propagation::PointModel;
 use kinrel::propagation::PoseErrorModel;
 use kinrel::random::Stream;
+use kinrel::reliability::context::RunContext;
+use kinrel::reliability::event::{Event, SampleFuzzyAs};
 use kinrel::reliability::fuzzy::{OptimizerKind, alpha_box, fuzzy_inputs};
 use kinrel::reliability::mcs::{self, CHUNK, chunk_rng};
-use kinrel::reliability::problem::{PointModel, Problem, SampleFuzzyAs};
 use kinrel::study::Study;
 use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
 use kinrel::uncertainty::fuzzy::CutReading;
@@ -36,7 +38,7 @@ fn model(study: &Study, at: &Target, kind: ModelKind) -> PointModel {
 
 fn run(method: Method, study: &Study, m: &PointModel, settings: &Settings) -> f64 {
     let limit = study.scenario.limit_or(None).expect("limit");
-    let (r, _) = run_method(method, &study.scenario, m, limit, settings, &|_, _| {}).expect("method runs");
+    let (r, _) = run_method(method, &study.scenario, m, limit, settings, &RunContext::new()).expect("method runs");
     r.pf.or(r.alpha_f).unwrap_or(f64::NAN)
 }
 
@@ -54,8 +56,8 @@ fn sofm_arm(c: &mut Criterion) {
     c.bench_function("sofm-6dof form", |b| b.iter(|| run(Method::Form, &s, &exact, &settings)));
     c.bench_function("sofm-6dof sofm", |b| b.iter(|| run(Method::Sofm, &s, &exact, &settings)));
 
-    let kinrel::reliability::event::Limit { error: response, e_max } = s.scenario.limit_or(None).expect("limit");
-    let p = Problem::new(&exact, s.scenario.parameters(), response, e_max, SampleFuzzyAs::Triangular).expect("problem");
+    let limit = s.scenario.limit_or(None).expect("limit");
+    let p = Event::new(&exact, s.scenario.parameters(), limit, SampleFuzzyAs::Triangular).expect("event");
     let mut x = vec![0.0; p.dim()];
     let mut rng = chunk_rng(1, 0);
     c.bench_function("sofm-6dof sample 12 inputs", |b| {
@@ -98,7 +100,11 @@ fn sofm_arm(c: &mut Criterion) {
     let mut g = c.benchmark_group("sofm-6dof");
     g.sample_size(10);
     g.bench_function("mcs exact 1e6 samples, block sampling", |b| {
-        b.iter(|| mcs::run_blocks(&opts, e_max, || (Vec::new(), vec![0.0; d]), block, &|_, _| {}).expect("runs").pf);
+        b.iter(|| {
+            mcs::run_blocks(&opts, limit.e_max, || (Vec::new(), vec![0.0; d]), block, &RunContext::new())
+                .expect("runs")
+                .pf
+        });
     });
     g.finish();
     let mut cols = vec![0.0; d * CHUNK];

@@ -90,6 +90,12 @@ pub enum Error {
         /// Why, and what to use instead.
         message: String,
     },
+    /// A run was cancelled through its [`crate::reliability::context::RunContext`].
+    #[error("{what} was cancelled")]
+    Cancelled {
+        /// What was running.
+        what: String,
+    },
     /// An iterative solver did not converge.
     #[error("{what} did not converge: {message}")]
     NotConverged {

@@ -7,9 +7,10 @@ mod common;
 use std::path::Path;
 
 use kinrel::analysis::reliability::{Method, PoseReliability, Settings, analyze};
+use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ModelKind;
-use kinrel::reliability::methods::MethodResult;
+use kinrel::reliability::context::RunContext;
 use kinrel::study::{Study, parse_spec};
 
 use common::{data, example, phi};
@@ -63,7 +64,7 @@ fn one_dimensional_linear_normal_case_is_exact() {
             &Target::Configuration(vec![0.3]),
             &[Method::Mcs, Method::Fosm, Method::Form],
             &s,
-            &|_, _| {},
+            &RunContext::new(),
         )
         .unwrap();
         let fosm = result(&r, "fosm").pf.unwrap();
@@ -109,7 +110,8 @@ fn three_dimensional_isotropic_case_is_chi_square() {
     let t: f64 = 0.05 / 0.02;
     let exact = 2.0 * phi(-t) + (2.0 / std::f64::consts::PI).sqrt() * t * (-0.5 * t * t).exp();
     let s = settings(Some(ModelKind::Linear), 200_000, 5);
-    let r = analyze(&study.scenario, &Target::Configuration(q0), &[Method::Mcs, Method::Fosm], &s, &|_, _| {}).unwrap();
+    let r = analyze(&study.scenario, &Target::Configuration(q0), &[Method::Mcs, Method::Fosm], &s, &RunContext::new())
+        .unwrap();
     let fosm = result(&r, "fosm").pf.unwrap();
     assert!((fosm - exact).abs() < 1e-8, "fosm {fosm} vs exact {exact}");
     let pf = result(&r, "mcs").pf.unwrap();
@@ -132,7 +134,8 @@ fn rotation_limit_in_degrees_and_exact_sofm_moments() {
     let exact = 2.0 * phi(-2.0);
     let s = settings(Some(ModelKind::Linear), 1000, 1);
     let q = study.scenario.chain().q_from_file(&[10.0]).unwrap();
-    let r = analyze(&study.scenario, &Target::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &|_, _| {}).unwrap();
+    let r = analyze(&study.scenario, &Target::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &RunContext::new())
+        .unwrap();
     assert!((r.e_max - e).abs() < 1e-15, "e_max {} rad", r.e_max);
     let fosm = result(&r, "fosm").pf.unwrap();
     assert!((fosm - exact).abs() < 1e-8, "fosm {fosm} vs {exact}");
@@ -189,7 +192,7 @@ fn sofm_fosm_form_against_mcs_at_point_a() {
         let mut s = settings(None, 200_000, 2);
         s.mcs.keep_samples = true;
         let methods = [Method::Mcs, Method::Fosm, Method::Form, Method::Sofm];
-        let r = analyze(&study.scenario, &Target::Configuration(q), &methods, &s, &|_, _| {}).unwrap();
+        let r = analyze(&study.scenario, &Target::Configuration(q), &methods, &s, &RunContext::new()).unwrap();
         assert!((r.e_max - e_max).abs() < 1e-12);
         let mcs = result(&r, "mcs").pf.unwrap();
         let fosm = result(&r, "fosm").pf.unwrap();
@@ -228,7 +231,8 @@ fn mcs_is_identical_with_one_and_two_threads() {
     let run = |threads: usize, seed: u64| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let r = analyze(&study.scenario, &at, &[Method::Mcs], &settings(None, 300_000, seed), &|_, _| {}).unwrap();
+            let r = analyze(&study.scenario, &at, &[Method::Mcs], &settings(None, 300_000, seed), &RunContext::new())
+                .unwrap();
             let m = r.results[0].clone();
             (m.pf.unwrap().to_bits(), m.failures, m.pf_ci95.map(|c| c.map(f64::to_bits)))
         })
@@ -250,7 +254,7 @@ fn fuzzy_de_paper_is_reproducible() {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &|_, _| {}).unwrap();
+            let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &RunContext::new()).unwrap();
             let m = r.results[0].clone();
             assert_eq!(m.optimizer.as_deref(), Some("de-paper"));
             let bits: Vec<[u64; 3]> = m.membership.unwrap().iter().map(|row| row.map(f64::to_bits)).collect::<Vec<_>>();

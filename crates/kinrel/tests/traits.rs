@@ -8,15 +8,19 @@
 
 use kinrel::Error;
 use kinrel::analysis::reliability::{PathReliability, PoseReliability, Settings};
+use kinrel::analysis::report::MethodResult;
+use kinrel::analysis::scenario::Scenario;
 use kinrel::mechanism::Chain;
+use kinrel::propagation::PointModel;
 use kinrel::propagation::exact::ExactModel;
 use kinrel::propagation::inputs::Inputs;
 use kinrel::propagation::linear::LinearModel;
 use kinrel::propagation::parallel::{Parallel, ParallelModel};
-use kinrel::reliability::form::{FormOptions, FormResult};
+use kinrel::reliability::form::{FormOptions, FormSolution};
 use kinrel::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
 use kinrel::reliability::mcs::{McsOptions, McsResult};
-use kinrel::reliability::methods::MethodResult;
+use kinrel::reliability::methods::{Form, Fosm, FosmScalar, Mcs, Sofm};
+use kinrel::reliability::result::{FormResult, FosmResult, FosmScalarResult, SofmResult};
 use kinrel::study::Study;
 use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
 use kinrel::uncertainty::johnson::Johnson;
@@ -36,6 +40,8 @@ fn models_are_send_sync_and_clone() {
     send_sync_clone::<ParallelModel>();
     send_sync_clone::<Inputs>();
     send_sync_clone::<Study>();
+    send_sync_clone::<Scenario>();
+    send_sync_clone::<PointModel>();
 }
 
 // Distributions are shared across threads by the parallel Monte Carlo.
@@ -62,10 +68,24 @@ fn options_and_results_are_send_sync_and_clone() {
     send_sync_clone::<Settings>();
     send_sync_clone::<McsResult>();
     send_sync_clone::<FormResult>();
+    send_sync_clone::<FormSolution>();
+    send_sync_clone::<FosmResult>();
+    send_sync_clone::<FosmScalarResult>();
+    send_sync_clone::<SofmResult>();
     send_sync_clone::<FuzzyResult>();
     send_sync_clone::<MethodResult>();
     send_sync_clone::<PoseReliability>();
     send_sync_clone::<PathReliability>();
+}
+
+// The methods are plain settings: shareable and copyable.
+#[test]
+fn methods_are_send_sync_and_clone() {
+    send_sync_clone::<Mcs>();
+    send_sync_clone::<Fosm>();
+    send_sync_clone::<FosmScalar>();
+    send_sync_clone::<Form>();
+    send_sync_clone::<Sofm>();
 }
 
 // An error found on a worker thread is carried back to the caller (`Error` is not `Clone`).

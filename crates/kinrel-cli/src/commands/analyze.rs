@@ -5,9 +5,10 @@ use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
 use kinrel::analysis::reliability::{self, Method, PoseReliability, Settings};
+use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ErrorKind;
-use kinrel::reliability::methods::MethodResult;
+use kinrel::reliability::context::RunContext;
 use kinrel::study::Study;
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -137,7 +138,7 @@ struct AnalyzeOut {
     pose: PoseOut,
     response: ErrorKind,
     e_max: f64,
-    sample_fuzzy_as: kinrel::reliability::problem::SampleFuzzyAs,
+    sample_fuzzy_as: kinrel::reliability::event::SampleFuzzyAs,
     #[serde(skip_serializing_if = "Option::is_none")]
     readings: Option<kinrel::propagation::parallel::Readings>,
     length_unit: &'static str,
@@ -215,7 +216,8 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         pb.set_length(total);
         pb.set_position(done);
     };
-    let r = reliability::analyze(&study.scenario, &at, &methods, &settings, &progress)?;
+    let r =
+        reliability::analyze(&study.scenario, &at, &methods, &settings, &RunContext::new().with_progress(&progress))?;
     pb.finish_and_clear();
     if let (Some(file), Some(values)) = (&a.export_samples, &r.samples) {
         write_samples(file, values, &study, r.response)?;
@@ -355,7 +357,13 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         pb.set_position(done);
     };
     let path = study_path(&study)?;
-    let r = reliability::analyze_path(&study.scenario, path, &methods, &settings, &progress)?;
+    let r = reliability::analyze_path(
+        &study.scenario,
+        path,
+        &methods,
+        &settings,
+        &RunContext::new().with_progress(&progress),
+    )?;
     pb.finish_and_clear();
     let out = path_json(&study, path, &methods, &r)?;
     if a.common.json {

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::Context;
-use kinrel::reliability::methods::MethodResult;
+use kinrel::analysis::report::MethodResult;
 
 /// The membership function of a fuzzy error with e_max and the Eq. 17 line (fuzzy paper Figs. 3, 7a).
 pub fn membership(cuts: &[[f64; 3]], e_max: f64, r: &MethodResult, unit: &str, file: &Path) -> anyhow::Result<()> {

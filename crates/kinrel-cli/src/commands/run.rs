@@ -12,7 +12,8 @@ use kinrel::analysis::workspace::{Grid, Metric, Plane, Shard};
 use kinrel::mechanism::JacobianKind;
 use kinrel::mechanism::ik::{self, IkOptions, IkTarget};
 use kinrel::propagation::{ErrorKind, ModelKind};
-use kinrel::reliability::problem::SampleFuzzyAs;
+use kinrel::reliability::context::RunContext;
+use kinrel::reliability::event::SampleFuzzyAs;
 use kinrel::study::Study;
 use kinrel::study::sections::MethodsSpec;
 use serde::Serialize;
@@ -163,7 +164,7 @@ fn analysis_report(
     if !methods.is_empty() && !study.scenario.parameters().is_empty() && study.scenario.limit().is_some() {
         let mut s = settings.clone();
         s.mcs.keep_samples = true;
-        let r = reliability::analyze(&study.scenario, &at, methods, &s, &|_, _| {})?;
+        let r = reliability::analyze(&study.scenario, &at, methods, &s, &RunContext::new())?;
         let (_, mut results) = pose_out(study, &r);
         // The fuzzy paper's Table III compares the fuzzy method with MCS; the paper does not say
         // how it sampled fuzzy inputs, so a fuzzy study gets MCS under both readings.
@@ -173,7 +174,8 @@ fn analysis_report(
                 SampleFuzzyAs::Triangular => SampleFuzzyAs::Uniform,
                 SampleFuzzyAs::Uniform => SampleFuzzyAs::Triangular,
             };
-            let r2 = reliability::analyze_pose(&study.scenario, r.pose.clone(), &[Method::Mcs], &other, &|_, _| {})?;
+            let r2 =
+                reliability::analyze_pose(&study.scenario, r.pose.clone(), &[Method::Mcs], &other, &RunContext::new())?;
             results.extend(pose_out(study, &r2).1);
         }
         let e_max = e_max_file(study, r.response, r.e_max);
@@ -278,7 +280,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let path = match &study.tool_path {
         Some(p) if !methods.is_empty() => {
             let path_methods: Vec<Method> = methods.iter().copied().filter(|m| *m != Method::Fuzzy).collect();
-            let r = reliability::analyze_path(&study.scenario, p, &path_methods, &settings, &|_, _| {})
+            let r = reliability::analyze_path(&study.scenario, p, &path_methods, &settings, &RunContext::new())
                 .context("[path]")?;
             let v = crate::commands::analyze::path_json(&study, p, &path_methods, &r)?;
             let file = "path-pf.png".to_owned();

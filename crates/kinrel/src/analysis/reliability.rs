@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use super::path::{Draw, Path, path_configurations};
 use super::pose::configuration_for;
+use super::report::MethodResult;
 use super::scenario::{Scenario, Target};
 use crate::error::{Error, Result, invalid};
 use crate::mechanism::chain::JointKind;
@@ -13,12 +14,15 @@ use crate::propagation::exact::ExactModel;
 use crate::propagation::inputs::{InputParameter, Role};
 use crate::propagation::linear::LinearModel;
 use crate::propagation::{ErrorKind, ModelKind};
+use crate::propagation::{PointModel, PoseErrorModel};
+use crate::reliability::context::RunContext;
 use crate::reliability::event::Limit;
+use crate::reliability::event::{Event, SampleFuzzyAs};
 use crate::reliability::form::FormOptions;
 use crate::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
+use crate::reliability::mcs::SampleBlock;
 use crate::reliability::mcs::{self, McsOptions};
-use crate::reliability::methods::{self, MethodResult};
-use crate::reliability::problem::{PointModel, Problem, SampleBlock, SampleFuzzyAs};
+use crate::reliability::methods::{Form, Fosm, FosmScalar, Mcs, ReliabilityMethod, Sofm};
 use crate::uncertainty::distribution::Distribution;
 use crate::uncertainty::fuzzy::FuzzyNumber;
 
@@ -179,16 +183,16 @@ pub fn model_at(scenario: &Scenario, pose: &Pose, kind: ModelKind) -> Result<Poi
     })
 }
 
-/// The problem of a probabilistic method at a pose: the model, the scenario's parameters and
+/// The event of a probabilistic method at a pose: the model, the scenario's parameters and
 /// marginals (fitted once per scenario), the limit.
-fn problem<'a>(
+fn event<'a>(
     scenario: &'a Scenario,
     model: &'a PointModel,
     limit: Limit,
     fuzzy_as: SampleFuzzyAs,
-) -> Result<Problem<'a>> {
+) -> Result<Event<'a>> {
     let marginals = scenario.marginals(fuzzy_as)?;
-    Problem::with_marginals(model, scenario.parameters(), marginals, limit.error, limit.e_max)
+    Event::with_marginals(model, scenario.parameters(), marginals, limit)
 }
 
 /// Runs one method on a problem at a pose (models built as needed by the caller).
@@ -198,7 +202,7 @@ pub fn run_method(
     model: &PointModel,
     limit: Limit,
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<(MethodResult, Option<Vec<f64>>)> {
     let params = scenario.parameters();
     if method == Method::Fuzzy {
@@ -207,19 +211,21 @@ pub fn run_method(
     if params.is_empty() {
         return Err(no_inputs());
     }
-    let p = problem(scenario, model, limit, settings.sample_fuzzy_as)?;
+    let p = event(scenario, model, limit, settings.sample_fuzzy_as)?;
     let has_fuzzy = params.iter().any(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy);
     let r = match method {
         Method::Mcs => {
-            let (mut r, s) = methods::run_mcs(&p, &settings.mcs, progress)?;
-            r.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
-            return Ok((r, s));
+            let mut r = Mcs { options: settings.mcs }.run(&p, ctx)?;
+            let values = r.values.take();
+            let mut report = MethodResult::from_mcs(&r, r.samples);
+            report.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
+            return Ok((report, values));
         }
-        Method::Fosm => methods::run_fosm(&p)?,
-        Method::FosmScalar => methods::run_fosm_scalar(&p)?,
-        Method::Form => methods::run_form(&p, &settings.form)?,
-        Method::Sofm => methods::run_sofm(&p, false)?,
-        Method::SofmPaper => methods::run_sofm(&p, true)?,
+        Method::Fosm => (&Fosm.run(&p, ctx)?).into(),
+        Method::FosmScalar => (&FosmScalar.run(&p, ctx)?).into(),
+        Method::Form => (&Form { options: settings.form.clone() }.run(&p, ctx)?).into(),
+        Method::Sofm => (&Sofm { paper: false }.run(&p, ctx)?).into(),
+        Method::SofmPaper => (&Sofm { paper: true }.run(&p, ctx)?).into(),
         Method::Fuzzy => unreachable!("handled above"),
     };
     Ok((r, None))
@@ -280,10 +286,10 @@ pub fn analyze(
     at: &Target,
     methods: &[Method],
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<PoseReliability> {
     let pose = resolve(scenario, at)?;
-    analyze_pose(scenario, pose, methods, settings, progress)
+    analyze_pose(scenario, pose, methods, settings, ctx)
 }
 
 /// Runs `methods` at a resolved pose.
@@ -292,7 +298,7 @@ pub fn analyze_pose(
     pose: Pose,
     methods: &[Method],
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<PoseReliability> {
     let limit = scenario.limit_or(settings.e_max)?;
     let mut models: [Option<PointModel>; 2] = [None, None];
@@ -305,7 +311,7 @@ pub fn analyze_pose(
             models[slot] = Some(model_at(scenario, &pose, kind)?);
         }
         let model = models[slot].as_ref().expect("built above");
-        let (mut r, s) = run_method(m, scenario, model, limit, settings, progress)?;
+        let (mut r, s) = run_method(m, scenario, model, limit, settings, ctx)?;
         r.model = Some(kind);
         if s.is_some() {
             samples = s;
@@ -332,7 +338,7 @@ pub fn analyze_path(
     path: &Path,
     methods: &[Method],
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<PathReliability> {
     let chain = scenario.chain();
     let qs = path_configurations(chain, path)?;
@@ -346,17 +352,17 @@ pub fn analyze_path(
     for q in &qs {
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
-        points.push(analyze_pose(scenario, pose, &per_point, settings, &|_, _| {})?);
+        points.push(analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?);
     }
     let series = if joint_mcs {
-        let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, progress)?;
+        let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, ctx)?;
         let k = methods.iter().position(|m| *m == Method::Mcs).unwrap_or(0);
         for (pt, r) in points.iter_mut().zip(each) {
             pt.results.insert(k.min(pt.results.len()), r);
         }
         Some(series)
     } else if methods.contains(&Method::Mcs) {
-        Some(path_mcs(scenario, &qs, path.clearances, settings, progress)?)
+        Some(path_mcs(scenario, &qs, path.clearances, settings, ctx)?)
     } else {
         None
     };
@@ -396,7 +402,8 @@ fn series_result(
             "max over the {points} points of the path; link errors drawn once per path, joint clearances and errors {}",
             if draw == Draw::PerPoint { "at each point" } else { "once per path" }
         )),
-        ..MethodResult::from_mcs(r, r.samples * points as u64, t0)
+        seconds: t0.elapsed().as_secs_f64(),
+        ..MethodResult::from_mcs(r, r.samples * points as u64)
     }
 }
 
@@ -413,7 +420,7 @@ fn path_mcs_all_points(
     qs: &[Vec<f64>],
     draw: Draw,
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<(MethodResult, Vec<MethodResult>)> {
     use std::sync::atomic::{AtomicU64, Ordering};
     let t0 = std::time::Instant::now();
@@ -421,7 +428,7 @@ fn path_mcs_all_points(
     let (response, e_max) = (limit.error, limit.e_max);
     let (kind, models) = path_models(scenario, qs, settings)?;
     let params = scenario.parameters();
-    let p = problem(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
+    let p = event(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
     let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<bool> = params.iter().map(|par| drawn_per_point(par, draw)).collect();
     let counts: Vec<AtomicU64> = (0..qs.len()).map(|_| AtomicU64::new(0)).collect();
@@ -445,13 +452,13 @@ fn path_mcs_all_points(
     };
     let mut opts = settings.mcs;
     opts.keep_samples = false;
-    let r = mcs::run_blocks(&opts, e_max, init, block, progress)?;
+    let r = mcs::run_blocks(&opts, e_max, init, block, ctx)?;
     let seconds = t0.elapsed().as_secs_f64();
     let each = counts
         .iter()
         .map(|a| {
             let pt = mcs::McsResult::from_counts(a.load(Ordering::Relaxed), r.samples);
-            let mut m = MethodResult::from_mcs(&pt, r.samples, t0);
+            let mut m = MethodResult::from_mcs(&pt, r.samples);
             m.seconds = seconds / qs.len() as f64;
             m.model = Some(kind);
             m.notes.push(
@@ -471,14 +478,14 @@ fn path_mcs(
     qs: &[Vec<f64>],
     draw: Draw,
     settings: &Settings,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
     let limit = scenario.limit_or(settings.e_max)?;
     let (response, e_max) = (limit.error, limit.e_max);
     let (kind, models) = path_models(scenario, qs, settings)?;
     let params = scenario.parameters();
-    let p = problem(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
+    let p = event(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
     let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
     let d = params.len();
@@ -501,7 +508,7 @@ fn path_mcs(
         }
         worst
     };
-    let r = mcs::run(&settings.mcs, e_max, || vec![0.0; d], sample, progress)?;
+    let r = mcs::run(&settings.mcs, e_max, || vec![0.0; d], sample, ctx)?;
     let mut result = series_result(&r, qs.len(), draw, kind, t0);
     result
         .notes
@@ -523,7 +530,7 @@ pub fn sample_positions(
     if params.is_empty() {
         return Err(no_inputs());
     }
-    let p = problem(scenario, &model, Limit::translation(1.0)?, fuzzy_as)?;
+    let p = event(scenario, &model, Limit::translation(1.0)?, fuzzy_as)?;
     let mut rng = mcs::chunk_rng(seed, 0);
     let mut x = vec![0.0; params.len()];
     let mut out = Vec::with_capacity(n);

@@ -1,12 +1,155 @@
-//! Results as reported: the one place where they are converted from internal units (radians) to
-//! the file units of a robot (its angle unit).
+//! Results as reported: one shape for every method ([`MethodResult`], the rows of the JSON
+//! `results`), built from the methods' typed results here and nowhere else, and the one place
+//! where results are converted from internal units (radians) to the file units of a robot.
+
+use serde::Serialize;
 
 use crate::propagation::ErrorKind;
 use crate::propagation::inputs::InputParameter;
-use crate::reliability::methods::{MethodResult, ZUnit};
+use crate::reliability::fuzzy::FuzzyResult;
+use crate::reliability::mcs::McsResult;
+use crate::reliability::result::{
+    DesignPointReport, FormResult, FosmResult, FosmScalarResult, Moments, SofmResult, ZUnit,
+};
 use crate::units::{Dimension, Units};
 
+/// The result of one method at one pose. Fields a method does not produce are `None` (left out
+/// of JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct MethodResult {
+    /// The method, exactly as named on the command line.
+    pub method: String,
+    /// Probability of failure.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pf: Option<f64>,
+    /// 95 % interval of `pf` (MCS: Wilson score).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pf_ci95: Option<[f64; 2]>,
+    /// Coefficient of variation of the MCS estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cov: Option<f64>,
+    /// MCS samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub samples: Option<u64>,
+    /// MCS failed samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failures: Option<u64>,
+    /// Reliability index: FORM's most likely design point; `−Φ⁻¹(pf)` for FOSM.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    /// FORM: every distinct design point found, most likely first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design_points: Option<Vec<DesignPointReport>>,
+    /// FORM: the series-system estimate over the design points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pf_series: Option<f64>,
+    /// FORM: bounds of the series-system probability.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pf_series_bounds: Option<[f64; 2]>,
+    /// SOFM / FOSM-scalar: the moments of the performance function.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moments: Option<Moments>,
+    /// SOFM: the max-entropy multipliers λ0…λ4 of the standardized performance function
+    /// (ascending powers; the SOFM paper prints them in descending order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambdas: Option<[f64; 5]>,
+    /// SOFM: the density fitted to the four moments (`max-entropy`, or a Johnson type where no
+    /// maximum-entropy density has them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density: Option<String>,
+    /// SOFM: Pf from the Johnson density with the same four moments, beside the max-entropy
+    /// `pf` (four moments do not pin a tail down: the spread of the two is part of the answer).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pf_johnson: Option<f64>,
+    /// SOFM: the density of the error implied by the fitted density, `(e, f(e))` (internal
+    /// units), for figures.
+    #[serde(skip)]
+    pub error_density: Option<Vec<(f64, f64)>>,
+    /// FOSM: mean of the response's part of δp (Gaussian approximation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_mean: Option<[f64; 3]>,
+    /// FOSM: covariance of the response's part of δp, rows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_cov: Option<[[f64; 3]; 3]>,
+    /// Fuzzy: the largest error at α = 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_alpha0: Option<f64>,
+    /// Fuzzy: the failure possibility, exact crossing `sup{α : e_right(α) > e_max}`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_f: Option<f64>,
+    /// Fuzzy: the failure possibility by the fuzzy paper's Eq. 17.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_f_linear: Option<f64>,
+    /// Fuzzy: the membership function of the error, `[alpha, e_left, e_right]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub membership: Option<Vec<[f64; 3]>>,
+    /// Fuzzy: which optimiser ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimizer: Option<String>,
+    /// Fuzzy, certified optimiser: the rigorous upper bound of `e_alpha0`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper_bound: Option<f64>,
+    /// Fuzzy, certified optimiser: upper bound minus attained value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
+    /// Fuzzy: evaluations of the whole membership function (`evaluations` is the α = 0 search's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluations_total: Option<u64>,
+    /// MCS with fuzzy inputs: how they were sampled.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_fuzzy_as: Option<crate::reliability::event::SampleFuzzyAs>,
+    /// The error model used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<crate::propagation::ModelKind>,
+    /// The performance function the method used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub performance: Option<String>,
+    /// How the performance function Z (and its moments) scales with the response's unit.
+    #[serde(skip)]
+    pub z_unit: ZUnit,
+    /// Model evaluations (pose errors, and gradients counted as one each).
+    pub evaluations: u64,
+    /// Wall-clock seconds of the method.
+    pub seconds: f64,
+    /// Remarks on the result.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
 impl MethodResult {
+    /// The report of a Monte Carlo run that evaluated the model `evaluations` times.
+    pub fn from_mcs(r: &McsResult, evaluations: u64) -> Self {
+        Self {
+            method: "mcs".into(),
+            pf: Some(r.pf),
+            pf_ci95: Some(r.pf_ci95),
+            cov: Some(r.cov),
+            samples: Some(r.samples),
+            failures: Some(r.failures),
+            evaluations,
+            seconds: r.seconds,
+            ..Self::default()
+        }
+    }
+
+    /// The report of the fuzzy method (fuzzy paper §3.3, Eqs. 15–17).
+    pub fn from_fuzzy(r: FuzzyResult, seconds: f64) -> Self {
+        Self {
+            method: "fuzzy".into(),
+            e_alpha0: Some(r.e_alpha0),
+            alpha_f: Some(r.alpha_f),
+            alpha_f_linear: Some(r.alpha_f_linear),
+            membership: Some(r.membership),
+            optimizer: Some(r.optimizer),
+            upper_bound: r.upper_bound,
+            gap: r.gap,
+            evaluations: r.evaluations as u64,
+            evaluations_total: Some(r.evaluations_total as u64),
+            seconds,
+            ..Self::default()
+        }
+    }
+
     /// Converts the result from internal units (radians) to the study's file units: design points
     /// per input dimension; for a rotation response, errors and their moments to the angle unit.
     pub fn to_file_units(&mut self, units: Units, response: ErrorKind, parameters: &[InputParameter]) {
@@ -49,6 +192,84 @@ impl MethodResult {
         if let Some(m) = self.moments.as_mut() {
             m.mean *= fz;
             m.std *= fz;
+        }
+    }
+}
+
+impl From<&FosmResult> for MethodResult {
+    fn from(r: &FosmResult) -> Self {
+        Self {
+            method: "fosm".into(),
+            pf: Some(r.pf),
+            beta: Some(r.beta),
+            dp_mean: Some(r.dp_mean),
+            dp_cov: Some(r.dp_cov),
+            performance: Some("P(‖δp‖ > e_max), δp Gaussian to first order".into()),
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            ..Self::default()
+        }
+    }
+}
+
+impl From<&FosmScalarResult> for MethodResult {
+    fn from(r: &FosmScalarResult) -> Self {
+        Self {
+            method: "fosm-scalar".into(),
+            pf: Some(r.pf),
+            beta: Some(r.beta),
+            moments: Some(r.moments),
+            performance: Some("Z = e_max − ε (SOFM paper Eqs. 4, 6–7)".into()),
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            ..Self::default()
+        }
+    }
+}
+
+impl From<&FormResult> for MethodResult {
+    fn from(r: &FormResult) -> Self {
+        let mut notes = Vec::new();
+        if r.design_points.len() > 1 {
+            notes.push(format!(
+                "{} design points found; pf is the most likely one's, pf_series the union of all",
+                r.design_points.len()
+            ));
+        }
+        notes.push(format!("{} of {} starts converged", r.starts_converged, r.starts));
+        Self {
+            method: "form".into(),
+            pf: Some(r.pf),
+            beta: r.beta,
+            pf_series: Some(r.pf_series),
+            pf_series_bounds: Some(r.pf_series_bounds),
+            design_points: Some(r.design_points.clone()),
+            performance: Some("Z = e_max² − ε²".into()),
+            z_unit: ZUnit::ResponseSquared,
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            notes,
+            ..Self::default()
+        }
+    }
+}
+
+impl From<&SofmResult> for MethodResult {
+    fn from(r: &SofmResult) -> Self {
+        Self {
+            method: if r.paper { "sofm-paper" } else { "sofm" }.into(),
+            pf: Some(r.pf),
+            moments: Some(r.moments),
+            lambdas: r.lambdas,
+            density: Some(r.density.clone()),
+            pf_johnson: r.pf_johnson,
+            error_density: Some(r.error_density.clone()),
+            performance: Some(r.performance.into()),
+            z_unit: if r.paper { ZUnit::Response } else { ZUnit::ResponseSquared },
+            notes: r.notes.clone(),
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            ..Self::default()
         }
     }
 }

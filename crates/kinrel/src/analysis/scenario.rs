@@ -11,7 +11,7 @@ use crate::mechanism::Chain;
 use crate::propagation::inputs::{InputParameter, Inputs};
 use crate::propagation::parallel::Parallel;
 use crate::reliability::event::Limit;
-use crate::reliability::problem::{SampleFuzzyAs, distribution_of};
+use crate::reliability::event::{SampleFuzzyAs, fit_marginals};
 use crate::uncertainty::distribution::Distribution;
 
 /// A robot: its chain and reference ("home") configuration, internal units.
@@ -174,17 +174,7 @@ impl Scenario {
         if let Some(m) = cell.get() {
             return Ok(m);
         }
-        let params = self.parameters();
-        // Inputs that share a value share its distribution: a moment fit (Johnson SB near the
-        // lognormal line, max-entropy) runs once per distinct value.
-        let mut marginals: Vec<Distribution> = Vec::with_capacity(params.len());
-        for (k, p) in params.iter().enumerate() {
-            let d = match params[..k].iter().position(|q| q.value == p.value) {
-                Some(j) => marginals[j].clone(),
-                None => distribution_of(&p.value, &p.name, fuzzy_as)?,
-            };
-            marginals.push(d);
-        }
+        let marginals = fit_marginals(self.parameters(), fuzzy_as)?;
         Ok(cell.get_or_init(|| marginals))
     }
 

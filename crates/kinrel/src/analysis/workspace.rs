@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::reliability::{Method, Settings, analyze_pose, model_at, resolve};
 use super::scenario::{Scenario, Target};
 use crate::error::{Error, Result, invalid};
+use crate::reliability::context::RunContext;
 
 /// The largest grid evaluated without `force`.
 pub const MAX_GRID_POINTS: usize = 1_000_000;
@@ -355,7 +356,7 @@ pub fn metrics_at(
                     s.fuzzy.alpha_levels = Vec::new();
                 }
                 let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
-                let r = analyze_pose(scenario, pose.clone(), &[method], &s, &|_, _| {})?;
+                let r = analyze_pose(scenario, pose.clone(), &[method], &s, &RunContext::new())?;
                 let mut res = r.results[0].clone();
                 res.to_file_units(units, r.response, scenario.parameters());
                 if m == Metric::Pf {

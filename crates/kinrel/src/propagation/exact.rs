@@ -1072,6 +1072,29 @@ impl PoseErrorModel for ExactModel {
         self.dim
     }
 
+    /// The analytic derivative ([`ExactModel::jacobian_x`]).
+    fn input_jacobian(&self, x: &[f64], _scales: &[f64]) -> Matrix6xX<f64> {
+        self.jacobian_x(x)
+    }
+
+    /// Only the part asked for ([`ExactModel::translation_error`], [`ExactModel::rotation_error`]).
+    #[inline]
+    fn response(&self, kind: super::ErrorKind, x: &[f64]) -> f64 {
+        match kind {
+            super::ErrorKind::Translation => self.translation_error(x).norm(),
+            super::ErrorKind::Rotation => self.rotation_error(x).norm(),
+        }
+    }
+
+    /// Two samples at a time where the chain allows (see [`ExactModel::translation_error_columns`]).
+    fn translation_error_columns(&self, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) -> bool {
+        if self.dim == 0 {
+            return false;
+        }
+        ExactModel::translation_error_columns(self, columns, stride, out);
+        true
+    }
+
     /// `δp = [log(R′Rᵀ); p′ − p]` of the perturbed forward kinematics (see the module docs).
     #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {

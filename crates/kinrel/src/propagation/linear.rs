@@ -175,6 +175,11 @@ impl PoseErrorModel for LinearModel {
         self.dim
     }
 
+    /// The adjoint columns ([`LinearModel::jacobian_x`]).
+    fn input_jacobian(&self, x: &[f64], _scales: &[f64]) -> Matrix6xX<f64> {
+        self.jacobian_x(x)
+    }
+
     /// `δp = c + Σ_i col_i x_i + Σ_j A_j δe_j(λ_j)` (fuzzy paper Eqs. 6–9), the clearance maps
     /// applied in their folded 3×3 form.
     #[inline]

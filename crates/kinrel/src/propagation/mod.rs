@@ -13,17 +13,63 @@ pub mod exact;
 pub mod inputs;
 pub mod linear;
 pub mod parallel;
+pub mod point;
 
+pub use point::PointModel;
+
+use nalgebra::{Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::se3::Twist;
 
+/// The relative step of central differences where a model has no analytic derivative (the
+/// default of [`PoseErrorModel::input_jacobian`]; the piecewise combination of a parallel
+/// manipulator's limbs, Eq. 11).
+pub const DIFFERENCE_STEP: f64 = 1e-6;
+
 /// A map from uncertain parameter values to the end-effector pose error `[δr; δt]` (base frame).
+///
+/// Every reliability method works on this trait, so a model of one's own (another robot
+/// description, a surrogate) can be analysed: implement [`PoseErrorModel::dim`] and
+/// [`PoseErrorModel::pose_error`]; the derivatives default to central differences and the
+/// responses to norms of the pose error.
 pub trait PoseErrorModel: Sync {
     /// Number of uncertain parameters.
     fn dim(&self) -> usize;
     /// The pose error for the parameter vector `x` (internal units).
     fn pose_error(&self, x: &[f64]) -> Twist;
+
+    /// `∂δp/∂x` (6 × dim) at `x`; `scales` are the inputs' scales (their standard deviations),
+    /// for the steps of the default central differences ([`DIFFERENCE_STEP`] × scale).
+    fn input_jacobian(&self, x: &[f64], scales: &[f64]) -> Matrix6xX<f64> {
+        let mut j = Matrix6xX::zeros(x.len());
+        let mut xp = x.to_vec();
+        for k in 0..x.len() {
+            let h = DIFFERENCE_STEP * scales[k].max(f64::MIN_POSITIVE);
+            xp[k] = x[k] + h;
+            let a = self.pose_error(&xp);
+            xp[k] = x[k] - h;
+            let b = self.pose_error(&xp);
+            xp[k] = x[k];
+            j.set_column(k, &((a - b) / (2.0 * h)));
+        }
+        j
+    }
+
+    /// The response `‖δp_t‖` or `‖δp_r‖` at `x`.
+    #[inline]
+    fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {
+        kind.of(&self.pose_error(x))
+    }
+
+    /// The translation errors of `out.len()` samples stored by input (input `i` of sample `j`
+    /// at `columns[i · stride + j]`), when the model has a batched path for them; `false` (and
+    /// `out` untouched) otherwise.
+    fn translation_error_columns(&self, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) -> bool {
+        let _ = (columns, stride, out);
+        false
+    }
+
     /// Pose errors of many parameter vectors stored one after another in `xs`.
     fn pose_error_batch(&self, xs: &[f64], out: &mut [Twist]) {
         let d = self.dim();
@@ -56,6 +102,22 @@ pub enum ErrorKind {
 }
 
 impl ErrorKind {
+    /// The index in `δp = [δr; δt]` of the first of the three rows the response measures.
+    #[inline]
+    pub fn offset(self) -> usize {
+        match self {
+            Self::Translation => 3,
+            Self::Rotation => 0,
+        }
+    }
+
+    /// The part of a pose error the response measures (`δp_t` or `δp_r`).
+    #[inline]
+    pub fn part(self, dp: &Twist) -> Vector3<f64> {
+        let o = self.offset();
+        Vector3::new(dp[o], dp[o + 1], dp[o + 2])
+    }
+
     /// The response of a pose error.
     #[inline]
     pub fn of(self, dp: &Twist) -> f64 {

@@ -82,7 +82,7 @@ impl DesignPoint {
 
 /// The result of [`form`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct FormResult {
+pub struct FormSolution {
     /// Distinct converged design points, sorted by β (most likely first).
     pub design_points: Vec<DesignPoint>,
     /// `Φ(−β)` of the most likely design point.
@@ -217,7 +217,7 @@ fn random_direction(rng: &mut ChaCha8Rng, out: &mut [f64]) {
 ///
 /// # Errors
 /// Bad options, or no start converged (the message says what to change).
-pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormResult> {
+pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
     let n = g.dim();
     if n == 0 {
         return Err(invalid("form", "the limit state has no inputs: give at least one random input"));
@@ -291,7 +291,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormResult> {
     }
     found.sort_by(|a, b| a.beta.total_cmp(&b.beta));
     let (pf_series, pf_series_bounds) = series_system(&found);
-    Ok(FormResult {
+    Ok(FormSolution {
         pf: found[0].pf,
         design_points: found,
         pf_series,

@@ -8,11 +8,15 @@
 //! estimates, a target coefficient of variation and progress reporting are possible. The failure
 //! counter starts at 0 (the fuzzy paper's counter starts at 1, a `+1/N` bias; CONVENTIONS.md).
 
+use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::context::RunContext;
 use crate::error::{Result, invalid};
+use crate::propagation::{ErrorKind, PoseErrorModel};
 use crate::random::Stream;
+use crate::uncertainty::distribution::Distribution;
 
 /// Samples per chunk (one random stream each).
 pub const CHUNK: usize = 4096;
@@ -61,6 +65,8 @@ pub struct McsResult {
     /// The response of every sample, in sample order, when asked for.
     #[serde(skip)]
     pub values: Option<Vec<f64>>,
+    /// Wall-clock seconds of the run.
+    pub seconds: f64,
 }
 
 impl McsResult {
@@ -74,6 +80,7 @@ impl McsResult {
             failures,
             running: Vec::new(),
             values: None,
+            seconds: 0.0,
         }
     }
 }
@@ -101,15 +108,9 @@ pub fn chunk_rng(seed: u64, k: u64) -> Stream {
 /// Runs a Monte Carlo simulation of `fails`.
 ///
 /// `init` makes one scratch state per chunk (e.g. a buffer for x); `sample(rng, state)` draws one
-/// sample and returns its response `e`; a sample fails when `e > e_max`. `progress(done, total)` is
-/// called after each wave.
-pub fn run<S: Send, I, F>(
-    opts: &McsOptions,
-    e_max: f64,
-    init: I,
-    sample: F,
-    progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<McsResult>
+/// sample and returns its response `e`; a sample fails when `e > e_max`. `ctx` hears the progress
+/// after each wave and may cancel between chunks.
+pub fn run<S: Send, I, F>(opts: &McsOptions, e_max: f64, init: I, sample: F, ctx: &RunContext) -> Result<McsResult>
 where
     I: Fn() -> S + Sync,
     F: Fn(&mut Stream, &mut S) -> f64 + Sync,
@@ -119,7 +120,7 @@ where
             *e = sample(rng, state);
         }
     };
-    run_blocks(opts, e_max, init, block, progress)
+    run_blocks(opts, e_max, init, block, ctx)
 }
 
 /// Runs a Monte Carlo simulation chunk by chunk: `block(rng, state, out)` draws `out.len()`
@@ -134,7 +135,7 @@ pub fn run_blocks<S: Send, I, F>(
     e_max: f64,
     init: I,
     block: F,
-    progress: &(dyn Fn(u64, u64) + Sync),
+    ctx: &RunContext,
 ) -> Result<McsResult>
 where
     I: Fn() -> S + Sync,
@@ -148,6 +149,7 @@ where
     {
         return Err(invalid("target_cov", format!("{c} must be a positive number, e.g. 0.05")));
     }
+    let t0 = std::time::Instant::now();
     let total = opts.samples;
     let chunks = total.div_ceil(CHUNK as u64);
     let (mut failures, mut done, mut next) = (0u64, 0u64, 0u64);
@@ -156,6 +158,9 @@ where
     let mut non_finite = 0u64;
     let pool: std::sync::Mutex<Vec<(S, Vec<f64>)>> = std::sync::Mutex::new(Vec::new());
     let chunk = |k: u64| {
+        if ctx.is_cancelled() {
+            return (0, 0, 0, Vec::new());
+        }
         // Scratch (the caller's state and the response buffer) comes from the pool and goes
         // back after the chunk: made about once per thread and run, not per split of the
         // parallel iterator. It carries no randomness, so results stay the same bits.
@@ -193,7 +198,7 @@ where
                 if pass {
                     let f = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                     if f.is_multiple_of(WAVE as u64) && f < chunks {
-                        progress((f * CHUNK as u64).min(total), total);
+                        ctx.progress((f * CHUNK as u64).min(total), total);
                     }
                 }
                 r
@@ -210,9 +215,10 @@ where
                 running.push((done, failures as f64 / done as f64));
             }
         }
+        ctx.check("Monte Carlo")?;
         next = end;
         running.push((done, failures as f64 / done as f64));
-        progress(done, total);
+        ctx.progress(done, total);
         if let Some(target) = opts.target_cov
             && failures > 0
             && cov(failures, done) <= target
@@ -229,7 +235,7 @@ where
             ),
         });
     }
-    Ok(McsResult { running, values, ..McsResult::from_counts(failures, done) })
+    Ok(McsResult { running, values, seconds: t0.elapsed().as_secs_f64(), ..McsResult::from_counts(failures, done) })
 }
 
 /// The coefficient of variation of a crude Monte Carlo estimate.
@@ -241,6 +247,81 @@ pub fn cov(failures: u64, n: u64) -> f64 {
     ((1.0 - p) / (n as f64 * p)).sqrt()
 }
 
+/// Scratch for block Monte Carlo: inputs drawn column by column (one distribution dispatch per
+/// input and block), assembled into rows, and evaluated on the block.
+#[derive(Debug, Clone)]
+pub struct SampleBlock {
+    /// Input k's draws for the block at `columns[k·CHUNK ..]`.
+    columns: Vec<f64>,
+    /// The samples, one row of `dim` inputs each.
+    xs: Vec<f64>,
+    /// Translation errors of the exact model's batch path.
+    t: Vec<Vector3<f64>>,
+    dim: usize,
+    /// Rows assembled for the first `assembled` samples of the current draw.
+    assembled: usize,
+}
+
+impl SampleBlock {
+    /// Scratch for blocks of up to [`CHUNK`] samples of `dim` inputs.
+    pub fn new(dim: usize) -> Self {
+        let c = CHUNK;
+        Self { columns: vec![0.0; dim * c], xs: vec![0.0; dim * c], t: vec![Vector3::zeros(); c], dim, assembled: 0 }
+    }
+
+    /// Draws `n` values of every input `k` with `redraw(k)` (the others keep their previous
+    /// draws); the sample rows are assembled when a model needs them.
+    pub fn draw<R: rand::Rng + ?Sized>(
+        &mut self,
+        rng: &mut R,
+        marginals: &[Distribution],
+        n: usize,
+        redraw: impl Fn(usize) -> bool,
+    ) {
+        let c = CHUNK;
+        for (k, m) in marginals.iter().enumerate() {
+            if redraw(k) {
+                m.sample_into(rng, &mut self.columns[k * c..k * c + n]);
+            }
+        }
+        self.assembled = 0;
+    }
+
+    /// Assembles the first `n` sample rows from the columns (once per draw).
+    fn assemble(&mut self, n: usize) {
+        let (c, d) = (CHUNK, self.dim);
+        if self.assembled >= n {
+            return;
+        }
+        for i in 0..n {
+            for k in 0..d {
+                self.xs[i * d + k] = self.columns[k * c + i];
+            }
+        }
+        self.assembled = n;
+    }
+
+    /// The response of each of the first `out.len()` drawn samples under `model` (the exact
+    /// model's translation error two samples at a time from the columns where the chain allows).
+    pub fn responses(&mut self, model: &dyn PoseErrorModel, kind: ErrorKind, out: &mut [f64]) {
+        let (n, d) = (out.len(), self.dim);
+        if kind == ErrorKind::Translation
+            && d > 0
+            && model.translation_error_columns(&self.columns, CHUNK, &mut self.t[..n])
+        {
+            for (e, t) in out.iter_mut().zip(&self.t) {
+                *e = t.norm();
+            }
+            return;
+        }
+        self.assemble(n);
+        let xs = &self.xs[..n * d];
+        for (i, e) in out.iter_mut().enumerate() {
+            *e = model.response(kind, &xs[i * d..(i + 1) * d]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -248,7 +329,7 @@ mod tests {
 
     fn uniform_run(samples: u64, seed: u64, target_cov: Option<f64>) -> McsResult {
         let opts = McsOptions { samples, seed, target_cov, keep_samples: false };
-        run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &|_, _| {}).unwrap()
+        run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &RunContext::new()).unwrap()
     }
 
     #[test]
@@ -280,11 +361,13 @@ mod tests {
         let calls = std::sync::Mutex::new(Vec::new());
         let progress = |d: u64, t: u64| calls.lock().unwrap().push((d, t));
         let opts = McsOptions { samples: n, seed: 3, target_cov: None, keep_samples: false };
-        let a = run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &progress).unwrap();
+        let a =
+            run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &RunContext::new().with_progress(&progress)).unwrap();
         let mut pass_calls = std::mem::take(&mut *calls.lock().unwrap());
         pass_calls.sort_unstable();
         let waves = McsOptions { target_cov: Some(1e-300), ..opts };
-        let b = run(&waves, 0.9, || (), |rng, ()| rng.random::<f64>(), &progress).unwrap();
+        let b = run(&waves, 0.9, || (), |rng, ()| rng.random::<f64>(), &RunContext::new().with_progress(&progress))
+            .unwrap();
         assert_eq!((a.failures, a.samples, &a.running), (b.failures, b.samples, &b.running));
         assert_eq!(a.running.len(), 5);
         assert_eq!(pass_calls, *calls.lock().unwrap());
@@ -311,9 +394,9 @@ mod tests {
     #[test]
     fn refuses_nan_and_zero_samples() {
         let opts = McsOptions { samples: 10, ..McsOptions::default() };
-        assert!(run(&opts, 1.0, || (), |_, ()| f64::NAN, &|_, _| {}).is_err());
+        assert!(run(&opts, 1.0, || (), |_, ()| f64::NAN, &RunContext::new()).is_err());
         let opts = McsOptions { samples: 0, ..McsOptions::default() };
-        assert!(run(&opts, 1.0, || (), |_, ()| 0.0, &|_, _| {}).is_err());
+        assert!(run(&opts, 1.0, || (), |_, ()| 0.0, &RunContext::new()).is_err());
     }
 
     #[test]
@@ -321,13 +404,13 @@ mod tests {
         // Reference: `run` on the same streams; a block sampler that draws the same numbers in the
         // same order must give an identical result (counts, running estimates, kept values).
         let opts = McsOptions { samples: 20_001, seed: 9, target_cov: None, keep_samples: true };
-        let a = run(&opts, 0.7, || (), |rng, ()| rng.random::<f64>(), &|_, _| {}).unwrap();
+        let a = run(&opts, 0.7, || (), |rng, ()| rng.random::<f64>(), &RunContext::new()).unwrap();
         let block = |rng: &mut Stream, (): &mut (), out: &mut [f64]| {
             for e in out.iter_mut() {
                 *e = rng.random::<f64>();
             }
         };
-        let b = run_blocks(&opts, 0.7, || (), block, &|_, _| {}).unwrap();
+        let b = run_blocks(&opts, 0.7, || (), block, &RunContext::new()).unwrap();
         assert_eq!(a, b);
         assert_eq!(b.values.as_ref().map(Vec::len), Some(20_001));
     }

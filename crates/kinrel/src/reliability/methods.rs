@@ -1,5 +1,6 @@
 //! The probabilistic methods at one pose: MCS, FOSM (vector and scalar), FORM, SOFM (smooth and
-//! the paper's literal variant), each returning a [`MethodResult`].
+//! the paper's literal variant). Each is a [`ReliabilityMethod`] run on an [`Event`] with a
+//! [`RunContext`], returning its own typed result ([`super::result`]).
 //!
 //! The response is `e = ‖δp_part‖` (translation or rotation part of the pose error) and failure
 //! is `e > e_max`. Gradient methods work on the smooth, equivalent performance function
@@ -8,249 +9,185 @@
 
 use std::time::Instant;
 
-use crate::random::Stream;
 use nalgebra::{DMatrix, Matrix3xX, Vector3};
-use serde::Serialize;
 
+use super::context::RunContext;
+use super::event::Event;
 use super::form::{self, FormOptions, LimitStateU};
 use super::gchisq;
-use super::mcs::{self, McsOptions};
-use super::problem::{Problem, SampleBlock};
+use super::mcs::{self, McsOptions, McsResult, SampleBlock};
 use super::quadratic;
+use super::result::{DesignPointReport, FormResult, FosmResult, FosmScalarResult, Moments, Named, SofmResult};
 use crate::error::{Error, Result};
-use crate::propagation::PoseErrorModel;
+use crate::random::Stream;
 use crate::special::norm_cdf;
 use crate::uncertainty::distribution::{Distribution, MomentFamily};
 use crate::uncertainty::johnson::{Johnson, JohnsonKind};
 use crate::uncertainty::maxent::MaxEntropy;
 
-/// A named value (an importance factor, a contribution).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Named {
-    /// The input's name.
-    pub name: String,
-    /// The value.
-    pub value: f64,
+/// A reliability method: run on an [`Event`] with a [`RunContext`], it returns its own typed
+/// result (the analysis layer turns every result into the one report shape).
+///
+/// # Examples
+/// FOSM on a one-input event with a closed form: `e = |x|`, `x ~ N(0, 1)`, so
+/// `P(e > 2) = 2Φ(−2)`.
+/// ```
+/// use kinrel::propagation::PoseErrorModel;
+/// use kinrel::propagation::inputs::{InputParameter, Role};
+/// use kinrel::reliability::context::RunContext;
+/// use kinrel::reliability::event::{Event, Limit, SampleFuzzyAs};
+/// use kinrel::reliability::methods::{Fosm, ReliabilityMethod};
+/// use kinrel::se3::Twist;
+/// use kinrel::uncertainty::Uncertain;
+/// use kinrel::units::Dimension;
+///
+/// struct Slide; // the tool moves along x by the input
+/// impl PoseErrorModel for Slide {
+///     fn dim(&self) -> usize { 1 }
+///     fn pose_error(&self, x: &[f64]) -> Twist { Twist::new(0.0, 0.0, 0.0, x[0], 0.0, 0.0) }
+/// }
+/// let x = [InputParameter {
+///     name: "slide".into(),
+///     value: Uncertain::normal(0.0, 1.0)?,
+///     dimension: Dimension::Length,
+///     role: Role::JointError { joint: 0 },
+/// }];
+/// let event = Event::new(&Slide, &x, Limit::translation(2.0)?, SampleFuzzyAs::Triangular)?;
+/// let r = Fosm.run(&event, &RunContext::new())?;
+/// assert!((r.pf - 0.0455002638963584).abs() < 1e-9);
+/// # Ok::<(), kinrel::Error>(())
+/// ```
+pub trait ReliabilityMethod {
+    /// The method's typed result.
+    type Output;
+    /// The method's name, as on the command line.
+    fn name(&self) -> &'static str;
+    /// Runs the method.
+    ///
+    /// # Errors
+    /// Bad settings, an event the method cannot answer (e.g. a gradient method at a cusp), a
+    /// solver that does not converge, or a cancelled run.
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<Self::Output>;
 }
 
-/// A FORM design point, in the results.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DesignPointReport {
-    /// Reliability index β = ‖u*‖ (signed: negative when the mean fails).
-    pub beta: f64,
-    /// `Φ(−β)`.
-    pub pf: f64,
-    /// The design point in standard normal space.
-    pub u: Vec<f64>,
-    /// The design point in the inputs' space (internal units).
-    pub x: Vec<f64>,
-    /// Importance factors α_i² (they sum to 1), per input.
-    pub importance: Vec<Named>,
+/// Monte Carlo simulation (SOFM paper Eq. 10) with the event's marginals: block sampling, per
+/// chunk streams (same seed, same bits whatever the threads), Wilson interval, optional target
+/// coefficient of variation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Mcs {
+    /// Samples, seed, stopping rule.
+    pub options: McsOptions,
 }
 
-/// The four moments of a performance function.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Moments {
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation.
-    pub std: f64,
-    /// Skewness.
-    pub skewness: f64,
-    /// Kurtosis (3 for a normal).
-    pub kurtosis: f64,
+impl ReliabilityMethod for Mcs {
+    type Output = McsResult;
+    fn name(&self) -> &'static str {
+        "mcs"
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<McsResult> {
+        run_mcs(event, &self.options, ctx)
+    }
 }
 
-/// How a performance function Z scales with the response's unit: `Z = e_max − ε` is in the
-/// response's unit, `Z = e_max² − ε²` in its square.
+/// First-order propagation of the pose-error vector with the generalized chi-square (no
+/// sampling).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ZUnit {
-    /// Z in the response's unit.
-    #[default]
-    Response,
-    /// Z in the square of the response's unit.
-    ResponseSquared,
-}
+pub struct Fosm;
 
-/// The result of one method at one pose. Fields a method does not produce are `None` (left out
-/// of JSON).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
-pub struct MethodResult {
-    /// The method, exactly as named on the command line.
-    pub method: String,
-    /// Probability of failure.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pf: Option<f64>,
-    /// 95 % interval of `pf` (MCS: Wilson score).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pf_ci95: Option<[f64; 2]>,
-    /// Coefficient of variation of the MCS estimate.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub cov: Option<f64>,
-    /// MCS samples.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub samples: Option<u64>,
-    /// MCS failed samples.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub failures: Option<u64>,
-    /// Reliability index: FORM's most likely design point; `−Φ⁻¹(pf)` for FOSM.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub beta: Option<f64>,
-    /// FORM: every distinct design point found, most likely first.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub design_points: Option<Vec<DesignPointReport>>,
-    /// FORM: the series-system estimate over the design points.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pf_series: Option<f64>,
-    /// FORM: bounds of the series-system probability.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pf_series_bounds: Option<[f64; 2]>,
-    /// SOFM / FOSM-scalar: the moments of the performance function.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub moments: Option<Moments>,
-    /// SOFM: the max-entropy multipliers λ0…λ4 of the standardized performance function
-    /// (ascending powers; the SOFM paper prints them in descending order).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub lambdas: Option<[f64; 5]>,
-    /// SOFM: the density fitted to the four moments (`max-entropy`, or a Johnson type where no
-    /// maximum-entropy density has them).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub density: Option<String>,
-    /// SOFM: Pf from the Johnson density with the same four moments, beside the max-entropy
-    /// `pf` (four moments do not pin a tail down: the spread of the two is part of the answer).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pf_johnson: Option<f64>,
-    /// SOFM: the density of the error implied by the fitted density, `(e, f(e))` (internal
-    /// units), for figures.
-    #[serde(skip)]
-    pub error_density: Option<Vec<(f64, f64)>>,
-    /// FOSM: mean of the response's part of δp (Gaussian approximation).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub dp_mean: Option<[f64; 3]>,
-    /// FOSM: covariance of the response's part of δp, rows.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub dp_cov: Option<[[f64; 3]; 3]>,
-    /// Fuzzy: the largest error at α = 0.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub e_alpha0: Option<f64>,
-    /// Fuzzy: the failure possibility, exact crossing `sup{α : e_right(α) > e_max}`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub alpha_f: Option<f64>,
-    /// Fuzzy: the failure possibility by the fuzzy paper's Eq. 17.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub alpha_f_linear: Option<f64>,
-    /// Fuzzy: the membership function of the error, `[alpha, e_left, e_right]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub membership: Option<Vec<[f64; 3]>>,
-    /// Fuzzy: which optimiser ran.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub optimizer: Option<String>,
-    /// Fuzzy, certified optimiser: the rigorous upper bound of `e_alpha0`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub upper_bound: Option<f64>,
-    /// Fuzzy, certified optimiser: upper bound minus attained value.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gap: Option<f64>,
-    /// Fuzzy: evaluations of the whole membership function (`evaluations` is the α = 0 search's).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub evaluations_total: Option<u64>,
-    /// MCS with fuzzy inputs: how they were sampled.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sample_fuzzy_as: Option<super::problem::SampleFuzzyAs>,
-    /// The error model used.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub model: Option<crate::propagation::ModelKind>,
-    /// The performance function the method used.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub performance: Option<String>,
-    /// How the performance function Z (and its moments) scales with the response's unit.
-    #[serde(skip)]
-    pub z_unit: ZUnit,
-    /// Model evaluations (pose errors, and gradients counted as one each).
-    pub evaluations: u64,
-    /// Wall-clock seconds of the method.
-    pub seconds: f64,
-    /// Remarks on the result.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub notes: Vec<String>,
-}
-
-impl MethodResult {
-    /// The result of a Monte Carlo run that evaluated the model `evaluations` times.
-    pub fn from_mcs(r: &mcs::McsResult, evaluations: u64, t0: Instant) -> Self {
-        Self {
-            method: "mcs".into(),
-            pf: Some(r.pf),
-            pf_ci95: Some(r.pf_ci95),
-            cov: Some(r.cov),
-            samples: Some(r.samples),
-            failures: Some(r.failures),
-            evaluations,
-            seconds: t0.elapsed().as_secs_f64(),
-            ..Self::default()
-        }
+impl ReliabilityMethod for Fosm {
+    type Output = FosmResult;
+    fn name(&self) -> &'static str {
+        "fosm"
     }
-
-    /// The result of the fuzzy method (fuzzy paper §3.3, Eqs. 15–17).
-    pub fn from_fuzzy(r: super::fuzzy::FuzzyResult, seconds: f64) -> Self {
-        Self {
-            method: "fuzzy".into(),
-            e_alpha0: Some(r.e_alpha0),
-            alpha_f: Some(r.alpha_f),
-            alpha_f_linear: Some(r.alpha_f_linear),
-            membership: Some(r.membership),
-            optimizer: Some(r.optimizer),
-            upper_bound: r.upper_bound,
-            gap: r.gap,
-            evaluations: r.evaluations as u64,
-            evaluations_total: Some(r.evaluations_total as u64),
-            seconds,
-            ..Self::default()
-        }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<FosmResult> {
+        ctx.check(self.name())?;
+        run_fosm(event)
     }
 }
 
-/// Monte Carlo (SOFM paper Eq. 10) with the problem's marginals; `progress(done, total)`.
-pub fn run_mcs(
-    p: &Problem,
-    opts: &McsOptions,
-    progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<(MethodResult, Option<Vec<f64>>)> {
-    let t0 = Instant::now();
+/// The SOFM paper's scalar mean-value FOSM (Eqs. 6–7), refused at a cusp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FosmScalar;
+
+impl ReliabilityMethod for FosmScalar {
+    type Output = FosmScalarResult;
+    fn name(&self) -> &'static str {
+        "fosm-scalar"
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<FosmScalarResult> {
+        ctx.check(self.name())?;
+        run_fosm_scalar(event)
+    }
+}
+
+/// FORM on `Z₂ = e_max² − ε²` from several starts, every distinct design point reported.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Form {
+    /// Starts, tolerances, seed.
+    pub options: FormOptions,
+}
+
+impl ReliabilityMethod for Form {
+    type Output = FormResult;
+    fn name(&self) -> &'static str {
+        "form"
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<FormResult> {
+        ctx.check(self.name())?;
+        run_form(event, &self.options)
+    }
+}
+
+/// SOFM (SOFM paper §3.2): the second-order surrogate's four moments and a maximum-entropy
+/// density; `paper` selects the literal variant on `Z = e_max − ε` (`sofm-paper`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Sofm {
+    /// The paper's literal variant (Eqs. 14–17) instead of the smooth `Z₂ = e_max² − ε²`.
+    pub paper: bool,
+}
+
+impl ReliabilityMethod for Sofm {
+    type Output = SofmResult;
+    fn name(&self) -> &'static str {
+        if self.paper { "sofm-paper" } else { "sofm" }
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<SofmResult> {
+        ctx.check(self.name())?;
+        run_sofm(event, self.paper)
+    }
+}
+
+/// Monte Carlo (SOFM paper Eq. 10) with the event's marginals.
+fn run_mcs(p: &Event, opts: &McsOptions, ctx: &RunContext) -> Result<McsResult> {
     let d = p.dim();
     let marginals: &[Distribution] = &p.marginals;
     // Block sampling: each input is drawn for the whole block at once, then the samples are
     // assembled row by row and the model evaluated on the block.
     let block = |rng: &mut Stream, st: &mut SampleBlock, out: &mut [f64]| {
         st.draw(rng, marginals, out.len(), |_| true);
-        st.responses(p.model, p.response, out);
+        st.responses(p.model, p.limit.error, out);
     };
     let init = || SampleBlock::new(d);
-    let mut r = mcs::run_blocks(opts, p.e_max, init, block, progress)?;
-    let values = r.values.take();
-    Ok((MethodResult::from_mcs(&r, r.samples, t0), values))
+    mcs::run_blocks(opts, p.limit.e_max, init, block, ctx)
 }
 
 /// First-order propagation of the pose-error vector: `δp ≈ δp(μ) + J (x − μ)` is Gaussian with
 /// mean `δp(μ)` and covariance `J Σ Jᵀ`; `P(‖δp‖ > e_max)` follows from the generalized
 /// chi-square by numerical inversion (Imhof 1961), without sampling.
-pub fn run_fosm(p: &Problem) -> Result<MethodResult> {
+fn run_fosm(p: &Event) -> Result<FosmResult> {
     let t0 = Instant::now();
     let mu = p.means();
     let d0 = p.part(&p.model.pose_error(&mu));
     let j = p.part_jacobian(&mu);
     let cov = covariance(&j, &p.stds());
-    let pf = gchisq::prob_norm_exceeds(d0.as_slice(), &cov, p.e_max)?;
-    Ok(MethodResult {
-        method: "fosm".into(),
-        pf: Some(pf),
-        beta: Some(-crate::special::norm_quantile(pf)),
-        dp_mean: Some([d0.x, d0.y, d0.z]),
-        dp_cov: Some([0, 1, 2].map(|r| [cov[(r, 0)], cov[(r, 1)], cov[(r, 2)]])),
-        performance: Some("P(‖δp‖ > e_max), δp Gaussian to first order".into()),
+    let pf = gchisq::prob_norm_exceeds(d0.as_slice(), &cov, p.limit.e_max)?;
+    Ok(FosmResult {
+        pf,
+        beta: -crate::special::norm_quantile(pf),
+        dp_mean: [d0.x, d0.y, d0.z],
+        dp_cov: [0, 1, 2].map(|r| [cov[(r, 0)], cov[(r, 1)], cov[(r, 2)]]),
         evaluations: 2,
         seconds: t0.elapsed().as_secs_f64(),
-        ..MethodResult::default()
     })
 }
 
@@ -268,7 +205,7 @@ fn covariance(j: &Matrix3xX<f64>, stds: &[f64]) -> DMatrix<f64> {
 pub const CUSP_TOLERANCE: f64 = 1e-9;
 
 /// The gradient of ε = ‖δp_part‖ at the mean, or the refusal at a cusp.
-fn epsilon_gradient(p: &Problem, method: &str, d0: &Vector3<f64>, j: &Matrix3xX<f64>) -> Result<(f64, Vec<f64>)> {
+fn epsilon_gradient(p: &Event, method: &str, d0: &Vector3<f64>, j: &Matrix3xX<f64>) -> Result<(f64, Vec<f64>)> {
     let e0 = d0.norm();
     let spread = covariance(j, &p.stds()).trace().sqrt();
     if e0 <= CUSP_TOLERANCE * spread || e0 == 0.0 {
@@ -287,30 +224,27 @@ fn epsilon_gradient(p: &Problem, method: &str, d0: &Vector3<f64>, j: &Matrix3xX<
 
 /// The scalar mean-value FOSM of the SOFM paper (Eqs. 6–7): `Z = e_max − ε`, `μ_Z = Z(μ)`,
 /// `σ_Z² = Σ (∂Z/∂x_i)² σ_i²`, `P_f = 1 − Φ(μ_Z/σ_Z)`. Refused where ε has a cusp at the mean.
-pub fn run_fosm_scalar(p: &Problem) -> Result<MethodResult> {
+fn run_fosm_scalar(p: &Event) -> Result<FosmScalarResult> {
     let t0 = Instant::now();
     let mu = p.means();
     let d0 = p.part(&p.model.pose_error(&mu));
     let j = p.part_jacobian(&mu);
     let (e0, g) = epsilon_gradient(p, "fosm-scalar", &d0, &j)?;
     let sz = g.iter().zip(p.stds()).map(|(g, s)| (g * s).powi(2)).sum::<f64>().sqrt();
-    let mz = p.e_max - e0;
+    let mz = p.limit.e_max - e0;
     let beta = mz / sz;
-    Ok(MethodResult {
-        method: "fosm-scalar".into(),
-        pf: Some(norm_cdf(-beta)),
-        beta: Some(beta),
-        moments: Some(Moments { mean: mz, std: sz, skewness: 0.0, kurtosis: 3.0 }),
-        performance: Some("Z = e_max − ε (SOFM paper Eqs. 4, 6–7)".into()),
+    Ok(FosmScalarResult {
+        pf: norm_cdf(-beta),
+        beta,
+        moments: Moments { mean: mz, std: sz, skewness: 0.0, kurtosis: 3.0 },
         evaluations: 2,
         seconds: t0.elapsed().as_secs_f64(),
-        ..MethodResult::default()
     })
 }
 
 /// The limit state of FORM in standard normal space: `G(u) = e_max² − ‖δp_part(x(u))‖²`.
 struct UState<'a, 'b> {
-    p: &'a Problem<'b>,
+    p: &'a Event<'b>,
     scales: Vec<f64>,
     evaluations: std::sync::atomic::AtomicU64,
 }
@@ -330,24 +264,21 @@ impl LimitStateU for UState<'_, '_> {
         self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let x = self.x_of(u);
         let dp = self.p.part(&self.p.model.pose_error(&x));
-        let j = self.p.model.jacobian_x(&x, &self.scales);
-        let o = match self.p.response {
-            crate::propagation::ErrorKind::Translation => 3,
-            crate::propagation::ErrorKind::Rotation => 0,
-        };
+        let j = self.p.model.input_jacobian(&x, &self.scales);
+        let o = self.p.limit.error.offset();
         for (k, g) in grad.iter_mut().enumerate() {
             let col = j.column(k);
             let dedx = dp.x * col[o] + dp.y * col[o + 1] + dp.z * col[o + 2];
             *g = -2.0 * dedx * self.p.marginals[k].dx_du(u[k]);
         }
-        self.p.e_max * self.p.e_max - dp.norm_squared()
+        self.p.limit.e_max * self.p.limit.e_max - dp.norm_squared()
     }
 }
 
 /// FORM (Hasofer–Lind; improved HL-RF search of Zhang & Der Kiureghian 1995) on
 /// `Z₂ = e_max² − e²` in standard normal space (independent marginals: Rosenblatt = marginal
 /// transforms), from several starts; every distinct design point is reported.
-pub fn run_form(p: &Problem, opts: &FormOptions) -> Result<MethodResult> {
+fn run_form(p: &Event, opts: &FormOptions) -> Result<FormResult> {
     let t0 = Instant::now();
     let st = UState { p, scales: p.scales(), evaluations: 0.into() };
     let r = form::form(&st, opts)?;
@@ -367,33 +298,22 @@ pub fn run_form(p: &Problem, opts: &FormOptions) -> Result<MethodResult> {
                 .collect(),
         })
         .collect();
-    let mut notes = Vec::new();
-    if points.len() > 1 {
-        notes.push(format!(
-            "{} design points found; pf is the most likely one's, pf_series the union of all",
-            points.len()
-        ));
-    }
-    notes.push(format!("{} of {} starts converged", r.starts_converged, r.starts));
-    Ok(MethodResult {
-        method: "form".into(),
-        pf: Some(r.pf),
+    Ok(FormResult {
+        pf: r.pf,
         beta: points.first().map(|d| d.beta),
-        pf_series: Some(r.pf_series),
-        pf_series_bounds: Some([r.pf_series_bounds.0, r.pf_series_bounds.1]),
-        design_points: Some(points),
-        performance: Some("Z = e_max² − ε²".into()),
-        z_unit: ZUnit::ResponseSquared,
+        pf_series: r.pf_series,
+        pf_series_bounds: [r.pf_series_bounds.0, r.pf_series_bounds.1],
+        design_points: points,
+        starts_converged: r.starts_converged,
+        starts: r.starts,
         evaluations: st.evaluations.load(std::sync::atomic::Ordering::Relaxed),
         seconds: t0.elapsed().as_secs_f64(),
-        notes,
-        ..MethodResult::default()
     })
 }
 
 /// The Hessian of δp's part, contracted with `w`: `Σ_k w_k ∇²δp_k`, by central differences of
 /// the analytic Jacobian (steps `DIFFERENCE_STEP⁰ᐧ⁵`-relative to the input scales).
-fn contracted_hessian(p: &Problem, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> {
+fn contracted_hessian(p: &Event, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> {
     let n = p.dim();
     let scales = p.scales();
     let mut h = DMatrix::zeros(n, n);
@@ -412,7 +332,7 @@ fn contracted_hessian(p: &Problem, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> 
 }
 
 /// The central moments (orders 0–8) of every input about its mean.
-fn input_moments(p: &Problem) -> Vec<[f64; 9]> {
+fn input_moments(p: &Event) -> Vec<[f64; 9]> {
     p.marginals.iter().map(crate::uncertainty::distribution::Distribution::central_moments).collect()
 }
 
@@ -423,7 +343,7 @@ fn input_moments(p: &Problem) -> Vec<[f64; 9]> {
 /// (Eqs. 18–25) and `P_f = P(Z₂ ≤ 0)` (Eq. 26). With `paper = true`, the literal variant
 /// `Z = e_max − ε` with the lowest-order moment formulas of Eqs. 14–17 (`sofm-paper`), refused at
 /// a cusp.
-pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
+fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
     let t0 = Instant::now();
     let method = if paper { "sofm-paper" } else { "sofm" };
     let n = p.dim();
@@ -438,10 +358,15 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
     let (c, g, h, performance) = if paper {
         let (e0, ge) = epsilon_gradient(p, method, &d0, &j)?;
         let he = DMatrix::from_fn(n, n, |a, b| (jtj[(a, b)] + hd[(a, b)] - ge[a] * ge[b]) / e0);
-        (p.e_max - e0, ge.iter().map(|v| -v).collect::<Vec<_>>(), -he, "Z = e_max − ε (SOFM paper Eqs. 4, 11, 14–17)")
+        (
+            p.limit.e_max - e0,
+            ge.iter().map(|v| -v).collect::<Vec<_>>(),
+            -he,
+            "Z = e_max − ε (SOFM paper Eqs. 4, 11, 14–17)",
+        )
     } else {
         let g: Vec<f64> = (j.transpose() * d0).iter().map(|v| -2.0 * v).collect();
-        (p.e_max * p.e_max - d0.norm_squared(), g, (jtj + hd) * -2.0, "Z = e_max² − ε²")
+        (p.limit.e_max * p.limit.e_max - d0.norm_squared(), g, (jtj + hd) * -2.0, "Z = e_max² − ε²")
     };
     let moments = input_moments(p);
     let q = if paper {
@@ -516,29 +441,30 @@ pub fn run_sofm(p: &Problem, paper: bool) -> Result<MethodResult> {
         };
     // The density of the error e implied by the fitted density of Z (for histograms):
     // Z₂ = e_max² − e² gives f_e(e) = 2e·f_Z(e_max² − e²); Z = e_max − e gives f_e(e) = f_Z(e_max − e).
-    let e_top =
-        if paper { p.e_max - (q.mean - 8.0 * std) } else { (p.e_max * p.e_max - (q.mean - 8.0 * std)).max(0.0).sqrt() };
+    let e_top = if paper {
+        p.limit.e_max - (q.mean - 8.0 * std)
+    } else {
+        (p.limit.e_max * p.limit.e_max - (q.mean - 8.0 * std)).max(0.0).sqrt()
+    };
     let curve: Vec<(f64, f64)> = (0..=400)
         .map(|k| {
             let e = e_top.max(0.0) * f64::from(k) / 400.0;
-            let f = if paper { pdf(p.e_max - e) } else { 2.0 * e * pdf(p.e_max * p.e_max - e * e) };
+            let f = if paper { pdf(p.limit.e_max - e) } else { 2.0 * e * pdf(p.limit.e_max * p.limit.e_max - e * e) };
             (e, f)
         })
         .collect();
-    Ok(MethodResult {
-        method: method.into(),
-        pf: Some(pf),
-        moments: Some(Moments { mean: q.mean, std, skewness: q.skewness, kurtosis: q.kurtosis }),
+    Ok(SofmResult {
+        paper,
+        pf,
+        moments: Moments { mean: q.mean, std, skewness: q.skewness, kurtosis: q.kurtosis },
         lambdas,
-        density: Some(density),
+        density,
         pf_johnson,
-        error_density: Some(curve),
-        performance: Some(performance.into()),
-        z_unit: if paper { ZUnit::Response } else { ZUnit::ResponseSquared },
+        error_density: curve,
+        performance,
         notes,
         evaluations: 2 + 2 * n as u64,
         seconds: t0.elapsed().as_secs_f64(),
-        ..MethodResult::default()
     })
 }
 

@@ -1,10 +1,11 @@
 //! Reliability methods: probabilistic (MCS, FOSM, FORM, SOFM) and possibilistic (fuzzy α-cuts).
 
+pub mod context;
 pub mod event;
 pub mod form;
 pub mod fuzzy;
 pub mod gchisq;
 pub mod mcs;
 pub mod methods;
-pub mod problem;
 pub mod quadratic;
+pub mod result;

@@ -25,7 +25,7 @@ pub struct MethodsSpec {
     pub model: Option<crate::propagation::ModelKind>,
     /// `triangular` or `uniform`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sample_fuzzy_as: Option<crate::reliability::problem::SampleFuzzyAs>,
+    pub sample_fuzzy_as: Option<crate::reliability::event::SampleFuzzyAs>,
     /// Fuzzy optimiser: `auto`, `de-paper`, `de`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<String>,

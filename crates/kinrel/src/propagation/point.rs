@@ -1,0 +1,77 @@
+//! The pose-error model of one pose: serial (linear or exact) or parallel, behind one type.
+
+use nalgebra::{Matrix6xX, Vector3};
+
+use super::exact::ExactModel;
+use super::linear::LinearModel;
+use super::parallel::ParallelModel;
+use super::{ErrorKind, ModelKind, PoseErrorModel};
+use crate::se3::Twist;
+
+/// The pose-error model at one pose.
+#[derive(Debug, Clone)]
+pub enum PointModel {
+    /// The linear model of a serial chain.
+    Linear(LinearModel),
+    /// The exact model of a serial chain.
+    Exact(ExactModel),
+    /// A parallel manipulator (either model; Eq. 11's combination).
+    Parallel(ParallelModel),
+}
+
+impl PoseErrorModel for PointModel {
+    fn dim(&self) -> usize {
+        match self {
+            Self::Linear(m) => m.dim(),
+            Self::Exact(m) => m.dim(),
+            Self::Parallel(m) => m.dim(),
+        }
+    }
+
+    #[inline]
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        match self {
+            Self::Linear(m) => m.pose_error(x),
+            Self::Exact(m) => m.pose_error(x),
+            Self::Parallel(m) => m.pose_error(x),
+        }
+    }
+
+    /// Analytic for serial chains (the adjoint columns of the linear model, the exact model's
+    /// derivative); central differences with steps [`super::DIFFERENCE_STEP`] × `scales` for a
+    /// parallel manipulator (Eq. 11 is piecewise).
+    fn input_jacobian(&self, x: &[f64], scales: &[f64]) -> Matrix6xX<f64> {
+        match self {
+            Self::Linear(m) => m.input_jacobian(x, scales),
+            Self::Exact(m) => m.input_jacobian(x, scales),
+            Self::Parallel(m) => m.input_jacobian(x, scales),
+        }
+    }
+
+    /// The exact model computes only the part asked for.
+    #[inline]
+    fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {
+        match self {
+            Self::Exact(m) => m.response(kind, x),
+            _ => kind.of(&self.pose_error(x)),
+        }
+    }
+
+    fn translation_error_columns(&self, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) -> bool {
+        match self {
+            Self::Exact(m) => PoseErrorModel::translation_error_columns(m, columns, stride, out),
+            _ => false,
+        }
+    }
+}
+
+impl PointModel {
+    /// The model kind.
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            Self::Linear(_) => ModelKind::Linear,
+            Self::Exact(_) => ModelKind::Exact,
+            Self::Parallel(m) => m.kind(),
+        }
+    }
+}
