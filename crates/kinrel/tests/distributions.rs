@@ -2,8 +2,9 @@
 //! closed forms, composite Simpson integration of the densities written here, Monte Carlo with
 //! stated standard errors, and the SOFM paper's published multipliers.
 
+use kinrel::random::{standard_normal, standard_normal_block};
 use kinrel::special::{norm_cdf, norm_pdf, norm_sf};
-use kinrel::uncertainty::distribution::{Distribution, MomentFamily, standard_normal, standard_normal_block};
+use kinrel::uncertainty::distribution::{Distribution, MomentFamily};
 use kinrel::uncertainty::johnson::{Johnson, JohnsonKind};
 use kinrel::uncertainty::maxent::MaxEntropy;
 use rand::SeedableRng;

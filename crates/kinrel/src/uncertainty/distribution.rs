@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
+use crate::random::{standard_normal, standard_normal_block, unit_block, unit_f64};
 use crate::special::{gauss_legendre, integrate, norm_cdf, norm_pdf, norm_quantile, norm_quantile_upper, norm_sf};
 use crate::uncertainty::johnson::Johnson;
 use crate::uncertainty::maxent::MaxEntropy;
@@ -128,138 +129,6 @@ fn check_std(field: &str, std: f64) -> Result<()> {
         Ok(())
     } else {
         Err(invalid(format!("{field}.std"), format!("the standard deviation must be > 0, got {std}")))
-    }
-}
-
-/// A uniform number in [0, 1) from the top 53 bits of one 64-bit draw.
-#[inline]
-pub(crate) fn unit_f64<R: rand::Rng + ?Sized>(rng: &mut R) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-/// Ziggurat tables for the standard normal (Marsaglia & Tsang 2000, 256 layers; the layout of
-/// Doornik 2005, "An improved ziggurat method to generate normal random samples").
-struct Ziggurat {
-    x: [f64; 257],
-    /// `x · 2⁻⁵²`: a signed 53-bit integer times this is the candidate `u · x`, u ∈ [−1, 1).
-    x_scaled: [f64; 257],
-    f: [f64; 257],
-}
-
-/// The right edge of the base layer, R, for 256 layers (Marsaglia & Tsang 2000).
-const ZIG_R: f64 = 3.654_152_885_361_009;
-/// The common area of each layer, V, for R above.
-const ZIG_V: f64 = 0.004_928_673_233_99;
-
-static ZIGGURAT: std::sync::LazyLock<Ziggurat> = std::sync::LazyLock::new(|| {
-    let f = |x: f64| (-0.5 * x * x).exp();
-    let mut x = [0.0; 257];
-    x[0] = ZIG_V / f(ZIG_R);
-    x[1] = ZIG_R;
-    for i in 2..256 {
-        let y = ZIG_V / x[i - 1] + f(x[i - 1]);
-        x[i] = if y < 1.0 { (-2.0 * y.ln()).sqrt() } else { 0.0 };
-    }
-    x[256] = 0.0;
-    let mut fv = [0.0; 257];
-    for i in 0..257 {
-        fv[i] = f(x[i]);
-    }
-    let x_scaled = x.map(|v| v * (1.0 / (1u64 << 52) as f64));
-    Ziggurat { x, x_scaled, f: fv }
-});
-
-/// A standard normal variate by the ziggurat method (Marsaglia & Tsang 2000, with Doornik's 2005
-/// uniform-sign layout and Marsaglia's 1964 tail algorithm). About 99 % of draws take one 64-bit
-/// random number and one comparison. Deterministic given the generator's state.
-#[inline]
-pub fn standard_normal<R: rand::Rng + ?Sized>(rng: &mut R) -> f64 {
-    let bits = rng.next_u64();
-    ziggurat_from(bits, rng)
-}
-
-/// The ziggurat's candidate from one 64-bit draw: layer `bits & 0xff`, a uniform `u` in [−1, 1)
-/// from the top 53 bits read as a signed integer `v` (`u = v · 2⁻⁵²`, so `u · x = v · (x 2⁻⁵²)`
-/// exactly: one product), and whether it lies inside the layer's rectangle (accepted at once).
-#[allow(clippy::inline_always)] // the block loop must stay branch-free
-#[inline(always)]
-fn ziggurat_candidate(zig: &Ziggurat, bits: u64) -> (f64, bool) {
-    let i = (bits & 0xff) as usize;
-    let x = (bits.cast_signed() >> 11) as f64 * zig.x_scaled[i];
-    (x, x.abs() < zig.x[i + 1])
-}
-
-/// The ziggurat run whose first draw is `bits`: the candidate, then the tail or wedge test and
-/// further draws from `rng` as needed.
-fn ziggurat_from<R: rand::Rng + ?Sized>(mut bits: u64, rng: &mut R) -> f64 {
-    let zig = &*ZIGGURAT;
-    loop {
-        let (x, inside) = ziggurat_candidate(zig, bits);
-        if inside {
-            return x;
-        }
-        let i = (bits & 0xff) as usize;
-        if i == 0 {
-            // Tail beyond R (Marsaglia 1964).
-            loop {
-                let a = -(1.0 - unit_f64(rng)).ln() / ZIG_R;
-                let b = -(1.0 - unit_f64(rng)).ln();
-                if 2.0 * b >= a * a {
-                    return if x < 0.0 { -(ZIG_R + a) } else { ZIG_R + a };
-                }
-            }
-        }
-        if zig.f[i + 1] + (zig.f[i] - zig.f[i + 1]) * unit_f64(rng) < (-0.5 * x * x).exp() {
-            return x;
-        }
-        bits = rng.next_u64();
-    }
-}
-
-/// Fills `out` with uniform variates on [0, 1), each from the top 53 bits of one 64-bit draw
-/// (as [`unit_f64`]), the draws read in bulk (`fill_bytes`, 256 at a time); deterministic given
-/// the generator's state. From a fresh Monte Carlo stream ([`crate::random::Stream`], whose bulk
-/// bytes are its successive outputs in whole steps of its lanes) and an even length, the values
-/// of repeated `unit_f64` calls.
-pub fn unit_block<R: rand::Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
-    const B: usize = 256;
-    let mut bytes = [0u8; 8 * B];
-    for part in out.chunks_mut(B) {
-        rng.fill_bytes(&mut bytes[..8 * part.len()]);
-        for (v, b) in part.iter_mut().zip(bytes.chunks_exact(8)) {
-            let w = <[u8; 8]>::try_from(b).map_or(0, u64::from_le_bytes);
-            *v = (w >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-        }
-    }
-}
-
-/// Fills `out` with standard normal variates by the ziggurat (as [`standard_normal`]), in
-/// blocks of 256: the block's 64-bit draws come in one bulk read of the generator
-/// (`fill_bytes`), every candidate is formed in a loop without branches, and the ≈ 1 % that
-/// fall outside their rectangle finish afterwards, in order, with further draws. Not the same
-/// values as repeated [`standard_normal`] calls (the draws are consumed in another order), but
-/// the same distribution, and deterministic given the generator's state.
-pub fn standard_normal_block<R: rand::Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
-    const B: usize = 256;
-    let zig = &*ZIGGURAT;
-    let mut bytes = [0u8; 8 * B];
-    let mut words = [0u64; B];
-    let mut outside = [0u16; B];
-    for part in out.chunks_mut(B) {
-        let n = part.len();
-        rng.fill_bytes(&mut bytes[..8 * n]);
-        let mut m = 0;
-        for (j, ((v, w), b)) in part.iter_mut().zip(words.iter_mut()).zip(bytes.chunks_exact(8)).enumerate() {
-            *w = <[u8; 8]>::try_from(b).map_or(0, u64::from_le_bytes);
-            let (x, inside) = ziggurat_candidate(zig, *w);
-            *v = x;
-            // Branch-free compaction of the indices of rejected candidates (j < B = 256).
-            outside[m] = j as u16;
-            m += usize::from(!inside);
-        }
-        for &j in &outside[..m] {
-            part[usize::from(j)] = ziggurat_from(words[usize::from(j)], rng);
-        }
     }
 }
 
@@ -1002,28 +871,10 @@ mod tests {
             d.sample_into(&mut b, &mut block);
             assert_eq!(single, block, "{}", d.name());
         }
-        // Normal and Johnson: the block ziggurat, then the transform. Reference for the block
-        // normals: the candidates rebuilt from the first 256 64-bit words of the stream (one bulk
-        // read) by the ziggurat formulas (layer = low 8 bits, uniform from the top 53 read as a
-        // signed integer): every accepted candidate is the block's value at its index, and the
-        // rejected ones (about 1 %) are normals finished with later draws.
-        let zig = &*ZIGGURAT;
-        let mut words = crate::random::Stream::new(5, 0);
+        // Normal and Johnson: the block ziggurat, then the transform (the block normals are
+        // checked against the ziggurat's formulas in `crate::random`'s tests).
         let mut block = vec![0.0; 256];
         standard_normal_block(&mut crate::random::Stream::new(5, 0), &mut block);
-        let mut rejected = 0;
-        for &z in &block {
-            let w = rand::Rng::next_u64(&mut words);
-            let i = (w & 0xff) as usize;
-            let u = (w.cast_signed() >> 11) as f64 / (1u64 << 52) as f64;
-            let x = u * zig.x[i];
-            if x.abs() < zig.x[i + 1] {
-                assert_eq!(z, x);
-            } else {
-                rejected += 1;
-            }
-        }
-        assert!(rejected > 0 && rejected < 15, "{rejected} rejected candidates of 256");
         for d in [
             Distribution::normal(0.1, 0.3).unwrap(),
             Distribution::from_moments(0.0, 0.5, 0.45, 4.36, MomentFamily::Johnson).unwrap(),

@@ -26,8 +26,9 @@
 //! suggesting the Johnson family.
 
 use crate::error::{Result, invalid};
+use crate::random::unit_f64;
 use crate::special::gauss_legendre;
-use crate::uncertainty::distribution::{check_moments, unit_f64};
+use crate::uncertainty::distribution::check_moments;
 
 /// Panel width of the integration grid (standardized units).
 const PANEL: f64 = 1.0 / 16.0;
