@@ -17,6 +17,7 @@ use crate::random::{standard_normal, standard_normal_block, unit_block, unit_f64
 use crate::special::{gauss_legendre, integrate, norm_cdf, norm_pdf, norm_quantile, norm_quantile_upper, norm_sf};
 use crate::uncertainty::johnson::Johnson;
 use crate::uncertainty::maxent::MaxEntropy;
+use crate::uncertainty::moments::check_moments;
 
 /// Which family represents a variable given by four moments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -86,33 +87,6 @@ pub enum Distribution {
     Johnson(Johnson),
     /// A maximum-entropy density (four-moment fit).
     MaxEntropy(MaxEntropy),
-}
-
-/// Check four moments: all finite, σ > 0 and kurtosis ≥ 1 + skewness² (the moment inequality
-/// β₂ ≥ 1 + β₁, Pearson 1916; equality only for two-point distributions).
-///
-/// # Errors
-/// `Error::Invalid` naming the offending moment and its admissible range.
-pub fn check_moments(mean: f64, std: f64, skewness: f64, kurtosis: f64) -> Result<()> {
-    for (name, v) in [("mean", mean), ("std", std), ("skewness", skewness), ("kurtosis", kurtosis)] {
-        if !v.is_finite() {
-            return Err(invalid(format!("moments.{name}"), format!("{name} must be a finite number, got {v}")));
-        }
-    }
-    if std <= 0.0 {
-        return Err(invalid("moments.std", format!("the standard deviation must be > 0, got {std}")));
-    }
-    let bound = 1.0 + skewness * skewness;
-    if kurtosis < bound {
-        return Err(invalid(
-            "moments.kurtosis",
-            format!(
-                "no distribution has skewness {skewness} and kurtosis {kurtosis}: kurtosis (the 4th standardized \
-                 moment, 3 for a normal, not the excess) must be ≥ 1 + skewness² = {bound}"
-            ),
-        ));
-    }
-    Ok(())
 }
 
 fn check_finite(field: &str, values: &[(&str, f64)]) -> Result<()> {

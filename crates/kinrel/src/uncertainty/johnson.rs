@@ -515,7 +515,7 @@ impl Johnson {
     /// two-point boundary 1 + skewness² (no continuous distribution), or a fit that does not
     /// reproduce its targets.
     pub fn fit(mean: f64, std: f64, skewness: f64, kurtosis: f64) -> Result<Self> {
-        crate::uncertainty::distribution::check_moments(mean, std, skewness, kurtosis)?;
+        crate::uncertainty::moments::check_moments(mean, std, skewness, kurtosis)?;
         let s = skewness.abs();
         let beta1 = s * s;
         let boundary = 1.0 + beta1;

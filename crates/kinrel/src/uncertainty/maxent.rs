@@ -28,7 +28,7 @@
 use crate::error::{Result, invalid};
 use crate::random::unit_f64;
 use crate::special::gauss_legendre;
-use crate::uncertainty::distribution::check_moments;
+use crate::uncertainty::moments::check_moments;
 
 /// Panel width of the integration grid (standardized units).
 const PANEL: f64 = 1.0 / 16.0;

@@ -5,6 +5,7 @@ pub mod distribution;
 pub mod fuzzy;
 pub mod johnson;
 pub mod maxent;
+pub mod moments;
 pub mod value;
 
 pub use value::{Nature, Uncertain, UncertainSpec};
