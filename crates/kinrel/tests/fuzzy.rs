@@ -9,10 +9,10 @@ use kinrel::analysis::pose::configuration_for;
 use kinrel::optimize::Goal;
 use kinrel::optimize::de::{DeSettings, differential_evolution};
 use kinrel::optimize::local::{CompassSettings, compass_search};
-use kinrel::optimize::support::{CertifiedSettings, LimbsMinSet, SupportSet};
 use kinrel::propagation::inputs::Inputs;
 use kinrel::propagation::linear::LinearModel;
 use kinrel::propagation::{ErrorKind, ModelKind, PoseErrorModel};
+use kinrel::reliability::fuzzy::certified::{CertifiedSettings, LimbsMinSet, SupportSet};
 use kinrel::reliability::fuzzy::{
     FuzzyOptions, OptimizerKind, alpha_box, alpha_f_crossing, alpha_f_linear, fuzzy_general, fuzzy_inputs,
     fuzzy_parallel, fuzzy_serial_linear,

@@ -4,17 +4,13 @@
 //!   settings as [`de::DeSettings::paper`];
 //! - [`local`]: a bounded compass (coordinate pattern) search used to polish a point;
 //! - [`global`]: the robust global search (seeded DE with restarts and a polish) for
-//!   non-smooth, non-convex problems where no certificate is available;
-//! - [`support`]: the certified maximum (and a certified lower bound of the minimum) of `‖δp‖`
-//!   for the linear serial pose-error model, by support functions and branch and bound over the
-//!   unit sphere.
+//!   non-smooth, non-convex problems where no certificate is available.
 //!
 //! Objectives are plain functions `x ↦ f(x)`; a NaN value is an error, never a silent number.
 
 pub mod de;
 pub mod global;
 pub mod local;
-pub mod support;
 
 use crate::error::{Result, invalid};
 

@@ -29,7 +29,7 @@ use super::linear::screw_map;
 use super::{ModelKind, PoseErrorModel};
 use crate::error::{Error, Result, invalid};
 use crate::mechanism::chain::{Chain, Dimension, JointKind};
-use crate::optimize::support::LimbsClearance;
+use crate::reliability::fuzzy::certified::LimbsClearance;
 use crate::se3::{Iso3, Twist};
 use crate::study::inputs::{ClearanceSpec, clearance_values};
 use crate::uncertainty::{Uncertain, UncertainSpec};
@@ -563,7 +563,7 @@ pub struct ActuatorSplit {
 
 impl ActuatorSplit {
     /// The clearances with their per-limb translation maps, slots into `c` (for the certified
-    /// bound [`crate::optimize::support::LimbsMinSet`]).
+    /// bound [`crate::reliability::fuzzy::certified::LimbsMinSet`]).
     pub fn clearances(&self) -> Vec<LimbsClearance> {
         self.folded
             .blocks

@@ -10,9 +10,9 @@
 //!   because the cuts are nested).
 //!
 //! Optimisers ([`OptimizerKind`]): `auto` (default) certifies the maximum where the structure
-//! allows it (the linear serial model: [`crate::optimize::support::SupportSet`]; the linear
+//! allows it (the linear serial model: [`certified::SupportSet`]; the linear
 //! parallel model with Eq. 11's signed minimum and `J = I`:
-//! [`crate::optimize::support::LimbsMinSet`], see [`fuzzy_parallel`]) and otherwise runs the
+//! [`certified::LimbsMinSet`], see [`fuzzy_parallel`]) and otherwise runs the
 //! robust global search ([`crate::optimize::global`]); `de` always runs the robust search;
 //! `de-paper` runs DE/rand/1/bin with the paper's settings (5 per variable, 40 generations,
 //! F = CR = 0.8; no seeds, polish or restart), which finds maxima 20–50 % too low.
@@ -23,6 +23,8 @@
 //! carrying each level's realised extreme point into the larger boxes (which can only raise a
 //! maximum or lower a minimum, never past the true one).
 
+pub mod certified;
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -30,11 +32,11 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use self::certified::{CertifiedSettings, LimbsMinSet, SupportSet};
 use crate::error::{Result, invalid};
 use crate::optimize::de::{DeSettings, differential_evolution};
 use crate::optimize::global::{RobustSettings, robust_search};
 use crate::optimize::local::{CompassSettings, compass_search};
-use crate::optimize::support::{CertifiedSettings, LimbsMinSet, SupportSet};
 use crate::optimize::{Goal, Optimum};
 use crate::propagation::inputs::{InputParameter, Inputs, Role, Slot};
 use crate::propagation::linear::LinearModel;
@@ -878,7 +880,7 @@ pub fn fuzzy_parallel(
 }
 
 /// The fuzzy method on the linear serial model (fuzzy paper §3.3 with Eqs. 6–9): `auto`
-/// certifies every level's maximum by support functions ([`crate::optimize::support`]) and
+/// certifies every level's maximum by support functions ([`certified`]) and
 /// reports the bound beside the attained value; `de` and `de-paper` run those searches
 /// instead. Inputs must be fuzzy (triangular, trapezoidal, interval) or uniform.
 pub fn fuzzy_serial_linear(model: &LinearModel, inputs: &Inputs, opts: &FuzzyOptions) -> Result<FuzzyResult> {

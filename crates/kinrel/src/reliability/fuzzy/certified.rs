@@ -1,4 +1,7 @@
-//! Certified extrema of `‖δp‖` for the linear serial pose-error model, by support functions.
+//! Certified extrema of `‖δp‖` for the linear pose-error models, by support functions: the
+//! bounds behind the fuzzy method's certified α-cut maxima (`auto` optimiser). [`SupportSet`]
+//! is the linear serial model's error set, described below; [`LimbsMinSet`] the linear parallel
+//! model's under Eq. 11's signed minimum (see its documentation).
 //!
 //! In the linear model (fuzzy paper Eqs. 6–9) the part of δp a response measures (`δp_t` or
 //! `δp_r`) is `s(x) = c + Σ_i x_i·col_i + Σ_j A_j·δe_j(λ_j)`, where `A_j` is the 3×6 block of
@@ -293,7 +296,7 @@ impl SupportSet {
     /// Returns `None` when a parameter enters two terms (the sum is then not a Minkowski sum
     /// of independent sets and no certificate is offered).
     pub fn from_linear(model: &LinearModel, response: ErrorKind, lo: &[f64], hi: &[f64]) -> Result<Option<Self>> {
-        super::check_box(lo, hi)?;
+        crate::optimize::check_box(lo, hi)?;
         let dim = lo.len();
         let rows = match response {
             ErrorKind::Translation => 3,
@@ -680,7 +683,7 @@ impl LimbsMinSet {
         lo: &[f64],
         hi: &[f64],
     ) -> Result<Option<Self>> {
-        super::check_box(lo, hi)?;
+        crate::optimize::check_box(lo, hi)?;
         let dim = lo.len();
         let limbs = clearances.first().map_or(1, |c| c.maps.len());
         let mut uses = vec![0usize; dim];
