@@ -439,7 +439,7 @@ fn cpm_certified_bound_holds_against_a_grid_and_the_robust_search() {
             let mc = split.clearance_min(c);
             (0..3).map(|k| (mc[k] + q[k].0).powi(2).max((mc[k] + q[k].1).powi(2))).sum::<f64>().sqrt()
         };
-        let set = LimbsMinSet::new(&split.clearances(), q, &clo, &chi).unwrap().unwrap();
+        let set = LimbsMinSet::from_split(&split, q, &clo, &chi).unwrap().unwrap();
         let c = set.maximum_norm(0.0, &h, &CertifiedSettings { rel_tol: 1e-9, ..CertifiedSettings::default() });
         assert!(c.converged, "{c:?}");
         assert!((h(&c.x) - c.value).abs() == 0.0 && c.upper_bound >= c.value);

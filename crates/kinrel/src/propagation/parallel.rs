@@ -29,7 +29,6 @@ use super::linear::screw_map;
 use super::{ModelKind, PoseErrorModel};
 use crate::error::{Error, Result, invalid};
 use crate::mechanism::chain::{Chain, Dimension, JointKind};
-use crate::reliability::fuzzy::certified::LimbsClearance;
 use crate::se3::{Iso3, Twist};
 use crate::study::inputs::{ClearanceSpec, clearance_values};
 use crate::uncertainty::{Uncertain, UncertainSpec};
@@ -476,10 +475,13 @@ const MAX_FOLDED_LIMBS: usize = 8;
 /// One clearance's map into one limb's error, folded as in the serial linear model: with
 /// `A = [[R, 0], [K, R]]` the screw `[u; w]` adds `δr = R u`, `δt = K u + R w`.
 #[derive(Debug, Clone, Copy)]
-struct FoldedMap {
-    limb: usize,
-    r: Matrix3<f64>,
-    k: Matrix3<f64>,
+pub(crate) struct FoldedMap {
+    /// The limb it maps into.
+    pub(crate) limb: usize,
+    /// `R`: `δr = R u` and the `R w` of `δt`.
+    pub(crate) r: Matrix3<f64>,
+    /// `K`: the `K u` of `δt`.
+    pub(crate) k: Matrix3<f64>,
 }
 
 /// One clearance (its five slots) with its maps into every limb it acts on: with shared
@@ -562,25 +564,15 @@ pub struct ActuatorSplit {
 }
 
 impl ActuatorSplit {
-    /// The clearances with their per-limb translation maps, slots into `c` (for the certified
-    /// bound [`crate::reliability::fuzzy::certified::LimbsMinSet`]).
-    pub fn clearances(&self) -> Vec<LimbsClearance> {
-        self.folded
-            .blocks
-            .iter()
-            .map(|b| {
-                let mut maps = vec![[[0.0; 6]; 3]; self.folded.limbs];
-                for m in &b.maps {
-                    for (k, row) in maps[m.limb].iter_mut().enumerate() {
-                        for j in 0..3 {
-                            row[j] = m.k[(k, j)];
-                            row[j + 3] = m.r[(k, j)];
-                        }
-                    }
-                }
-                LimbsClearance { slots: b.slots, maps }
-            })
-            .collect()
+    /// The number of limbs.
+    pub(crate) fn limbs(&self) -> usize {
+        self.folded.limbs
+    }
+
+    /// The clearances, read-only: each one's five slots `[β_z, β_xy, γ, b_xy, b_z]` (into `c`)
+    /// and its maps into the limbs it acts on.
+    pub(crate) fn clearance_maps(&self) -> impl Iterator<Item = (&[Slot; 5], &[FoldedMap])> {
+        self.folded.blocks.iter().map(|b| (&b.slots, b.maps.as_slice()))
     }
 
     /// `m(c)`: the componentwise signed minimum over the limbs of their clearance errors

@@ -41,6 +41,7 @@ use crate::error::{Result, invalid};
 use crate::propagation::ErrorKind;
 use crate::propagation::inputs::Slot;
 use crate::propagation::linear::LinearModel;
+use crate::propagation::parallel::ActuatorSplit;
 
 /// A term's value range: a parameter of `x` with its bounds, or a constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -673,7 +674,38 @@ impl Ord for OctTri {
     }
 }
 
+/// The clearances of an actuator split with their per-limb translation maps, slots into `c`.
+fn limbs_clearances(split: &ActuatorSplit) -> Vec<LimbsClearance> {
+    split
+        .clearance_maps()
+        .map(|(slots, folded)| {
+            let mut maps = vec![[[0.0; 6]; 3]; split.limbs()];
+            for m in folded {
+                for (k, row) in maps[m.limb].iter_mut().enumerate() {
+                    for j in 0..3 {
+                        row[j] = m.k[(k, j)];
+                        row[j + 3] = m.r[(k, j)];
+                    }
+                }
+            }
+            LimbsClearance { slots: *slots, maps }
+        })
+        .collect()
+}
+
 impl LimbsMinSet {
+    /// The set of the clearances of an actuator split ([`ActuatorSplit`]: the linear parallel
+    /// model with the actuator errors split off) over the box `[lo, hi]` of `c`, with actuator
+    /// errors in `actuators[k]` along base axis k; otherwise as [`LimbsMinSet::new`].
+    pub fn from_split(
+        split: &ActuatorSplit,
+        actuators: [(f64, f64); 3],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<Option<Self>> {
+        Self::new(&limbs_clearances(split), actuators, lo, hi)
+    }
+
     /// The set over the box `[lo, hi]` of `c` with actuator errors in `actuators[k]` (lower,
     /// upper) along base axis k. `None` when a parameter enters two clearances or the limbs
     /// disagree in number (no Minkowski structure).

@@ -571,7 +571,7 @@ impl LevelSolver for Split<'_> {
         let mut max = self.evaluate(&start, lo.len(), &far)?;
         let mut upper_bound = None;
         let mut settled = threshold.is_some_and(|t| max.value > t);
-        if !settled && let Some(set) = LimbsMinSet::new(&split.clearances(), q, &clo, &chi)? {
+        if !settled && let Some(set) = LimbsMinSet::from_split(split, q, &clo, &chi)? {
             let st = CertifiedSettings { rel_tol: CERTIFIED_REL_TOL, max_directions: CERTIFIED_DIRECTIONS, threshold };
             let c = set.maximum_norm(h_max(&start), &h_max, &st);
             max.evaluations += c.evaluations;
