@@ -269,24 +269,27 @@ pub struct SupportSet {
     radius: f64,
 }
 
+/// A branch-and-bound entry (a triangle of directions) ordered by its bound alone, by
+/// `f64::total_cmp`: entries of equal bound compare equal whatever they carry, and a
+/// `BinaryHeap` pops the largest bound first.
 #[derive(Debug, Clone, Copy)]
-struct Tri {
+struct ByBound<T> {
     bound: f64,
-    v: [usize; 3],
+    item: T,
 }
 
-impl PartialEq for Tri {
+impl<T> PartialEq for ByBound<T> {
     fn eq(&self, o: &Self) -> bool {
         self.bound.total_cmp(&o.bound) == Ordering::Equal
     }
 }
-impl Eq for Tri {}
-impl PartialOrd for Tri {
+impl<T> Eq for ByBound<T> {}
+impl<T> PartialOrd for ByBound<T> {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
-impl Ord for Tri {
+impl<T> Ord for ByBound<T> {
     fn cmp(&self, o: &Self) -> Ordering {
         self.bound.total_cmp(&o.bound)
     }
@@ -479,7 +482,7 @@ impl SupportSet {
         };
         let mut heap = BinaryHeap::new();
         for v in [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]] {
-            heap.push(Tri { bound: bound(v, &verts, &hv), v });
+            heap.push(ByBound { bound: bound(v, &verts, &hv), item: v });
         }
         let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
         let mut discarded = f64::NEG_INFINITY;
@@ -504,7 +507,7 @@ impl SupportSet {
                 heap.push(t);
                 break;
             }
-            let [a, b, c] = t.v;
+            let [a, b, c] = t.item;
             let mut mid = |i: usize, j: usize, verts: &mut Vec<Vector3<f64>>, hv: &mut Vec<f64>| {
                 let key = (i.min(j), i.max(j));
                 if let Some(&m) = mids.get(&key) {
@@ -523,7 +526,7 @@ impl SupportSet {
                 if bd <= best_value + tol(best_value) {
                     discarded = discarded.max(bd);
                 } else {
-                    heap.push(Tri { bound: bd, v });
+                    heap.push(ByBound { bound: bd, item: v });
                 }
             }
         }
@@ -648,30 +651,13 @@ pub struct LimbsMinSet {
 /// Per limb, the 3×6 map of one clearance's screw to the limb's translation error.
 type LimbMaps = Vec<[[f64; 6]; 3]>;
 
+/// A triangle of one octant of directions (its heap entries are ordered by [`ByBound`]).
 #[derive(Debug, Clone, Copy)]
 struct OctTri {
-    bound: f64,
     v: [usize; 3],
     positive: [bool; 3],
     /// Index of its kept limb choices.
     list: usize,
-}
-
-impl PartialEq for OctTri {
-    fn eq(&self, o: &Self) -> bool {
-        self.bound.total_cmp(&o.bound) == Ordering::Equal
-    }
-}
-impl Eq for OctTri {}
-impl PartialOrd for OctTri {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for OctTri {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.bound.total_cmp(&o.bound)
-    }
 }
 
 /// The clearances of an actuator split with their per-limb translation maps, slots into `c`.
@@ -915,7 +901,7 @@ impl LimbsMinSet {
                 }
                 (out, dropped, top)
             };
-        let mut heap: BinaryHeap<OctTri> = BinaryHeap::new();
+        let mut heap: BinaryHeap<ByBound<OctTri>> = BinaryHeap::new();
         let mut lists: Vec<Vec<(Vec<usize>, f64)>> = Vec::new();
         let mut discarded = f64::NEG_INFINITY;
         for v in [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]] {
@@ -926,7 +912,7 @@ impl LimbsMinSet {
             discarded = discarded.max(dropped);
             if !out.is_empty() {
                 lists.push(out);
-                heap.push(OctTri { bound: top.0, v, positive, list: lists.len() - 1 });
+                heap.push(ByBound { bound: top.0, item: OctTri { v, positive, list: lists.len() - 1 } });
             }
         }
         let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
@@ -948,7 +934,7 @@ impl LimbsMinSet {
                 heap.push(t);
                 break;
             }
-            let [a, b, c] = t.v;
+            let [a, b, c] = t.item.v;
             let mut mid = |i: usize, j: usize, verts: &mut Vec<Vector3<f64>>, fv: &mut Vec<f64>, e: &mut usize| {
                 let key = (i.min(j), i.max(j));
                 if let Some(&m) = mids.get(&key) {
@@ -963,7 +949,7 @@ impl LimbsMinSet {
             let ab = mid(a, b, &mut verts, &mut fv, &mut evaluations);
             let bc = mid(b, c, &mut verts, &mut fv, &mut evaluations);
             let ca = mid(c, a, &mut verts, &mut fv, &mut evaluations);
-            let kept = std::mem::take(&mut lists[t.list]);
+            let kept = std::mem::take(&mut lists[t.item.list]);
             for v in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
                 let (out, dropped, top) = assess(v, &kept, best, &verts, &mut fv);
                 discarded = discarded.max(dropped);
@@ -980,7 +966,10 @@ impl LimbsMinSet {
                     best_x = x;
                 }
                 lists.push(out);
-                heap.push(OctTri { bound: top.0, v, positive: t.positive, list: lists.len() - 1 });
+                heap.push(ByBound {
+                    bound: top.0,
+                    item: OctTri { v, positive: t.item.positive, list: lists.len() - 1 },
+                });
             }
         }
         if heap.is_empty() && top_bound == f64::NEG_INFINITY {
