@@ -213,10 +213,10 @@ fn ziggurat_from<R: rand::Rng + ?Sized>(mut bits: u64, rng: &mut R) -> f64 {
 }
 
 /// Fills `out` with uniform variates on [0, 1), each from the top 53 bits of one 64-bit draw
-/// (as [`unit_f64`]), the draws read in bulk (`fill_bytes`, 256 at a time); deterministic given
-/// the generator's state. From a fresh Monte Carlo stream ([`Stream`], whose bulk
-/// bytes are its successive outputs in whole steps of its lanes) and an even length, the values
-/// of repeated `unit_f64` calls.
+/// (as `unit_f64`), the draws read in bulk (`fill_bytes`, 256 at a time); deterministic given
+/// the generator's state. From a fresh Monte Carlo stream ([`Stream`], whose bulk bytes are its
+/// successive outputs in whole steps of its lanes) and an even length, the values of repeated
+/// `unit_f64` calls.
 pub fn unit_block<R: rand::Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
     const B: usize = 256;
     let mut bytes = [0u8; 8 * B];
