@@ -9,10 +9,10 @@ use kinrel::analysis::pose::configuration_for;
 use kinrel::optimize::Goal;
 use kinrel::optimize::de::{DeSettings, differential_evolution};
 use kinrel::optimize::local::{CompassSettings, compass_search};
-use kinrel::optimize::support::{CertifiedSettings, LimbsMinSet, SupportSet};
 use kinrel::propagation::inputs::Inputs;
 use kinrel::propagation::linear::LinearModel;
 use kinrel::propagation::{ErrorKind, ModelKind, PoseErrorModel};
+use kinrel::reliability::fuzzy::certified::{CertifiedSettings, LimbsMinSet, SupportSet};
 use kinrel::reliability::fuzzy::{
     FuzzyOptions, OptimizerKind, alpha_box, alpha_f_crossing, alpha_f_linear, fuzzy_general, fuzzy_inputs,
     fuzzy_parallel, fuzzy_serial_linear,
@@ -443,7 +443,7 @@ fn cpm_certified_bound_holds_against_a_grid_and_the_robust_search() {
             let mc = split.clearance_min(c);
             (0..3).map(|k| (mc[k] + q[k].0).powi(2).max((mc[k] + q[k].1).powi(2))).sum::<f64>().sqrt()
         };
-        let set = LimbsMinSet::new(&split.clearances(), q, &clo, &chi).unwrap().unwrap();
+        let set = LimbsMinSet::from_split(&split, q, &clo, &chi).unwrap().unwrap();
         let c = set.maximum_norm(0.0, &h, &CertifiedSettings { rel_tol: 1e-9, ..CertifiedSettings::default() });
         assert!(c.converged, "{c:?}");
         assert!((h(&c.x) - c.value).abs() == 0.0 && c.upper_bound >= c.value);

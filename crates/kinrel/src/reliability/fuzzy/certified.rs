@@ -1,4 +1,7 @@
-//! Certified extrema of `‖δp‖` for the linear serial pose-error model, by support functions.
+//! Certified extrema of `‖δp‖` for the linear pose-error models, by support functions: the
+//! bounds behind the fuzzy method's certified α-cut maxima (`auto` optimiser). [`SupportSet`]
+//! is the linear serial model's error set, described below; [`LimbsMinSet`] the linear parallel
+//! model's under Eq. 11's signed minimum (see its documentation).
 //!
 //! In the linear model (fuzzy paper Eqs. 6–9) the part of δp a response measures (`δp_t` or
 //! `δp_r`) is `s(x) = c + Σ_i x_i·col_i + Σ_j A_j·δe_j(λ_j)`, where `A_j` is the 3×6 block of
@@ -38,6 +41,7 @@ use crate::error::{Result, invalid};
 use crate::propagation::ErrorKind;
 use crate::propagation::inputs::Slot;
 use crate::propagation::linear::LinearModel;
+use crate::propagation::parallel::ActuatorSplit;
 
 /// A term's value range: a parameter of `x` with its bounds, or a constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -265,24 +269,27 @@ pub struct SupportSet {
     radius: f64,
 }
 
+/// A branch-and-bound entry (a triangle of directions) ordered by its bound alone, by
+/// `f64::total_cmp`: entries of equal bound compare equal whatever they carry, and a
+/// `BinaryHeap` pops the largest bound first.
 #[derive(Debug, Clone, Copy)]
-struct Tri {
+struct ByBound<T> {
     bound: f64,
-    v: [usize; 3],
+    item: T,
 }
 
-impl PartialEq for Tri {
+impl<T> PartialEq for ByBound<T> {
     fn eq(&self, o: &Self) -> bool {
         self.bound.total_cmp(&o.bound) == Ordering::Equal
     }
 }
-impl Eq for Tri {}
-impl PartialOrd for Tri {
+impl<T> Eq for ByBound<T> {}
+impl<T> PartialOrd for ByBound<T> {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
-impl Ord for Tri {
+impl<T> Ord for ByBound<T> {
     fn cmp(&self, o: &Self) -> Ordering {
         self.bound.total_cmp(&o.bound)
     }
@@ -293,7 +300,7 @@ impl SupportSet {
     /// Returns `None` when a parameter enters two terms (the sum is then not a Minkowski sum
     /// of independent sets and no certificate is offered).
     pub fn from_linear(model: &LinearModel, response: ErrorKind, lo: &[f64], hi: &[f64]) -> Result<Option<Self>> {
-        super::check_box(lo, hi)?;
+        crate::optimize::check_box(lo, hi)?;
         let dim = lo.len();
         let rows = match response {
             ErrorKind::Translation => 3,
@@ -475,7 +482,7 @@ impl SupportSet {
         };
         let mut heap = BinaryHeap::new();
         for v in [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]] {
-            heap.push(Tri { bound: bound(v, &verts, &hv), v });
+            heap.push(ByBound { bound: bound(v, &verts, &hv), item: v });
         }
         let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
         let mut discarded = f64::NEG_INFINITY;
@@ -500,7 +507,7 @@ impl SupportSet {
                 heap.push(t);
                 break;
             }
-            let [a, b, c] = t.v;
+            let [a, b, c] = t.item;
             let mut mid = |i: usize, j: usize, verts: &mut Vec<Vector3<f64>>, hv: &mut Vec<f64>| {
                 let key = (i.min(j), i.max(j));
                 if let Some(&m) = mids.get(&key) {
@@ -519,7 +526,7 @@ impl SupportSet {
                 if bd <= best_value + tol(best_value) {
                     discarded = discarded.max(bd);
                 } else {
-                    heap.push(Tri { bound: bd, v });
+                    heap.push(ByBound { bound: bd, item: v });
                 }
             }
         }
@@ -644,33 +651,47 @@ pub struct LimbsMinSet {
 /// Per limb, the 3×6 map of one clearance's screw to the limb's translation error.
 type LimbMaps = Vec<[[f64; 6]; 3]>;
 
+/// A triangle of one octant of directions (its heap entries are ordered by [`ByBound`]).
 #[derive(Debug, Clone, Copy)]
 struct OctTri {
-    bound: f64,
     v: [usize; 3],
     positive: [bool; 3],
     /// Index of its kept limb choices.
     list: usize,
 }
 
-impl PartialEq for OctTri {
-    fn eq(&self, o: &Self) -> bool {
-        self.bound.total_cmp(&o.bound) == Ordering::Equal
-    }
-}
-impl Eq for OctTri {}
-impl PartialOrd for OctTri {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for OctTri {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.bound.total_cmp(&o.bound)
-    }
+/// The clearances of an actuator split with their per-limb translation maps, slots into `c`.
+fn limbs_clearances(split: &ActuatorSplit) -> Vec<LimbsClearance> {
+    split
+        .clearance_maps()
+        .map(|(slots, folded)| {
+            let mut maps = vec![[[0.0; 6]; 3]; split.limbs()];
+            for m in folded {
+                for (k, row) in maps[m.limb].iter_mut().enumerate() {
+                    for j in 0..3 {
+                        row[j] = m.k[(k, j)];
+                        row[j + 3] = m.r[(k, j)];
+                    }
+                }
+            }
+            LimbsClearance { slots: *slots, maps }
+        })
+        .collect()
 }
 
 impl LimbsMinSet {
+    /// The set of the clearances of an actuator split ([`ActuatorSplit`]: the linear parallel
+    /// model with the actuator errors split off) over the box `[lo, hi]` of `c`, with actuator
+    /// errors in `actuators[k]` along base axis k; otherwise as [`LimbsMinSet::new`].
+    pub fn from_split(
+        split: &ActuatorSplit,
+        actuators: [(f64, f64); 3],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<Option<Self>> {
+        Self::new(&limbs_clearances(split), actuators, lo, hi)
+    }
+
     /// The set over the box `[lo, hi]` of `c` with actuator errors in `actuators[k]` (lower,
     /// upper) along base axis k. `None` when a parameter enters two clearances or the limbs
     /// disagree in number (no Minkowski structure).
@@ -680,7 +701,7 @@ impl LimbsMinSet {
         lo: &[f64],
         hi: &[f64],
     ) -> Result<Option<Self>> {
-        super::check_box(lo, hi)?;
+        crate::optimize::check_box(lo, hi)?;
         let dim = lo.len();
         let limbs = clearances.first().map_or(1, |c| c.maps.len());
         let mut uses = vec![0usize; dim];
@@ -880,7 +901,7 @@ impl LimbsMinSet {
                 }
                 (out, dropped, top)
             };
-        let mut heap: BinaryHeap<OctTri> = BinaryHeap::new();
+        let mut heap: BinaryHeap<ByBound<OctTri>> = BinaryHeap::new();
         let mut lists: Vec<Vec<(Vec<usize>, f64)>> = Vec::new();
         let mut discarded = f64::NEG_INFINITY;
         for v in [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]] {
@@ -891,7 +912,7 @@ impl LimbsMinSet {
             discarded = discarded.max(dropped);
             if !out.is_empty() {
                 lists.push(out);
-                heap.push(OctTri { bound: top.0, v, positive, list: lists.len() - 1 });
+                heap.push(ByBound { bound: top.0, item: OctTri { v, positive, list: lists.len() - 1 } });
             }
         }
         let mut mids: HashMap<(usize, usize), usize> = HashMap::new();
@@ -913,7 +934,7 @@ impl LimbsMinSet {
                 heap.push(t);
                 break;
             }
-            let [a, b, c] = t.v;
+            let [a, b, c] = t.item.v;
             let mut mid = |i: usize, j: usize, verts: &mut Vec<Vector3<f64>>, fv: &mut Vec<f64>, e: &mut usize| {
                 let key = (i.min(j), i.max(j));
                 if let Some(&m) = mids.get(&key) {
@@ -928,7 +949,7 @@ impl LimbsMinSet {
             let ab = mid(a, b, &mut verts, &mut fv, &mut evaluations);
             let bc = mid(b, c, &mut verts, &mut fv, &mut evaluations);
             let ca = mid(c, a, &mut verts, &mut fv, &mut evaluations);
-            let kept = std::mem::take(&mut lists[t.list]);
+            let kept = std::mem::take(&mut lists[t.item.list]);
             for v in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
                 let (out, dropped, top) = assess(v, &kept, best, &verts, &mut fv);
                 discarded = discarded.max(dropped);
@@ -945,7 +966,10 @@ impl LimbsMinSet {
                     best_x = x;
                 }
                 lists.push(out);
-                heap.push(OctTri { bound: top.0, v, positive: t.positive, list: lists.len() - 1 });
+                heap.push(ByBound {
+                    bound: top.0,
+                    item: OctTri { v, positive: t.item.positive, list: lists.len() - 1 },
+                });
             }
         }
         if heap.is_empty() && top_bound == f64::NEG_INFINITY {
