@@ -90,7 +90,7 @@ pub enum Error {
         /// Why, and what to use instead.
         message: String,
     },
-    /// A run was cancelled through its [`crate::reliability::context::RunContext`].
+    /// A run was cancelled through its run context (`reliability::context::RunContext`).
     #[error("{what} was cancelled")]
     Cancelled {
         /// What was running.

@@ -1131,50 +1131,12 @@ mod tests {
     // clearances does not.
     #[test]
     fn examples_take_the_expected_batch_path() {
-        use crate::mechanism::{DhBuilder, DhConvention, DhRow};
-        use crate::uncertainty::Uncertain;
-        use crate::units::Units;
-        // the SOFM arm (standard DH, mm, degrees) with its link and joint errors
-        let mut b = DhBuilder::new(DhConvention::Standard, Units::MM_DEG);
-        for (a, d, alpha) in [
-            (40.0, 330.0, -90.0),
-            (315.0, 0.0, 0.0),
-            (70.0, 0.0, -90.0),
-            (0.0, 310.0, 90.0),
-            (0.0, 0.0, -90.0),
-            (0.0, 70.0, 0.0),
-        ] {
-            b = b.revolute(DhRow { a, d, alpha, theta: 0.0 });
-        }
-        let c6 = b.build().unwrap();
-        let mut i6 =
-            Inputs::builder(&c6).joint_error_all(Uncertain::normal(0.0, 0.5f64.to_radians()).unwrap()).unwrap();
-        for (name, std) in [("a1", 0.04), ("a2", 0.32), ("a3", 0.07), ("d1", 0.33), ("d4", 0.31), ("d6", 0.07)] {
-            i6 = i6.link_error(name, Uncertain::normal(0.0, std).unwrap()).unwrap();
-        }
-        let i6 = i6.build();
+        let (c6, i6) = super::super::fixtures::sofm_arm();
         let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
         let m6 = ExactModel::new(&c6, &i6, &q6).unwrap();
         assert!(m6.pair_eligible());
         assert!(m6.steps.iter().skip(1).all(|s| s.dh.is_some() && s.merge_z));
-        // the fuzzy paper's 3R arm (modified DH, m, degrees) with triangular clearances
-        let c3 = DhBuilder::new(DhConvention::Modified, Units::M_DEG)
-            .revolute(DhRow::ZERO)
-            .revolute(DhRow { alpha: -90.0, ..DhRow::ZERO })
-            .revolute(DhRow { a: 0.15, d: 0.01, ..DhRow::ZERO })
-            .tool(DhRow { alpha: -90.0, d: 0.10, ..DhRow::ZERO })
-            .build()
-            .unwrap();
-        let t = |l: f64, m: f64, r: f64| Uncertain::triangular(l, m, r).unwrap();
-        let deg = 1f64.to_radians();
-        let clearance = super::super::inputs::Clearance {
-            beta_xy: t(0.0, 0.05 * deg, 0.1 * deg),
-            beta_z: t(0.0, 0.025 * deg, 0.05 * deg),
-            gamma: t(0.0, 180.0 * deg, 360.0 * deg),
-            b_xy: t(0.0, 0.5e-4, 1e-4),
-            b_z: t(0.0, 0.5e-4, 1e-4),
-        };
-        let i3 = Inputs::builder(&c3).clearance_all(clearance).unwrap().build();
+        let (c3, i3) = super::super::fixtures::three_r();
         let m3 = ExactModel::new(&c3, &i3, &[0.1, 0.2, 0.3]).unwrap();
         assert!(!m3.pair_eligible());
         // bad input is an error, not a panic

@@ -10,6 +10,8 @@
 //! end-effector origin.
 
 pub mod exact;
+#[cfg(test)]
+pub(crate) mod fixtures;
 pub mod inputs;
 pub mod linear;
 pub mod parallel;

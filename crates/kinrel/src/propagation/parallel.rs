@@ -671,18 +671,49 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::*;
-    use crate::study::Study;
+    use crate::mechanism::{DhBuilder, DhConvention, DhRow};
+    use crate::units::Units;
 
-    /// The CPM example with `[parallel]` readings replaced (`from` → `to` in the file's text).
-    fn cpm(edits: &[(&str, &str)]) -> Parallel {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-cpm.toml");
-        let mut text = std::fs::read_to_string(&path).unwrap();
-        for (from, to) in edits {
-            assert!(text.contains(from), "{from}");
-            text = text.replace(from, to);
-        }
-        let s = Study::from_spec(crate::study::parse_spec(&text, &path).unwrap(), &path).unwrap();
-        s.scenario.parallel_manipulator().unwrap().clone()
+    /// The CPM of `examples/fuzzy-cpm.toml` built in code (the study's limb, limbs, clearances
+    /// and actuator error), with its readings changed by `edit`.
+    fn cpm(edit: impl FnOnce(&mut Readings)) -> Parallel {
+        let limb = DhBuilder::new(DhConvention::Modified, Units::M_DEG)
+            .prismatic(DhRow::ZERO)
+            .revolute(DhRow::ZERO)
+            .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
+            .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
+            .tool(DhRow { a: 0.022, ..DhRow::ZERO })
+            .build()
+            .unwrap();
+        let reference = nalgebra::Point3::new(0.069, 0.089, 0.089);
+        let limbs = [[0.0, 0.0, 0.0], [90.0f64, 0.0, 0.0], [0.0, 90.0, 0.0]]
+            .map(|r: [f64; 3]| {
+                let frame = Iso3::from_parts(
+                    Translation3::identity(),
+                    crate::se3::rpy(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
+                );
+                let local = frame.inverse_transform_point(&reference);
+                Limb { frame, phi: local.y.atan2(local.x), elbow: Elbow::Positive }
+            })
+            .to_vec();
+        let t = |l: f64, m: f64, r: f64| Uncertain::triangular(l, m, r).unwrap();
+        let deg = 1f64.to_radians();
+        let passive = Clearance {
+            beta_xy: t(0.0, 0.05 * deg, 0.1 * deg),
+            beta_z: Uncertain::Crisp(0.0),
+            gamma: t(0.0, 180.0 * deg, 360.0 * deg),
+            b_xy: t(0.0, 0.5e-4, 1e-4),
+            b_z: t(0.0, 0.5e-4, 1e-4),
+        };
+        let mut readings = Readings {
+            rotate: Rotate::After,
+            combine: Combine::SignedMin,
+            clearances: Sharing::Shared,
+            actuator_jacobian: ActuatorJacobian::Identity,
+        };
+        edit(&mut readings);
+        let clearances = [None, Some(passive), Some(passive), Some(passive)];
+        Parallel::new(&limb, limbs, 0, readings, &clearances, Some(t(0.0, 0.5e-4, 1e-4))).unwrap()
     }
 
     /// Parameter vectors spread over the supports (nominal × [0, 2]: the fuzzy numbers are
@@ -700,15 +731,15 @@ mod tests {
         // grouped evaluation must agree to rounding (1e-13 of the largest limb component) for
         // every reading.
         let p = Vector3::new(0.069, 0.089, 0.089);
-        let readings = [
-            vec![],
-            vec![("clearances = \"shared\"", "clearances = \"independent\"")],
-            vec![("rotate = \"after\"", "rotate = \"before\"")],
-            vec![("combine = \"signed-min\"", "combine = \"abs-min\"")],
-            vec![("actuator_jacobian = \"identity\"", "actuator_jacobian = \"limbs\"")],
+        let readings: [fn(&mut Readings); 5] = [
+            |_| {},
+            |r| r.clearances = Sharing::Independent,
+            |r| r.rotate = Rotate::Before,
+            |r| r.combine = Combine::AbsMin,
+            |r| r.actuator_jacobian = ActuatorJacobian::Limbs,
         ];
-        for edits in readings {
-            let par = cpm(&edits);
+        for (case, edit) in readings.into_iter().enumerate() {
+            let par = cpm(edit);
             let m = par.model(&p, ModelKind::Linear).unwrap();
             assert!(m.folded.is_some());
             for x in samples(&par, 200) {
@@ -722,12 +753,12 @@ mod tests {
                             limbs.iter().map(|t| t[k]).min_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap()
                         }
                     };
-                    assert!((got[k] - want).abs() <= 1e-13 * scale, "{edits:?} k {k}: {} vs {want}", got[k]);
+                    assert!((got[k] - want).abs() <= 1e-13 * scale, "case {case} k {k}: {} vs {want}", got[k]);
                 }
             }
         }
         // A NaN input is passed on, never hidden by the minimum.
-        let par = cpm(&[]);
+        let par = cpm(|_| {});
         let m = par.model(&p, ModelKind::Linear).unwrap();
         let mut x = par.nominal();
         x[13] = f64::NAN;
@@ -740,8 +771,8 @@ mod tests {
         // `Δq_k + m_k(c)` must equal it exactly (the same sums; rounding of `+ q` is monotone,
         // so it commutes with the minimum), which lets the fuzzy method report exact zeros.
         let p = Vector3::new(0.069, 0.089, 0.089);
-        for edits in [vec![], vec![("clearances = \"shared\"", "clearances = \"independent\"")]] {
-            let par = cpm(&edits);
+        for sharing in [Sharing::Shared, Sharing::Independent] {
+            let par = cpm(|r| r.clearances = sharing);
             let m = par.model(&p, ModelKind::Linear).unwrap();
             let split = m.actuator_split().expect("J = I, signed minimum");
             assert_eq!(split.kept.len() + 3, par.dim());
@@ -750,17 +781,16 @@ mod tests {
                 let mc = split.clearance_min(&c);
                 let dp = m.pose_error(&x);
                 for k in 0..3 {
-                    assert_eq!(mc[k] + split.actuators[k].get(&x), dp[3 + k], "{edits:?} axis {k}");
+                    assert_eq!(mc[k] + split.actuators[k].get(&x), dp[3 + k], "{sharing:?} axis {k}");
                 }
             }
         }
         // The split holds only for the signed minimum with J = I, and the linear model.
-        for edits in [
-            vec![("combine = \"signed-min\"", "combine = \"abs-min\"")],
-            vec![("actuator_jacobian = \"identity\"", "actuator_jacobian = \"limbs\"")],
-        ] {
-            assert!(cpm(&edits).model(&p, ModelKind::Linear).unwrap().actuator_split().is_none(), "{edits:?}");
+        let other: [fn(&mut Readings); 2] =
+            [|r| r.combine = Combine::AbsMin, |r| r.actuator_jacobian = ActuatorJacobian::Limbs];
+        for (case, edit) in other.into_iter().enumerate() {
+            assert!(cpm(edit).model(&p, ModelKind::Linear).unwrap().actuator_split().is_none(), "case {case}");
         }
-        assert!(cpm(&[]).model(&p, ModelKind::Exact).unwrap().actuator_split().is_none());
+        assert!(cpm(|_| {}).model(&p, ModelKind::Exact).unwrap().actuator_split().is_none());
     }
 }

@@ -919,14 +919,13 @@ mod tests {
         // Reference: the full run (both branches) of the fuzzy paper's 3R arm with its clearances
         // (§4); the certified maxima do not depend on the minima, so e_right, e_α0 and α_f must
         // agree bit for bit, and every e_left must be NaN.
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
-        let s = crate::study::Study::load(&path).unwrap();
+        let (chain, inputs) = crate::propagation::fixtures::three_r();
         let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
-        let model = LinearModel::new(s.scenario.chain(), s.scenario.inputs(), &q).unwrap();
+        let model = LinearModel::new(&chain, &inputs, &q).unwrap();
         let full = FuzzyOptions::new(1e-3, ErrorKind::Translation);
         let right = FuzzyOptions { left_branch: false, ..full.clone() };
-        let a = fuzzy_serial_linear(&model, s.scenario.inputs(), &full).unwrap();
-        let b = fuzzy_serial_linear(&model, s.scenario.inputs(), &right).unwrap();
+        let a = fuzzy_serial_linear(&model, &inputs, &full).unwrap();
+        let b = fuzzy_serial_linear(&model, &inputs, &right).unwrap();
         assert_eq!(a.optimizer, "certified");
         assert_eq!((a.e_alpha0, a.alpha_f, a.alpha_f_linear), (b.e_alpha0, b.alpha_f, b.alpha_f_linear));
         assert!(a.alpha_f > 0.0 && a.alpha_f < 1.0, "{}", a.alpha_f);
@@ -938,7 +937,7 @@ mod tests {
         // Levels 0 and 1 alone bracket the same crossing (e_right is non-increasing): α_f to the
         // crossing's 1e-6 bracket.
         let ends = FuzzyOptions { alpha_levels: vec![], ..right };
-        let c = fuzzy_serial_linear(&model, s.scenario.inputs(), &ends).unwrap();
+        let c = fuzzy_serial_linear(&model, &inputs, &ends).unwrap();
         assert_eq!(c.membership.len(), 2);
         assert_eq!(c.e_alpha0, a.e_alpha0);
         assert!((c.alpha_f - a.alpha_f).abs() <= 1e-6, "{} vs {}", c.alpha_f, a.alpha_f);
@@ -949,11 +948,10 @@ mod tests {
         // Reference: the full branch and bound (rel_tol 1e-7) over the 3R arm's α = 0 box; a
         // threshold 0.1 % below the maximum must be exceeded by a realised value, one 0.1 % above
         // must be certified out by the upper bound, each with fewer directions.
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
-        let s = crate::study::Study::load(&path).unwrap();
+        let (chain, inputs) = crate::propagation::fixtures::three_r();
         let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
-        let model = LinearModel::new(s.scenario.chain(), s.scenario.inputs(), &q).unwrap();
-        let (numbers, magnitude) = fuzzy_inputs(&s.scenario.inputs().parameters).unwrap();
+        let model = LinearModel::new(&chain, &inputs, &q).unwrap();
+        let (numbers, magnitude) = fuzzy_inputs(&inputs.parameters).unwrap();
         let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();
         let set = SupportSet::from_linear(&model, ErrorKind::Translation, &lo, &hi).unwrap().unwrap();
         let full = set.maximum_norm(&CertifiedSettings::default());
