@@ -47,8 +47,9 @@ impl Default for McsOptions {
     }
 }
 
-/// A Monte Carlo estimate of a failure probability.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A Monte Carlo estimate of a failure probability. Two estimates are equal when their numbers
+/// are: the time a run took is not part of its estimate.
+#[derive(Debug, Clone, Serialize)]
 pub struct McsResult {
     /// `N_f / N`.
     pub pf: f64,
@@ -67,6 +68,13 @@ pub struct McsResult {
     pub values: Option<Vec<f64>>,
     /// Wall-clock seconds of the run.
     pub seconds: f64,
+}
+
+impl PartialEq for McsResult {
+    fn eq(&self, o: &Self) -> bool {
+        (self.pf, self.pf_ci95, self.cov, self.samples, self.failures, &self.running, &self.values)
+            == (o.pf, o.pf_ci95, o.cov, o.samples, o.failures, &o.running, &o.values)
+    }
 }
 
 impl McsResult {
