@@ -4,8 +4,8 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
-use kinrel::analysis::reliability::{self, Method, PoseReliability, Settings};
-use kinrel::analysis::report::MethodResult;
+use kinrel::analysis::reliability::{self, Method, Settings};
+use kinrel::analysis::report::{MethodResult, PathReport, PoseOut};
 use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ErrorKind;
 use kinrel::reliability::context::RunContext;
@@ -85,50 +85,6 @@ pub fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
     );
     pb.set_message(what.to_owned());
     pb
-}
-
-/// The pose of one analysis, file units.
-#[derive(Debug, Serialize)]
-pub struct PoseOut {
-    position: [f64; 3],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    q: Option<Vec<f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ik_residual: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    limbs: Option<Vec<Vec<f64>>>,
-}
-
-/// Converts a resolved pose and its results to file units.
-pub fn pose_out(study: &Study, r: &PoseReliability) -> (PoseOut, Vec<MethodResult>) {
-    let chain = study.scenario.chain();
-    let p = &r.pose;
-    let limb_chain = study.scenario.parallel_manipulator().map_or(chain, |par| &par.limb);
-    let pose = PoseOut {
-        position: [p.position.x, p.position.y, p.position.z],
-        q: p.q.as_ref().map(|q| chain.q_to_file(q)),
-        ik_residual: p.ik_residual,
-        limbs: p.limbs.as_ref().map(|ls| ls.iter().map(|q| limb_chain.q_to_file(q)).collect()),
-    };
-    let params = study.scenario.parameters();
-    let results = r
-        .results
-        .iter()
-        .map(|m| {
-            let mut m = m.clone();
-            m.to_file_units(chain.units, r.response, params);
-            m
-        })
-        .collect();
-    (pose, results)
-}
-
-/// The limit in file units.
-pub fn e_max_file(study: &Study, response: ErrorKind, e_max: f64) -> f64 {
-    match response {
-        ErrorKind::Translation => e_max,
-        ErrorKind::Rotation => study.scenario.chain().units.angle.from_rad(e_max),
-    }
 }
 
 #[derive(Debug, Serialize)]
@@ -220,15 +176,17 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         reliability::analyze(&study.scenario, &at, &methods, &settings, &RunContext::new().with_progress(&progress))?;
     pb.finish_and_clear();
     if let (Some(file), Some(values)) = (&a.export_samples, &r.samples) {
-        write_samples(file, values, &study, r.response)?;
+        let dim = r.response.dimension();
+        let units = study.scenario.chain().units;
+        write_samples(file, &values.iter().map(|&v| units.to_file(dim, v)).collect::<Vec<_>>())?;
     }
-    let (pose, results) = pose_out(&study, &r);
+    let (pose, results) = r.in_file_units(&study.scenario);
     let units = study.scenario.chain().units;
     let out = AnalyzeOut {
         study: study.path.display().to_string(),
         pose,
         response: r.response,
-        e_max: e_max_file(&study, r.response, r.e_max),
+        e_max: r.e_max_in_file_units(&study.scenario),
         sample_fuzzy_as: settings.sample_fuzzy_as,
         readings: study.scenario.parallel_manipulator().map(|p| p.readings),
         length_unit: units.length.symbol(),
@@ -250,86 +208,14 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_samples(file: &std::path::Path, values: &[f64], study: &Study, response: ErrorKind) -> anyhow::Result<()> {
+fn write_samples(file: &std::path::Path, values: &[f64]) -> anyhow::Result<()> {
     let f = std::fs::File::create(file).with_context(|| format!("cannot write {}", file.display()))?;
     let mut w = std::io::BufWriter::new(f);
     for &v in values {
-        writeln!(w, "{}", e_max_file(study, response, v))?;
+        writeln!(w, "{v}")?;
     }
     w.flush()?;
     Ok(())
-}
-
-#[derive(Debug, Serialize)]
-struct PathPointOut {
-    index: usize,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    t: Option<f64>,
-    #[serde(flatten)]
-    pose: PoseOut,
-    results: Vec<MethodResult>,
-}
-
-/// One method's summary along the path (the SOFM paper's Tables 3–6 and Eq. 31).
-#[derive(Debug, Serialize)]
-struct MethodSummary {
-    method: String,
-    pf: Vec<Option<f64>>,
-    seconds_total: f64,
-    /// Eq. 31: mean |Pf − Pf_MCS| over the points (absent without MCS or for MCS itself).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    a_err: Option<f64>,
-    /// Eq. 31: mean seconds per point.
-    a_time: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct PathOut {
-    study: String,
-    path: String,
-    response: ErrorKind,
-    e_max: f64,
-    length_unit: &'static str,
-    angle_unit: &'static str,
-    points: Vec<PathPointOut>,
-    table: Vec<MethodSummary>,
-    /// The probability that the tool fails anywhere along the path (series system, MCS).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    path_mcs: Option<MethodResult>,
-}
-
-/// The JSON document of a path analysis (`kinrel path --json`, `results.json` of `kinrel run`).
-pub fn path_json(
-    study: &Study,
-    path: &kinrel::analysis::path::Path,
-    methods: &[Method],
-    r: &reliability::PathReliability,
-) -> anyhow::Result<serde_json::Value> {
-    let response = r.points.first().map_or(ErrorKind::Translation, |p| p.response);
-    let e_max = r.points.first().map_or(0.0, |p| e_max_file(study, p.response, p.e_max));
-    let points: Vec<PathPointOut> = r
-        .points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let (pose, results) = pose_out(study, p);
-            PathPointOut { index: i + 1, t: path.t.as_ref().map(|t| t[i]), pose, results }
-        })
-        .collect();
-    let table = summary(&points, methods);
-    let units = study.scenario.chain().units;
-    let out = PathOut {
-        study: study.path.display().to_string(),
-        path: path.name.clone(),
-        response,
-        e_max,
-        length_unit: units.length.symbol(),
-        angle_unit: units.angle.symbol(),
-        points,
-        table,
-        path_mcs: r.series.clone(),
-    };
-    Ok(serde_json::to_value(&out)?)
 }
 
 /// The study's `[path]`, or the error that it has none.
@@ -365,56 +251,33 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         &RunContext::new().with_progress(&progress),
     )?;
     pb.finish_and_clear();
-    let out = path_json(&study, path, &methods, &r)?;
+    let out = PathReport::new(&study.path.display().to_string(), &study.scenario, path, &methods, &r);
     if a.common.json {
-        return print_json(&out);
+        return print_json(&serde_json::to_value(&out)?);
     }
     crate::out!("{:<6}", "point");
     for m in &methods {
         crate::out!(" {:>14}", m.name());
     }
     crate::outln!();
-    for p in out["points"].as_array().into_iter().flatten() {
-        crate::out!("{:<6}", p["index"]);
-        for r in p["results"].as_array().into_iter().flatten() {
-            crate::out!(" {:>14}", r["pf"].as_f64().map_or_else(|| "-".into(), fmt_num));
+    for p in &out.points {
+        // unpadded, as the JSON value was printed before (the header's width is not applied)
+        crate::out!("{}", p.index);
+        for r in &p.results {
+            crate::out!(" {:>14}", r.pf.map_or_else(|| "-".into(), fmt_num));
         }
         crate::outln!();
     }
-    for s in out["table"].as_array().into_iter().flatten() {
+    for s in &out.table {
         crate::outln!(
             "{:<12} A_time = {} s{}",
-            s["method"].as_str().unwrap_or(""),
-            fmt_num(s["a_time"].as_f64().unwrap_or(f64::NAN)),
-            s["a_err"].as_f64().map_or_else(String::new, |e| format!(", A_err = {}", fmt_num(e)))
+            s.method,
+            fmt_num(s.a_time),
+            s.a_err.map_or_else(String::new, |e| format!(", A_err = {}", fmt_num(e)))
         );
     }
-    if let Some(pf) = out["path_mcs"]["pf"].as_f64() {
+    if let Some(pf) = out.path_mcs.as_ref().and_then(|m| m.pf) {
         crate::outln!("whole path (series system, MCS): pf = {}", fmt_num(pf));
     }
     Ok(())
-}
-
-fn summary(points: &[PathPointOut], methods: &[Method]) -> Vec<MethodSummary> {
-    let n = points.len().max(1) as f64;
-    let mcs: Option<Vec<Option<f64>>> = methods
-        .contains(&Method::Mcs)
-        .then(|| points.iter().map(|p| p.results.iter().find(|r| r.method == "mcs").and_then(|r| r.pf)).collect());
-    methods
-        .iter()
-        .enumerate()
-        .map(|(k, m)| {
-            let pf: Vec<Option<f64>> = points.iter().map(|p| p.results[k].pf).collect();
-            let seconds_total: f64 = points.iter().map(|p| p.results[k].seconds).sum();
-            let a_err = match (&mcs, *m == Method::Mcs) {
-                (Some(ref_pf), false) => {
-                    let diffs: Option<Vec<f64>> =
-                        pf.iter().zip(ref_pf).map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs())).collect();
-                    diffs.map(|d| d.iter().sum::<f64>() / n)
-                }
-                _ => None,
-            };
-            MethodSummary { method: m.name().into(), pf, seconds_total, a_err, a_time: seconds_total / n }
-        })
-        .collect()
 }

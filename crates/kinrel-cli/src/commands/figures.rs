@@ -43,20 +43,19 @@ pub fn histogram(
 }
 
 /// Pf at each point of a path, one line per method (SOFM paper Figs. 4–6), from the path JSON.
-pub fn path_pf(path: &serde_json::Value, file: &Path) -> anyhow::Result<()> {
-    let lines: Vec<kinrel_plot::NamedSeries> = path["table"]
-        .as_array()
-        .into_iter()
-        .flatten()
+pub fn path_pf(path: &kinrel::analysis::report::PathReport, file: &Path) -> anyhow::Result<()> {
+    let lines: Vec<kinrel_plot::NamedSeries> = path
+        .table
+        .iter()
         .map(|m| kinrel_plot::NamedSeries {
-            name: m["method"].as_str().unwrap_or("").to_owned(),
-            values: m["pf"].as_array().into_iter().flatten().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect(),
+            name: m.method.clone(),
+            values: m.pf.iter().map(|v| v.unwrap_or(f64::NAN)).collect(),
         })
         .filter(|s| s.values.iter().all(|v| v.is_finite()))
         .collect();
     let positive = lines.iter().flat_map(|l| &l.values).any(|v| *v > 0.0);
     let data = kinrel_plot::PathSeries {
-        title: format!("P_f along {}", path["path"].as_str().unwrap_or("the path")),
+        title: format!("P_f along {}", path.path),
         x_label: "point on the path".into(),
         y_label: "P_f".into(),
         x: kinrel_plot::SeriesX::Index,

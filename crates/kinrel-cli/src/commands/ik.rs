@@ -6,7 +6,7 @@ use kinrel::mechanism::ik::{self, IkOptions, IkSolution, IkTarget};
 use kinrel::se3::rpy;
 use serde::Serialize;
 
-use super::fk::{PoseReport, pose_report, print_pose};
+use super::fk::{PoseReport, print_pose};
 use crate::args::IkArgs;
 use crate::output::{fmt_list, fmt_num, print_json};
 
@@ -126,7 +126,7 @@ pub fn run(a: &IkArgs) -> anyhow::Result<()> {
     }
     let solutions = ik::solve(chain, &target, &opts)?;
     let first = &solutions[0];
-    let pose = pose_report(chain, &first.q);
+    let pose = PoseReport::new(chain, &first.q);
     let report = IkReport {
         q: pose.q.clone(),
         solutions: solutions.iter().map(|s| solution_report(chain, s)).collect(),

@@ -5,22 +5,17 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use kinrel::analysis::pose::{parallel_error, serial_error};
 use kinrel::analysis::reliability::{self, Method, Settings};
-use kinrel::analysis::scenario::Target;
-use kinrel::analysis::workspace::{Grid, Metric, Plane, Shard};
-use kinrel::mechanism::JacobianKind;
-use kinrel::mechanism::ik::{self, IkOptions, IkTarget};
-use kinrel::propagation::{ErrorKind, ModelKind};
+use kinrel::analysis::report::{AnalysisReport, DexterityReport, PathReport, PoseReport};
+use kinrel::analysis::workspace::{Metric, Plane, Shard};
+use kinrel::propagation::ErrorKind;
 use kinrel::reliability::context::RunContext;
-use kinrel::reliability::event::SampleFuzzyAs;
 use kinrel::study::Study;
 use kinrel::study::sections::MethodsSpec;
 use serde::Serialize;
 
 use crate::args::{MethodArgs, RunArgs};
-use crate::commands::analyze::{e_max_file, pose_out, settings};
-use crate::commands::fk::{PoseReport, pose_report};
+use crate::commands::analyze::settings;
 use crate::commands::map::{compute, csv_text, figures, write_atomic};
 use crate::commands::outdir::OutDir;
 use crate::output::{fmt_list, fmt_num, print_json};
@@ -43,14 +38,6 @@ struct JointSummary {
 }
 
 #[derive(Debug, Serialize)]
-struct DexterityReport {
-    jacobian: JacobianKind,
-    condition_number: Option<f64>,
-    dexterity: f64,
-    manipulability: f64,
-}
-
-#[derive(Debug, Serialize)]
 struct HomeReport {
     #[serde(flatten)]
     pose: PoseReport,
@@ -70,26 +57,24 @@ struct MapReport {
     seconds: f64,
 }
 
+/// `results.json`. The analyses and the path are written as JSON values (keys in alphabetical
+/// order, as results.json has always had them).
 #[derive(Debug, Serialize)]
 struct Results {
     study: String,
     robot: RobotSummary,
     home: HomeReport,
     methods: Vec<&'static str>,
-    analyses: Vec<serde_json::Value>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    path: Option<serde_json::Value>,
+    #[serde(serialize_with = "as_json_value")]
+    analyses: Vec<AnalysisReport>,
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "as_json_value")]
+    path: Option<PathReport>,
     maps: Vec<MapReport>,
 }
 
-fn dexterity_report(chain: &kinrel::mechanism::Chain, q: &[f64]) -> DexterityReport {
-    let d = chain.dexterity(q, JacobianKind::Translational);
-    DexterityReport {
-        jacobian: d.jacobian,
-        condition_number: d.condition_number.is_finite().then_some(d.condition_number),
-        dexterity: d.dexterity,
-        manipulability: d.manipulability,
-    }
+/// Serializes `v` as a JSON value: objects with their keys in alphabetical order.
+fn as_json_value<T: Serialize, S: serde::Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
+    serde_json::to_value(v).map_err(serde::ser::Error::custom)?.serialize(s)
 }
 
 /// A figure written by the run, for the index.
@@ -98,116 +83,39 @@ struct Figure {
     caption: String,
 }
 
-/// What `run` reports for one `[[analysis]]`: the configuration (IK of a position: every solution
-/// within the limits, the one nearest the home configuration used), its pose and dexterity, the
-/// pose error at the nominal inputs, and every method's result.
-fn analysis_report(
+/// The figures of one analysis: the membership function of the fuzzy result, the Monte Carlo
+/// histogram with the densities of the moment methods, the cloud of end positions.
+fn analysis_figures(
     study: &Study,
-    an: &kinrel::study::Analysis,
+    an: &AnalysisReport,
     index: usize,
-    methods: &[Method],
-    settings: &Settings,
     dir: &OutDir,
     figs: &mut Vec<Figure>,
-) -> anyhow::Result<serde_json::Value> {
-    let chain = study.scenario.chain();
+) -> anyhow::Result<()> {
+    let (Some(results), Some(e_max)) = (&an.results, an.e_max) else { return Ok(()) };
+    let units = study.scenario.chain().units;
     let response = study.scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
-    let units = chain.units;
-    let err_json = |r: &kinrel::analysis::pose::PoseErrorReport| {
-        let a = |v: f64| units.angle.from_rad(v);
-        serde_json::json!({
-            "model": r.model,
-            "dp": [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]],
-            "e_t": r.e_t,
-            "e_r": a(r.e_r),
-        })
-    };
-    let (mut v, at) = if let Some(par) = study.scenario.parallel_manipulator() {
-        let Target::Position(p) = &an.target else {
-            anyhow::bail!("a parallel study's analyses give a platform `position`, not `q`")
-        };
-        let (r, m) = parallel_error(par, p, ModelKind::Linear, response)?;
-        let limbs: Vec<Vec<f64>> = m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect();
-        (
-            serde_json::json!({ "name": an.name, "position": [p.x, p.y, p.z], "limbs": limbs, "error": err_json(&r) }),
-            Target::Position(*p),
-        )
-    } else {
-        let (q, ik) = match &an.target {
-            Target::Configuration(q) => (q.clone(), None),
-            Target::Position(p) => {
-                let opts = IkOptions { from: Some(study.scenario.robot().home.clone()), ..IkOptions::default() };
-                let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;
-                let list: Vec<serde_json::Value> = sols
-                    .iter()
-                    .map(|s| {
-                        serde_json::json!({ "q": chain.q_to_file(&s.q), "residual": s.residual, "converged": s.converged })
-                    })
-                    .collect();
-                (sols[0].q.clone(), Some(list))
-            }
-        };
-        let mut v = serde_json::json!({
-            "name": an.name,
-            "q": chain.q_to_file(&q),
-            "pose": pose_report(chain, &q),
-            "dexterity": dexterity_report(chain, &q),
-        });
-        if let Some(list) = ik {
-            v["solutions"] = serde_json::Value::Array(list);
+    let unit = if response == ErrorKind::Rotation { units.angle.symbol() } else { units.length.symbol() };
+    for res in results {
+        if let Some(m) = &res.membership {
+            let file = format!("analysis{}-membership.png", index + 1);
+            crate::commands::figures::membership(m, e_max, res, unit, &dir.file(&file))?;
+            figs.push(Figure { file, caption: format!("{}: membership function of the error (fuzzy)", an.name) });
         }
-        if study.scenario.inputs().dim() > 0 || !study.scenario.inputs().clearances.is_empty() {
-            v["error"] = err_json(&serial_error(chain, study.scenario.inputs(), &q, ModelKind::Linear, response)?);
-        }
-        (v, Target::Configuration(q))
-    };
-    if !methods.is_empty() && !study.scenario.parameters().is_empty() && study.scenario.limit().is_some() {
-        let mut s = settings.clone();
-        s.mcs.keep_samples = true;
-        let r = reliability::analyze(&study.scenario, &at, methods, &s, &RunContext::new())?;
-        let (_, mut results) = pose_out(study, &r);
-        // The fuzzy paper's Table III compares the fuzzy method with MCS; the paper does not say
-        // how it sampled fuzzy inputs, so a fuzzy study gets MCS under both readings.
-        if methods.contains(&Method::Fuzzy) && methods.contains(&Method::Mcs) {
-            let mut other = settings.clone();
-            other.sample_fuzzy_as = match settings.sample_fuzzy_as {
-                SampleFuzzyAs::Triangular => SampleFuzzyAs::Uniform,
-                SampleFuzzyAs::Uniform => SampleFuzzyAs::Triangular,
-            };
-            let r2 =
-                reliability::analyze_pose(&study.scenario, r.pose.clone(), &[Method::Mcs], &other, &RunContext::new())?;
-            results.extend(pose_out(study, &r2).1);
-        }
-        let e_max = e_max_file(study, r.response, r.e_max);
-        let unit = if r.response == ErrorKind::Rotation { units.angle.symbol() } else { units.length.symbol() };
-        for res in &results {
-            if let Some(m) = &res.membership {
-                let file = format!("analysis{}-membership.png", index + 1);
-                crate::commands::figures::membership(m, e_max, res, unit, &dir.file(&file))?;
-                figs.push(Figure { file, caption: format!("{}: membership function of the error (fuzzy)", an.name) });
-            }
-        }
-        if let Some(values) = &r.samples {
-            let file = format!("analysis{}-histogram.png", index + 1);
-            let scaled: Vec<f64> = values.iter().map(|&e| e_max_file(study, r.response, e)).collect();
-            let curves: Vec<(String, Vec<(f64, f64)>)> = results
-                .iter()
-                .filter_map(|m| Some((format!("{} density", m.method), m.error_density.clone()?)))
-                .collect();
-            crate::commands::figures::histogram(&scaled, e_max, unit, &curves, &dir.file(&file))?;
-            figs.push(Figure { file, caption: format!("{}: Monte Carlo histogram of the error", an.name) });
-        }
-        if study.scenario.parallel_manipulator().is_none() {
-            let cloud = reliability::sample_positions(&study.scenario, &r.pose, 5000, s.mcs.seed, s.sample_fuzzy_as)?;
-            let file = format!("analysis{}-scatter.png", index + 1);
-            let p = r.pose.position;
-            crate::commands::figures::scatter(cloud, [p.x, p.y, p.z], units.length.symbol(), &dir.file(&file))?;
-            figs.push(Figure { file, caption: format!("{}: end positions in three planes (Monte Carlo)", an.name) });
-        }
-        v["e_max"] = e_max.into();
-        v["results"] = serde_json::to_value(&results)?;
     }
-    Ok(v)
+    if let Some(values) = &an.samples {
+        let file = format!("analysis{}-histogram.png", index + 1);
+        let curves: Vec<(String, Vec<(f64, f64)>)> =
+            results.iter().filter_map(|m| Some((format!("{} density", m.method), m.error_density.clone()?))).collect();
+        crate::commands::figures::histogram(values, e_max, unit, &curves, &dir.file(&file))?;
+        figs.push(Figure { file, caption: format!("{}: Monte Carlo histogram of the error", an.name) });
+    }
+    if let Some(cloud) = &an.cloud {
+        let file = format!("analysis{}-scatter.png", index + 1);
+        crate::commands::figures::scatter(cloud.clone(), an.nominal_position, units.length.symbol(), &dir.file(&file))?;
+        figs.push(Figure { file, caption: format!("{}: end positions in three planes (Monte Carlo)", an.name) });
+    }
+    Ok(())
 }
 
 /// The default output folder of a study: `out/<file stem>/`.
@@ -266,23 +174,23 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         angle_unit: chain.units.angle.symbol(),
     };
     let home = HomeReport {
-        pose: pose_report(chain, &study.scenario.robot().home),
-        dexterity: dexterity_report(chain, &study.scenario.robot().home),
+        pose: PoseReport::new(chain, &study.scenario.robot().home),
+        dexterity: DexterityReport::new(chain, &study.scenario.robot().home),
     };
     let mut figs = Vec::new();
     let mut analyses = Vec::new();
     for (i, an) in study.analyses.iter().enumerate() {
-        analyses.push(
-            analysis_report(&study, an, i, &methods, &settings, &dir, &mut figs)
-                .with_context(|| format!("[[analysis]] `{}`", an.name))?,
-        );
+        let report = AnalysisReport::new(&study.scenario, &an.name, &an.target, &methods, &settings)
+            .with_context(|| format!("[[analysis]] `{}`", an.name))?;
+        analysis_figures(&study, &report, i, &dir, &mut figs)?;
+        analyses.push(report);
     }
     let path = match &study.tool_path {
         Some(p) if !methods.is_empty() => {
             let path_methods: Vec<Method> = methods.iter().copied().filter(|m| *m != Method::Fuzzy).collect();
             let r = reliability::analyze_path(&study.scenario, p, &path_methods, &settings, &RunContext::new())
                 .context("[path]")?;
-            let v = crate::commands::analyze::path_json(&study, p, &path_methods, &r)?;
+            let v = PathReport::new(&study.path.display().to_string(), &study.scenario, p, &path_methods, &r);
             let file = "path-pf.png".to_owned();
             crate::commands::figures::path_pf(&v, &dir.file(&file))?;
             figs.push(Figure {
@@ -294,11 +202,9 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         _ => None,
     };
     let mut maps = Vec::new();
-    for m in &study.spec.map {
+    for m in &study.maps {
         let t0 = std::time::Instant::now();
-        let metrics: Vec<Metric> = m.metrics.iter().map(|s| s.parse()).collect::<kinrel::Result<_>>()?;
-        let plane: Plane = m.plane.parse()?;
-        let grid = Grid::new(plane, m.offset, &m.range, m.step, false)?;
+        let (grid, metrics, plane) = (m.grid.clone(), m.metrics.clone(), m.grid.plane);
         let mut s = settings.clone();
         if let Some(n) = m.samples {
             s.mcs.samples = n;
@@ -319,7 +225,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             name: m.name.clone(),
             metrics,
             plane,
-            offset: m.offset,
+            offset: m.grid.offset,
             nodes: result.grid.len(),
             reachable: result.values.len(),
             csv,
@@ -363,24 +269,23 @@ fn index(r: &Results, figs: &[Figure]) -> String {
         let _ = writeln!(s, "\nMethods: {}", r.methods.join(", "));
     }
     for an in &r.analyses {
-        let name = an["name"].as_str().unwrap_or("analysis");
-        let _ = writeln!(s, "\n## {name}\n");
-        if let Some(results) = an["results"].as_array() {
+        let _ = writeln!(s, "\n## {}\n", an.name);
+        if let Some(results) = &an.results {
             let _ = writeln!(s, "| method | pf | alpha_f | alpha_f_linear | e_alpha0 | evaluations | seconds |");
             let _ = writeln!(s, "|---|---|---|---|---|---|---|");
             for res in results {
-                let f = |k: &str| res[k].as_f64().map_or_else(String::new, fmt_num);
+                let f = |v: Option<f64>| v.map_or_else(String::new, fmt_num);
                 let _ = writeln!(
                     s,
                     "| {}{} | {} | {} | {} | {} | {} | {} |",
-                    res["method"].as_str().unwrap_or(""),
-                    res["sample_fuzzy_as"].as_str().map_or_else(String::new, |s| format!(" ({s})")),
-                    f("pf"),
-                    f("alpha_f"),
-                    f("alpha_f_linear"),
-                    f("e_alpha0"),
-                    f("evaluations"),
-                    f("seconds")
+                    res.method,
+                    res.sample_fuzzy_as.map_or_else(String::new, |s| format!(" ({})", s.name())),
+                    f(res.pf),
+                    f(res.alpha_f),
+                    f(res.alpha_f_linear),
+                    f(res.e_alpha0),
+                    fmt_num(res.evaluations as f64),
+                    fmt_num(res.seconds)
                 );
             }
         }
@@ -406,38 +311,29 @@ fn print_summary(results: &Results) {
     crate::outln!("  position = {} {}", fmt_list(&results.home.pose.position), results.robot.length_unit);
     crate::outln!("  dexterity 1/κ(J_t) = {}", fmt_num(results.home.dexterity.dexterity));
     for an in &results.analyses {
-        crate::outln!("{}:", an["name"].as_str().unwrap_or("analysis"));
-        if let Some(q) = an["q"].as_array() {
-            let q: Vec<f64> = q.iter().filter_map(serde_json::Value::as_f64).collect();
-            crate::outln!("  q = {}", fmt_list(&q));
+        crate::outln!("{}:", an.name);
+        if let Some(q) = &an.q {
+            crate::outln!("  q = {}", fmt_list(q));
         }
-        if let Some(e) = an.get("error") {
+        if let Some(e) = &an.error {
             crate::outln!(
                 "  e_t = {} {}, e_r = {} {} (nominal inputs, linear model)",
-                fmt_num(e["e_t"].as_f64().unwrap_or(f64::NAN)),
+                fmt_num(e.e_t),
                 results.robot.length_unit,
-                fmt_num(e["e_r"].as_f64().unwrap_or(f64::NAN)),
+                fmt_num(e.e_r),
                 results.robot.angle_unit
             );
         }
-        if let Some(rs) = an["results"].as_array() {
-            for r in rs {
-                let f = |k: &str| r[k].as_f64().map(fmt_num);
-                let mut line = format!("  {:<12}", r["method"].as_str().unwrap_or(""));
-                if let Some(v) = f("pf") {
-                    line += &format!(" pf = {v}");
+        for r in an.results.iter().flatten() {
+            let mut line = format!("  {:<12}", r.method);
+            for (name, v) in
+                [("pf", r.pf), ("alpha_f", r.alpha_f), ("alpha_f_linear", r.alpha_f_linear), ("e_alpha0", r.e_alpha0)]
+            {
+                if let Some(v) = v {
+                    line += &format!(" {name} = {}", fmt_num(v));
                 }
-                if let Some(v) = f("alpha_f") {
-                    line += &format!(" alpha_f = {v}");
-                }
-                if let Some(v) = f("alpha_f_linear") {
-                    line += &format!(" alpha_f_linear = {v}");
-                }
-                if let Some(v) = f("e_alpha0") {
-                    line += &format!(" e_alpha0 = {v}");
-                }
-                crate::outln!("{line}");
             }
+            crate::outln!("{line}");
         }
     }
     for m in &results.maps {

@@ -104,6 +104,14 @@ pub enum ErrorKind {
 }
 
 impl ErrorKind {
+    /// Whether the response is a length (translation) or an angle (rotation).
+    pub fn dimension(self) -> crate::units::Dimension {
+        match self {
+            Self::Translation => crate::units::Dimension::Length,
+            Self::Rotation => crate::units::Dimension::Angle,
+        }
+    }
+
     /// The index in `δp = [δr; δt]` of the first of the three rows the response measures.
     #[inline]
     pub fn offset(self) -> usize {

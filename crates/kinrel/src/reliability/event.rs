@@ -64,6 +64,16 @@ pub enum SampleFuzzyAs {
     Uniform,
 }
 
+impl SampleFuzzyAs {
+    /// The name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Triangular => "triangular",
+            Self::Uniform => "uniform",
+        }
+    }
+}
+
 impl std::str::FromStr for SampleFuzzyAs {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
