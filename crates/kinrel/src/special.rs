@@ -499,7 +499,10 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
             return Quadrature { value: total, error, converged: false, evaluations };
         }
         // Bisect the interval with the largest normalized error.
-        let worst = heap.pop().expect("at least one interval");
+        let Some(worst) = heap.pop() else {
+            // never: the heap holds every subinterval, at least one
+            return Quadrature { value: total, error, converged: false, evaluations };
+        };
         let mid = 0.5 * (worst.lo + worst.hi);
         if mid <= worst.lo || mid >= worst.hi {
             heap.push(worst);

@@ -4,8 +4,9 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
+use kinrel::analysis::output::{PathReport, PoseOut};
 use kinrel::analysis::reliability::{self, Method, Settings};
-use kinrel::analysis::report::{MethodResult, PathReport, PoseOut};
+use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ErrorKind;
 use kinrel::reliability::context::RunContext;

@@ -43,7 +43,7 @@ pub fn histogram(
 }
 
 /// Pf at each point of a path, one line per method (SOFM paper Figs. 4–6), from the path JSON.
-pub fn path_pf(path: &kinrel::analysis::report::PathReport, file: &Path) -> anyhow::Result<()> {
+pub fn path_pf(path: &kinrel::analysis::output::PathReport, file: &Path) -> anyhow::Result<()> {
     let lines: Vec<kinrel_plot::NamedSeries> = path
         .table
         .iter()

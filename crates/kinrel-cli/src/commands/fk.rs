@@ -6,7 +6,7 @@ use kinrel::study::Study;
 use crate::args::FkArgs;
 use crate::output::{fmt_list, print_json};
 
-pub use kinrel::analysis::report::PoseReport;
+pub use kinrel::analysis::output::PoseReport;
 
 /// Prints a pose report as a table.
 pub fn print_pose(r: &PoseReport) {

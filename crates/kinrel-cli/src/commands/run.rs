@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use kinrel::analysis::output::{AnalysisReport, DexterityReport, PathReport, PoseReport};
 use kinrel::analysis::reliability::{self, Method, Settings};
-use kinrel::analysis::report::{AnalysisReport, DexterityReport, PathReport, PoseReport};
 use kinrel::analysis::workspace::{Metric, Plane, Shard};
 use kinrel::propagation::ErrorKind;
 use kinrel::reliability::context::RunContext;

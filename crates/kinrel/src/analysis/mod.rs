@@ -1,5 +1,7 @@
-//! Analyses: one pose ([`pose`]), a tool path ([`path`]); workspace maps build on them.
+//! Analyses of a [`scenario::Scenario`]: one pose ([`pose`], [`reliability`]), a tool path
+//! ([`path`]), workspace maps ([`workspace`]); results as reported ([`report`], [`output`]).
 
+pub mod output;
 pub mod path;
 pub mod pose;
 pub mod reliability;

@@ -310,7 +310,7 @@ pub fn analyze_pose(
         if models[slot].is_none() {
             models[slot] = Some(model_at(scenario, &pose, kind)?);
         }
-        let model = models[slot].as_ref().expect("built above");
+        let Some(model) = models[slot].as_ref() else { continue }; // set just above
         let (mut r, s) = run_method(m, scenario, model, limit, settings, ctx)?;
         r.model = Some(kind);
         if s.is_some() {

@@ -223,6 +223,9 @@ impl Chain {
     }
 
     /// The frames of every joint and of the end effector, in the world frame.
+    ///
+    /// # Panics
+    /// If `q` does not hold one value per joint ([`Chain::check_q`] says so as an error).
     pub fn frames(&self, q: &[f64]) -> Frames {
         assert_eq!(q.len(), self.joints.len(), "one joint value per joint");
         let mut t = self.base;
@@ -248,6 +251,10 @@ impl Chain {
     }
 
     /// The geometric Jacobian written into `jac` (6×n), without allocating.
+    ///
+    /// # Panics
+    /// If `q` does not hold one value per joint ([`Chain::check_q`]) or `jac` has not one column
+    /// per joint.
     pub fn jacobian_into(&self, q: &[f64], jac: &mut Matrix6xX<f64>) {
         assert_eq!(q.len(), self.joints.len(), "one joint value per joint");
         assert_eq!(jac.ncols(), self.joints.len(), "one Jacobian column per joint");

@@ -1,0 +1,420 @@
+//! The reports of analyses in file units, as the command line prints and writes them: a pose
+//! ([`PoseReport`], [`DexterityReport`]), a named analysis with its policy ([`AnalysisReport`]),
+//! a path with the SOFM paper's Eq. 31 table ([`PathReport`]).
+
+use serde::Serialize;
+
+use super::path::Path;
+use super::pose::{PoseErrorReport, parallel_error, serial_error};
+use super::reliability::{Method, PathReliability, PoseReliability, Settings, analyze, analyze_pose, sample_positions};
+use super::report::MethodResult;
+use super::scenario::{Scenario, Target};
+use crate::error::Result;
+use crate::mechanism::ik::{self, IkOptions, IkTarget};
+use crate::mechanism::{Chain, JacobianKind};
+use crate::propagation::{ErrorKind, ModelKind};
+use crate::reliability::context::RunContext;
+use crate::reliability::event::SampleFuzzyAs;
+use crate::units::Units;
+
+/// A pose of a chain, in file units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoseReport {
+    /// Joint values, file units.
+    pub q: Vec<f64>,
+    /// End-effector position, length unit.
+    pub position: [f64; 3],
+    /// End-effector rotation matrix, a list of rows.
+    pub rotation: [[f64; 3]; 3],
+    /// Length unit.
+    pub length_unit: &'static str,
+    /// Angle unit.
+    pub angle_unit: &'static str,
+}
+
+impl PoseReport {
+    /// The pose of `chain` at `q` (internal units).
+    pub fn new(chain: &Chain, q: &[f64]) -> Self {
+        let t = chain.pose(q);
+        let r = t.rotation.to_rotation_matrix();
+        let m = r.matrix();
+        let p = t.translation.vector;
+        Self {
+            q: chain.q_to_file(q),
+            position: [p.x, p.y, p.z],
+            rotation: [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]),
+            length_unit: chain.units.length.symbol(),
+            angle_unit: chain.units.angle.symbol(),
+        }
+    }
+}
+
+/// The dexterity of a configuration (fuzzy paper Fig. 8).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DexterityReport {
+    /// Which Jacobian.
+    pub jacobian: JacobianKind,
+    /// κ(J), absent where J is singular.
+    pub condition_number: Option<f64>,
+    /// 1/κ(J).
+    pub dexterity: f64,
+    /// Yoshikawa's manipulability √det(J Jᵀ).
+    pub manipulability: f64,
+}
+
+impl DexterityReport {
+    /// The translational dexterity of `chain` at `q`.
+    pub fn new(chain: &Chain, q: &[f64]) -> Self {
+        let d = chain.dexterity(q, JacobianKind::Translational);
+        Self {
+            jacobian: d.jacobian,
+            condition_number: d.condition_number.is_finite().then_some(d.condition_number),
+            dexterity: d.dexterity,
+            manipulability: d.manipulability,
+        }
+    }
+}
+
+/// The pose of one analysis, in file units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoseOut {
+    /// End-effector (platform) position.
+    pub position: [f64; 3],
+    /// Serial: the configuration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<Vec<f64>>,
+    /// Serial from a position: the inverse-kinematics residual.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ik_residual: Option<f64>,
+    /// Parallel: each limb's configuration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limbs: Option<Vec<Vec<f64>>>,
+}
+
+impl PoseReliability {
+    /// The pose and the results in the file units of `scenario`.
+    pub fn in_file_units(&self, scenario: &Scenario) -> (PoseOut, Vec<MethodResult>) {
+        let chain = scenario.chain();
+        let p = &self.pose;
+        let pose = PoseOut {
+            position: [p.position.x, p.position.y, p.position.z],
+            q: p.q.as_ref().map(|q| chain.q_to_file(q)),
+            ik_residual: p.ik_residual,
+            limbs: p.limbs.as_ref().map(|ls| ls.iter().map(|q| chain.q_to_file(q)).collect()),
+        };
+        let results = self
+            .results
+            .iter()
+            .map(|m| {
+                let mut m = m.clone();
+                m.to_file_units(chain.units, self.response, scenario.parameters());
+                m
+            })
+            .collect();
+        (pose, results)
+    }
+
+    /// The limit in file units.
+    pub fn e_max_in_file_units(&self, scenario: &Scenario) -> f64 {
+        scenario.chain().units.to_file(self.response.dimension(), self.e_max)
+    }
+}
+
+/// One point of a path analysis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PathPointReport {
+    /// The point's number, from 1.
+    pub index: usize,
+    /// The curve parameter of the point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
+    /// The pose.
+    #[serde(flatten)]
+    pub pose: PoseOut,
+    /// One result per method.
+    pub results: Vec<MethodResult>,
+}
+
+/// One method's summary along a path (the SOFM paper's Tables 3–6 and Eq. 31).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MethodSummary {
+    /// The method.
+    pub method: String,
+    /// Its Pf at every point.
+    pub pf: Vec<Option<f64>>,
+    /// Seconds over the points.
+    pub seconds_total: f64,
+    /// Eq. 31: mean |Pf − Pf_MCS| over the points (absent without MCS or for MCS itself).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a_err: Option<f64>,
+    /// Eq. 31: mean seconds per point.
+    pub a_time: f64,
+}
+
+/// A path analysis in file units: every point, the per-method summary, and the path as a
+/// series system.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PathReport {
+    /// The study (or another name of the scenario).
+    pub study: String,
+    /// The path's name.
+    pub path: String,
+    /// The response.
+    pub response: ErrorKind,
+    /// The limit, file units.
+    pub e_max: f64,
+    /// Length unit.
+    pub length_unit: &'static str,
+    /// Angle unit.
+    pub angle_unit: &'static str,
+    /// Every point.
+    pub points: Vec<PathPointReport>,
+    /// Per method.
+    pub table: Vec<MethodSummary>,
+    /// The probability that the tool fails anywhere along the path (series system, MCS).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_mcs: Option<MethodResult>,
+}
+
+impl PathReport {
+    /// The report of `r`, the analysis of `path` by `methods` (in that order) on `scenario`.
+    pub fn new(study: &str, scenario: &Scenario, path: &Path, methods: &[Method], r: &PathReliability) -> Self {
+        let response = r.points.first().map_or(ErrorKind::Translation, |p| p.response);
+        let e_max = r.points.first().map_or(0.0, |p| p.e_max_in_file_units(scenario));
+        let points: Vec<PathPointReport> = r
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let (pose, results) = p.in_file_units(scenario);
+                PathPointReport { index: i + 1, t: path.t.as_ref().map(|t| t[i]), pose, results }
+            })
+            .collect();
+        let table = summary(&points, methods);
+        let units = scenario.chain().units;
+        Self {
+            study: study.to_owned(),
+            path: path.name.clone(),
+            response,
+            e_max,
+            length_unit: units.length.symbol(),
+            angle_unit: units.angle.symbol(),
+            points,
+            table,
+            path_mcs: r.series.clone(),
+        }
+    }
+}
+
+fn summary(points: &[PathPointReport], methods: &[Method]) -> Vec<MethodSummary> {
+    let n = points.len().max(1) as f64;
+    let mcs: Option<Vec<Option<f64>>> = methods
+        .contains(&Method::Mcs)
+        .then(|| points.iter().map(|p| p.results.iter().find(|r| r.method == "mcs").and_then(|r| r.pf)).collect());
+    methods
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let pf: Vec<Option<f64>> = points.iter().map(|p| p.results[k].pf).collect();
+            let seconds_total: f64 = points.iter().map(|p| p.results[k].seconds).sum();
+            let a_err = match (&mcs, *m == Method::Mcs) {
+                (Some(ref_pf), false) => {
+                    let diffs: Option<Vec<f64>> =
+                        pf.iter().zip(ref_pf).map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs())).collect();
+                    diffs.map(|d| d.iter().sum::<f64>() / n)
+                }
+                _ => None,
+            };
+            MethodSummary { method: m.name().into(), pf, seconds_total, a_err, a_time: seconds_total / n }
+        })
+        .collect()
+}
+
+/// The pose error at the nominal inputs, in file units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ErrorReport {
+    /// The model.
+    pub model: ModelKind,
+    /// δp = [δr; δt]: angles in the angle unit, lengths in the length unit.
+    pub dp: [f64; 6],
+    /// ‖δp_t‖, length unit.
+    pub e_t: f64,
+    /// ‖δp_r‖, angle unit.
+    pub e_r: f64,
+}
+
+impl ErrorReport {
+    /// The report of `r` in `units`.
+    pub fn new(r: &PoseErrorReport, units: Units) -> Self {
+        let a = |v: f64| units.angle.from_rad(v);
+        Self {
+            model: r.model,
+            dp: [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]],
+            e_t: r.e_t,
+            e_r: a(r.e_r),
+        }
+    }
+}
+
+/// One inverse-kinematics solution, file units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolutionReport {
+    /// The configuration.
+    pub q: Vec<f64>,
+    /// The position residual.
+    pub residual: f64,
+    /// Whether the solver converged.
+    pub converged: bool,
+}
+
+/// Everything reported about one named pose of a scenario: its configuration (for a position:
+/// every inverse-kinematics solution within the limits, the one nearest the home configuration
+/// used), pose and dexterity, the pose error at the nominal inputs (linear model), and every
+/// method's result; the Monte Carlo responses and end positions for figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalysisReport {
+    /// The analysis's name.
+    pub name: String,
+    /// Parallel: the platform position.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f64; 3]>,
+    /// Parallel: each limb's configuration, file units.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limbs: Option<Vec<Vec<f64>>>,
+    /// Serial: the configuration, file units.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<Vec<f64>>,
+    /// Serial: the pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseReport>,
+    /// Serial: the dexterity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dexterity: Option<DexterityReport>,
+    /// Serial from a position: every solution within the limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solutions: Option<Vec<SolutionReport>>,
+    /// The pose error at the nominal inputs (linear model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<ErrorReport>,
+    /// The limit, file units (with results).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e_max: Option<f64>,
+    /// One result per method, file units.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub results: Option<Vec<MethodResult>>,
+    /// The Monte Carlo responses, file units (for a histogram).
+    #[serde(skip)]
+    pub samples: Option<Vec<f64>>,
+    /// End positions drawn with the inputs' distributions (serial robots; for a scatter plot).
+    #[serde(skip)]
+    pub cloud: Option<Vec<[f64; 3]>>,
+    /// The resolved position.
+    #[serde(skip)]
+    pub nominal_position: [f64; 3],
+}
+
+/// How many end positions [`AnalysisReport::new`] draws for the scatter figures.
+pub const CLOUD_POINTS: usize = 5000;
+
+impl AnalysisReport {
+    /// Everything about the pose `target` of `scenario` named `name`, with `methods` (none: the
+    /// pose and its error only). The fuzzy paper's Table III compares the fuzzy method with MCS
+    /// and does not say how it sampled the fuzzy inputs, so with both methods asked MCS runs
+    /// under both readings (triangular and uniform), the setting's first.
+    ///
+    /// # Errors
+    /// An unreachable or invalid target, or a method that fails.
+    pub fn new(
+        scenario: &Scenario,
+        name: &str,
+        target: &Target,
+        methods: &[Method],
+        settings: &Settings,
+    ) -> Result<Self> {
+        let chain = scenario.chain();
+        let units = chain.units;
+        let response = scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
+        let mut report = Self {
+            name: name.to_owned(),
+            position: None,
+            limbs: None,
+            q: None,
+            pose: None,
+            dexterity: None,
+            solutions: None,
+            error: None,
+            e_max: None,
+            results: None,
+            samples: None,
+            cloud: None,
+            nominal_position: [0.0; 3],
+        };
+        let at = if let Some(par) = scenario.parallel_manipulator() {
+            let Target::Position(p) = target else {
+                return Err(crate::error::invalid(
+                    "analysis",
+                    "a parallel study's analyses give a platform `position`, not `q`",
+                ));
+            };
+            let (r, m) = parallel_error(par, p, ModelKind::Linear, response)?;
+            report.position = Some([p.x, p.y, p.z]);
+            report.limbs = Some(m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect());
+            report.error = Some(ErrorReport::new(&r, units));
+            Target::Position(*p)
+        } else {
+            let q = match target {
+                Target::Configuration(q) => q.clone(),
+                Target::Position(p) => {
+                    let opts = IkOptions { from: Some(scenario.robot().home.clone()), ..IkOptions::default() };
+                    let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;
+                    report.solutions = Some(
+                        sols.iter()
+                            .map(|s| SolutionReport {
+                                q: chain.q_to_file(&s.q),
+                                residual: s.residual,
+                                converged: s.converged,
+                            })
+                            .collect(),
+                    );
+                    sols[0].q.clone()
+                }
+            };
+            report.q = Some(chain.q_to_file(&q));
+            report.pose = Some(PoseReport::new(chain, &q));
+            report.dexterity = Some(DexterityReport::new(chain, &q));
+            let inputs = scenario.inputs();
+            if inputs.dim() > 0 || !inputs.clearances.is_empty() {
+                report.error =
+                    Some(ErrorReport::new(&serial_error(chain, inputs, &q, ModelKind::Linear, response)?, units));
+            }
+            Target::Configuration(q)
+        };
+        if methods.is_empty() || scenario.parameters().is_empty() || scenario.limit().is_none() {
+            return Ok(report);
+        }
+        let mut s = settings.clone();
+        s.mcs.keep_samples = true;
+        let ctx = RunContext::new();
+        let r = analyze(scenario, &at, methods, &s, &ctx)?;
+        let (_, mut results) = r.in_file_units(scenario);
+        if methods.contains(&Method::Fuzzy) && methods.contains(&Method::Mcs) {
+            let mut other = settings.clone();
+            other.sample_fuzzy_as = match settings.sample_fuzzy_as {
+                SampleFuzzyAs::Triangular => SampleFuzzyAs::Uniform,
+                SampleFuzzyAs::Uniform => SampleFuzzyAs::Triangular,
+            };
+            let r2 = analyze_pose(scenario, r.pose.clone(), &[Method::Mcs], &other, &ctx)?;
+            results.extend(r2.in_file_units(scenario).1);
+        }
+        let dim = r.response.dimension();
+        report.samples = r.samples.as_ref().map(|v| v.iter().map(|&e| units.to_file(dim, e)).collect());
+        if scenario.parallel_manipulator().is_none() {
+            report.cloud = Some(sample_positions(scenario, &r.pose, CLOUD_POINTS, s.mcs.seed, s.sample_fuzzy_as)?);
+        }
+        let p = r.pose.position;
+        report.nominal_position = [p.x, p.y, p.z];
+        report.e_max = Some(r.e_max_in_file_units(scenario));
+        report.results = Some(results);
+        Ok(report)
+    }
+}
