@@ -1,6 +1,6 @@
 //! Study files (TOML): the serde model of the file, and its validation into domain types.
 //!
-//! Parse, then validate once: the numerics only ever see validated objects (a [`Chain`] in
+//! Parse, then validate once: the numerics only ever see validated objects (a [`crate::mechanism::Chain`] in
 //! internal units, checked uncertain inputs, …). Unknown keys are errors everywhere.
 
 pub mod expr;
@@ -234,6 +234,20 @@ impl Study {
     }
 
     /// Reads, parses and validates a study or robot file.
+    ///
+    /// # Errors
+    /// A file that cannot be read, is not TOML of the study's shape (unknown keys included), or
+    /// has a value out of its domain: the error names the file's field and how to fix it.
+    ///
+    /// # Examples
+    /// ```
+    /// # let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sofm-6dof-normal.toml");
+    /// let study = kinrel::study::Study::load(&path)?; // examples/sofm-6dof-normal.toml
+    /// assert_eq!(study.scenario.chain().dof(), 6);
+    /// assert_eq!(study.scenario.parameters().len(), 12); // 6 joint errors, 6 link tolerances
+    /// assert_eq!(study.tool_path.as_ref().map(|p| p.points.len()), Some(10));
+    /// # Ok::<(), kinrel::Error>(())
+    /// ```
     pub fn load(path: &Path) -> Result<Self> {
         let text = read(path)?;
         let spec = parse_spec(&text, path)?;

@@ -280,7 +280,26 @@ pub struct PoseReliability {
     pub samples: Option<Vec<f64>>,
 }
 
-/// Runs `methods` at `at`.
+/// Runs `methods` at `at`: inverse kinematics for a position (the solution nearest the robot's
+/// home), the error model each method uses (exact for the probabilistic methods, linear for the
+/// fuzzy one, unless `settings.model` says otherwise), then every method in turn.
+///
+/// # Errors
+/// An unreachable or invalid target, a scenario without a limit or uncertain inputs, a method
+/// that cannot answer, or a cancelled run.
+///
+/// # Examples
+/// The fuzzy paper's 3R arm at p = [0.2, 0, 0] m: the failure possibility and Monte Carlo.
+/// ```
+/// use kinrel::prelude::*;
+/// # let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+/// let study = kinrel::study::Study::load(&path)?; // examples/fuzzy-3r.toml
+/// let at = Target::Position(nalgebra::Vector3::new(0.2, 0.0, 0.0));
+/// let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &study.settings, &RunContext::new())?;
+/// let alpha_f = r.results[0].alpha_f.unwrap();
+/// assert!((alpha_f - 0.2072).abs() < 1e-3, "{alpha_f}"); // docs/reproduction.md
+/// # Ok::<(), kinrel::Error>(())
+/// ```
 pub fn analyze(
     scenario: &Scenario,
     at: &Target,

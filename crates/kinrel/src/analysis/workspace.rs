@@ -310,7 +310,27 @@ pub fn node_seed(seed: u64, k: usize) -> u64 {
 }
 
 /// The metrics at grid node `k` (position `p`), in file units, or `None` where the position is
-/// out of reach (inverse kinematics within the joint limits finds no configuration).
+/// out of reach (inverse kinematics within the joint limits finds no configuration). Monte
+/// Carlo streams are seeded per node ([`node_seed`]), so a map gives the same numbers sharded or
+/// whole; with [`evaluate`] it makes a map.
+///
+/// # Errors
+/// A metric the scenario cannot give (dexterity of a parallel manipulator) or a failing method.
+///
+/// # Examples
+/// The crisp error map of the fuzzy paper's Fig. 6, coarsely:
+/// ```
+/// use kinrel::prelude::*;
+/// use kinrel::analysis::workspace::evaluate;
+/// # let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fuzzy-3r.toml");
+/// let study = kinrel::study::Study::load(&path)?;
+/// let grid = Grid::new(Plane::Xz, 0.0, &[-0.27, 0.27], 0.09, false)?;
+/// let f = |k, p: &nalgebra::Vector3<f64>| metrics_at(&study.scenario, k, p, &[Metric::Error], &study.settings);
+/// let nodes = evaluate(&grid, Shard::WHOLE, f, &|_, _| {})?;
+/// assert!(!nodes.is_empty() && nodes.len() < grid.len()); // some nodes are out of reach
+/// assert!(nodes.iter().all(|n| n.values[0] > 0.0)); // e_t at the nominal clearances
+/// # Ok::<(), kinrel::Error>(())
+/// ```
 pub fn metrics_at(
     scenario: &Scenario,
     k: usize,
