@@ -24,6 +24,7 @@ pub mod random;
 pub mod reliability;
 pub mod se3;
 pub mod special;
+#[cfg(feature = "study")]
 pub mod study;
 pub mod uncertainty;
 pub mod units;

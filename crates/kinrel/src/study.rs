@@ -21,7 +21,7 @@ use crate::analysis::reliability::{Method, Settings};
 use crate::analysis::scenario::{Robot, Scenario, Target};
 use crate::analysis::workspace::MapRequest;
 use crate::error::{Error, Result, invalid};
-use crate::mechanism::chain::JointKind;
+use crate::mechanism::chain::{Chain, JointKind};
 use crate::mechanism::dh::{DhBuilder, DhConvention, DhRow};
 use crate::se3::{Iso3, rpy};
 use crate::units::{AngleUnit, LengthUnit, Units};
@@ -390,7 +390,7 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
                 .tip_link
                 .as_deref()
                 .ok_or_else(|| invalid("robot.tip_link", "name the URDF link the chain ends at"))?;
-            let mut chain = crate::mechanism::urdf::chain_from_urdf(&dir.join(file), base_link, tip_link, units)?;
+            let mut chain = chain_from_urdf(&dir.join(file), base_link, tip_link, units)?;
             chain.name = name;
             chain.base = base * chain.base;
             chain
@@ -405,6 +405,21 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
 
 /// Places an error of the DH builder (`joint N <parameter>`, `tool <parameter>`) at its field
 /// of `[robot]`.
+/// A study's `urdf = "file"` robot: the chain between `base_link` and `tip_link`.
+#[cfg(feature = "urdf")]
+fn chain_from_urdf(file: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
+    crate::mechanism::urdf::chain_from_urdf(file, base_link, tip_link, units)
+}
+
+/// Without the `urdf` feature a study's `urdf = "file"` robot cannot be read; the error says so.
+#[cfg(not(feature = "urdf"))]
+fn chain_from_urdf(file: &Path, _base_link: &str, _tip_link: &str, _units: Units) -> Result<Chain> {
+    Err(Error::Urdf {
+        path: file.to_owned(),
+        message: "this build of kinrel has no URDF support: enable the `urdf` feature".to_owned(),
+    })
+}
+
 fn dh_field(e: Error) -> Error {
     let Error::Input { input, .. } = &e else { return e };
     let field = match input.split_once(' ') {

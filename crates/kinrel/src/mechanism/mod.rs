@@ -4,6 +4,7 @@
 pub mod chain;
 pub mod dh;
 pub mod ik;
+#[cfg(feature = "urdf")]
 pub mod urdf;
 
 pub use chain::{Chain, Dexterity, Frames, JacobianKind, Joint, JointKind, LinkParameter, Site};
