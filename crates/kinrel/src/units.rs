@@ -1,16 +1,15 @@
 //! Units of a study: lengths in metres or millimetres as given, angles in degrees or radians in
 //! files and radians inside. Conversion happens once, at validation, and once on output.
 
-use serde::{Deserialize, Serialize};
-
 /// The length unit of a study; lengths are kept in this unit inside the library too.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum LengthUnit {
     /// Metres.
-    #[serde(rename = "m")]
+    #[cfg_attr(feature = "serde", serde(rename = "m"))]
     Metre,
     /// Millimetres.
-    #[serde(rename = "mm")]
+    #[cfg_attr(feature = "serde", serde(rename = "mm"))]
     Millimetre,
 }
 
@@ -32,13 +31,14 @@ impl LengthUnit {
 }
 
 /// The angle unit of a study's files; angles are radians inside the library.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum AngleUnit {
     /// Degrees.
-    #[serde(rename = "deg")]
+    #[cfg_attr(feature = "serde", serde(rename = "deg"))]
     Degree,
     /// Radians.
-    #[serde(rename = "rad")]
+    #[cfg_attr(feature = "serde", serde(rename = "rad"))]
     Radian,
 }
 

@@ -3,15 +3,15 @@
 //! previous point's solution).
 
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mechanism::Chain;
 use crate::mechanism::ik::{IkTarget, Orientation, solve_nearest};
 
 /// How a path-wide Monte Carlo draws the joint clearances and joint errors.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Draw {
     /// Independently at each point (clearance varies as the joint moves); link errors are drawn
     /// once per path (they are manufactured once).

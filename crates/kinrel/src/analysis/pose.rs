@@ -2,7 +2,6 @@
 //! move the tool most.
 
 use nalgebra::Vector3;
-use serde::Serialize;
 
 use crate::error::Result;
 use crate::mechanism::Chain;
@@ -25,8 +24,9 @@ pub fn configuration_for(chain: &Chain, home: &[f64], position: &Vector3<f64>) -
 }
 
 /// How an input's contribution was measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum ContributionBasis {
     /// `|∂e/∂x_k| × scale_k` (e > 0 at the nominal inputs).
     Gradient,
@@ -36,7 +36,8 @@ pub enum ContributionBasis {
 }
 
 /// One input's contribution to the error.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Contribution {
     /// The input's name.
     pub name: String,

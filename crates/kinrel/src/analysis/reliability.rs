@@ -2,7 +2,6 @@
 //! build the error model, run every requested method.
 
 use nalgebra::Vector3;
-use serde::Serialize;
 
 use super::path::{Draw, Path, path_configurations};
 use super::pose::configuration_for;
@@ -27,8 +26,9 @@ use crate::uncertainty::distribution::Distribution;
 use crate::uncertainty::fuzzy::FuzzyNumber;
 
 /// A reliability method, named as on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Method {
     /// Monte Carlo simulation.
     Mcs,

@@ -2,8 +2,6 @@
 //! `results`), built from the methods' typed results here and nowhere else, and the one place
 //! where results are converted from internal units (radians) to the file units of a robot.
 
-use serde::Serialize;
-
 use crate::propagation::ErrorKind;
 use crate::propagation::inputs::InputParameter;
 use crate::reliability::fuzzy::FuzzyResult;
@@ -15,104 +13,105 @@ use crate::units::{Dimension, Units};
 
 /// The result of one method at one pose. Fields a method does not produce are `None` (left out
 /// of JSON).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MethodResult {
     /// The method, exactly as named on the command line.
     pub method: String,
     /// Probability of failure.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pf: Option<f64>,
     /// 95 % interval of `pf` (MCS: Wilson score).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pf_ci95: Option<[f64; 2]>,
     /// Coefficient of variation of the MCS estimate.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub cov: Option<f64>,
     /// MCS samples.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub samples: Option<u64>,
     /// MCS failed samples.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub failures: Option<u64>,
     /// Reliability index: FORM's most likely design point; `−Φ⁻¹(pf)` for FOSM.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub beta: Option<f64>,
     /// FORM: every distinct design point found, most likely first.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub design_points: Option<Vec<DesignPointReport>>,
     /// FORM: the series-system estimate over the design points.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pf_series: Option<f64>,
     /// FORM: bounds of the series-system probability.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pf_series_bounds: Option<[f64; 2]>,
     /// SOFM / FOSM-scalar: the moments of the performance function.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub moments: Option<Moments>,
     /// SOFM: the max-entropy multipliers λ0…λ4 of the standardized performance function
     /// (ascending powers; the SOFM paper prints them in descending order).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub lambdas: Option<[f64; 5]>,
     /// SOFM: the density fitted to the four moments (`max-entropy`, or a Johnson type where no
     /// maximum-entropy density has them).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub density: Option<String>,
     /// SOFM: Pf from the Johnson density with the same four moments, beside the max-entropy
     /// `pf` (four moments do not pin a tail down: the spread of the two is part of the answer).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pf_johnson: Option<f64>,
     /// SOFM: the density of the error implied by the fitted density, `(e, f(e))` (internal
     /// units), for figures.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub error_density: Option<Vec<(f64, f64)>>,
     /// FOSM: mean of the response's part of δp (Gaussian approximation).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub dp_mean: Option<[f64; 3]>,
     /// FOSM: covariance of the response's part of δp, rows.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub dp_cov: Option<[[f64; 3]; 3]>,
     /// Fuzzy: the largest error at α = 0.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub e_alpha0: Option<f64>,
     /// Fuzzy: the failure possibility, exact crossing `sup{α : e_right(α) > e_max}`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub alpha_f: Option<f64>,
     /// Fuzzy: the failure possibility by the fuzzy paper's Eq. 17.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub alpha_f_linear: Option<f64>,
     /// Fuzzy: the membership function of the error, `[alpha, e_left, e_right]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub membership: Option<Vec<[f64; 3]>>,
     /// Fuzzy: which optimiser ran.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub optimizer: Option<String>,
     /// Fuzzy, certified optimiser: the rigorous upper bound of `e_alpha0`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub upper_bound: Option<f64>,
     /// Fuzzy, certified optimiser: upper bound minus attained value.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub gap: Option<f64>,
     /// Fuzzy: evaluations of the whole membership function (`evaluations` is the α = 0 search's).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub evaluations_total: Option<u64>,
     /// MCS with fuzzy inputs: how they were sampled.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub sample_fuzzy_as: Option<crate::reliability::event::SampleFuzzyAs>,
     /// The error model used.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub model: Option<crate::propagation::ModelKind>,
     /// The performance function the method used.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub performance: Option<String>,
     /// How the performance function Z (and its moments) scales with the response's unit.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub z_unit: ZUnit,
     /// Model evaluations (pose errors, and gradients counted as one each).
     pub evaluations: u64,
     /// Wall-clock seconds of the method.
     pub seconds: f64,
     /// Remarks on the result.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
     pub notes: Vec<String>,
 }
 

@@ -8,7 +8,6 @@
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use super::reliability::{Method, Settings, analyze_pose, model_at, resolve};
 use super::scenario::{Scenario, Target};
@@ -19,8 +18,9 @@ use crate::reliability::context::RunContext;
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
 /// A plane of the base frame, or the whole 3-D box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Plane {
     /// The xy plane at z = offset.
     Xy,
@@ -194,7 +194,8 @@ pub struct MapRequest {
 }
 
 /// Part `index` (1-based) of `count` interleaved parts of a grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Shard {
     /// Which part, 1 ≤ index ≤ count.
     pub index: usize,
@@ -261,8 +262,9 @@ where
 }
 
 /// A quantity mapped over the workspace.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Metric {
     /// The crisp pose error at the nominal inputs: `e_t` and `e_r` (fuzzy paper Figs. 6, 12).
     Error,

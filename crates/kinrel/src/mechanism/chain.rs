@@ -14,8 +14,9 @@ pub use crate::units::Dimension;
 use crate::units::Units;
 
 /// The kind of a joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum JointKind {
     /// Rotation about the joint's z axis; its value is an angle.
     Revolute,
@@ -311,8 +312,9 @@ fn singular_values(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
 }
 
 /// Which Jacobian a dexterity measure is computed from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum JacobianKind {
     /// The 3×n translational Jacobian (default: its entries share one unit).
     #[default]

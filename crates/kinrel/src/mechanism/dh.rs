@@ -10,16 +10,15 @@
 //! `Rz(θ+δ)Tz(d+ε) = Rz(θ)Tz(d)·Rz(δ)Tz(ε)` and `Tx(a+ε)Rx(α+δ) = Tx(a)Rx(α)·Tx(ε)Rx(δ)`,
 //! moved to the end of a fixed transform `L·R` by the adjoint of `R⁻¹`.
 
-use serde::{Deserialize, Serialize};
-
 use super::chain::{Chain, Dimension, Joint, JointKind, LinkParameter, Site};
 use crate::error::{Result, input};
 use crate::se3::{Iso3, Twist, adjoint, rot_x, rot_z, trans_x, trans_z};
 use crate::units::Units;
 
 /// The DH convention of a table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum DhConvention {
     /// Standard (distal) DH: `Rz(θ) Tz(d) Tx(a) Rx(α)`.
     Standard,

@@ -16,13 +16,13 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 
 use super::{Goal, Optimum, check_box, clip, eval};
 use crate::error::{Result, invalid};
 
 /// The control parameters of a DE run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DeSettings {
     /// Population size NP (≥ 4).
     pub population: usize,
@@ -37,8 +37,9 @@ pub struct DeSettings {
 }
 
 /// The treatment of mutant coordinates outside the box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum BoundHandling {
     /// Drawn uniformly between the bound and the base vector's coordinate (Price, Storn &
     /// Lampinen 2005, §4.4.2).

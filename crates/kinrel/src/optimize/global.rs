@@ -19,7 +19,6 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 
 use super::de::{self, DeSettings};
 use super::local::{CompassSettings, compass_search};
@@ -75,8 +74,9 @@ impl Default for RobustSettings {
 }
 
 /// Why the robust search stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Stop {
     /// Two restarts agreed with the best value.
     Agreement,

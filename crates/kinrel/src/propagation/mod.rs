@@ -20,7 +20,6 @@ pub mod point;
 pub use point::PointModel;
 
 use nalgebra::{Matrix6xX, Vector3};
-use serde::{Deserialize, Serialize};
 
 use crate::se3::Twist;
 
@@ -82,8 +81,9 @@ pub trait PoseErrorModel: Sync {
 }
 
 /// Which error model to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum ModelKind {
     /// First-order adjoint propagation (the papers' model).
     #[default]
@@ -93,8 +93,9 @@ pub enum ModelKind {
 }
 
 /// Which part of the pose error a response measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum ErrorKind {
     /// `e_t = ‖δp_t‖`, in the length unit.
     #[default]

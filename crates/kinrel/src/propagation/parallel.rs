@@ -21,7 +21,6 @@
 //! orientation, so `θ1 + θ2 + θ3 = φ_i` is constant per limb.
 
 use nalgebra::{Matrix3, Matrix6, Translation3, Vector3};
-use serde::{Deserialize, Serialize};
 
 use super::exact::ExactModel;
 use super::inputs::{Clearance, InputParameter, Inputs, JointClearance, Role, Slot};
@@ -33,8 +32,9 @@ use crate::se3::{Iso3, Twist};
 use crate::uncertainty::Uncertain;
 
 /// Where limb errors are turned into the base frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Rotate {
     /// Propagate in the limb frame, then rotate the result by `R_i` (frame-consistent).
     #[default]
@@ -44,8 +44,9 @@ pub enum Rotate {
 }
 
 /// How the limbs' errors are combined (Eq. 11).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Combine {
     /// Componentwise signed minimum (literal).
     #[default]
@@ -55,8 +56,9 @@ pub enum Combine {
 }
 
 /// Whether the limbs share one set of passive clearances.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Sharing {
     /// One set of clearance parameters for every limb ("correlated").
     #[default]
@@ -66,8 +68,9 @@ pub enum Sharing {
 }
 
 /// The actuator Jacobian `J` of Eq. 10 (`q̇ = J ṗ`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum ActuatorJacobian {
     /// `J = I` as the paper prints for the CPM: `Δq_i` adds along base axis i.
     #[default]
@@ -77,8 +80,9 @@ pub enum ActuatorJacobian {
 }
 
 /// The elbow branch of a limb's planar 3R.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Elbow {
     /// θ2 > 0.
     #[default]
@@ -88,7 +92,8 @@ pub enum Elbow {
 }
 
 /// The echo of a parallel model's readings, for results.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Readings {
     /// Where limb errors are rotated.
     pub rotate: Rotate,

@@ -5,7 +5,6 @@
 use std::borrow::Cow;
 
 use nalgebra::{Matrix3xX, Vector3};
-use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, input, invalid};
 use crate::propagation::inputs::InputParameter;
@@ -54,8 +53,9 @@ impl Limit {
 }
 
 /// How probabilistic methods treat a fuzzy input (CONVENTIONS: the paper does not say).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum SampleFuzzyAs {
     /// Its triangular or trapezoidal distribution (an interval: uniform).
     #[default]

@@ -10,7 +10,6 @@
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use serde::Serialize;
 
 use super::context::RunContext;
 use crate::error::{Result, invalid};
@@ -28,7 +27,8 @@ pub const WAVE: usize = 64;
 pub const Z975: f64 = 1.959_963_984_540_054;
 
 /// Monte Carlo settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct McsOptions {
     /// Number of samples (exactly, unless `target_cov` is set).
     pub samples: u64,
@@ -49,7 +49,8 @@ impl Default for McsOptions {
 
 /// A Monte Carlo estimate of a failure probability. Two estimates are equal when their numbers
 /// are: the time a run took is not part of its estimate.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct McsResult {
     /// `N_f / N`.
     pub pf: f64,
@@ -64,7 +65,7 @@ pub struct McsResult {
     /// `(N, P_f)` after each wave: the running estimate.
     pub running: Vec<(u64, f64)>,
     /// The response of every sample, in sample order, when asked for.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub values: Option<Vec<f64>>,
     /// Wall-clock seconds of the run.
     pub seconds: f64,

@@ -1,10 +1,9 @@
 //! The typed results of the probabilistic methods (Monte Carlo's is [`super::mcs::McsResult`],
 //! the fuzzy method's [`super::fuzzy::FuzzyResult`]), in internal units.
 
-use serde::Serialize;
-
 /// A named value (an importance factor, a contribution).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Named {
     /// The input's name.
     pub name: String,
@@ -13,7 +12,8 @@ pub struct Named {
 }
 
 /// A FORM design point, in the results.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DesignPointReport {
     /// Reliability index β = ‖u*‖ (signed: negative when the mean fails).
     pub beta: f64,
@@ -28,7 +28,8 @@ pub struct DesignPointReport {
 }
 
 /// The four moments of a performance function.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Moments {
     /// Mean.
     pub mean: f64,

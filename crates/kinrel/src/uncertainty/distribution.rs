@@ -10,8 +10,6 @@
 //! Construct distributions with the validated constructors ([`Distribution::normal`] and the
 //! others): they check the parameters once, and the numerical methods then trust them.
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Result, invalid};
 use crate::random::{standard_normal, standard_normal_block, unit_block, unit_f64};
 use crate::special::{gauss_legendre, integrate, norm_cdf, norm_pdf, norm_quantile, norm_quantile_upper, norm_sf};
@@ -20,8 +18,9 @@ use crate::uncertainty::maxent::MaxEntropy;
 use crate::uncertainty::moments::check_moments;
 
 /// Which family represents a variable given by four moments.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum MomentFamily {
     /// The Johnson system SU / SB / SL (Hill, Hill & Holder 1976), the default.
     #[default]

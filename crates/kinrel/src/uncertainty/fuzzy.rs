@@ -18,14 +18,13 @@
 use std::fmt;
 use std::str::FromStr;
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Result, invalid};
 use crate::uncertainty::Uncertain;
 
 /// How α-cuts of the inputs are read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum CutReading {
     /// The cut of the number as written: `[a + α(b − a), d − α(d − c)]`.
     #[default]
@@ -63,7 +62,8 @@ impl FromStr for CutReading {
 }
 
 /// A validated trapezoidal fuzzy number `⟨a, b, c, d⟩` (`a ≤ b ≤ c ≤ d`, all finite).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FuzzyNumber {
     points: [f64; 4],
 }

@@ -39,8 +39,9 @@ pub const NORMAL_TOLERANCE: f64 = 1e-10;
 pub const FIT_TOLERANCE: f64 = 1e-9;
 
 /// The four Johnson families.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum JohnsonKind {
     /// Unbounded, x = ξ + λ sinh((z − γ)/δ).
     SU,
@@ -53,7 +54,8 @@ pub enum JohnsonKind {
 }
 
 /// A Johnson distribution: a kind and its four parameters (γ, δ, ξ, λ).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Johnson {
     kind: JohnsonKind,
     gamma: f64,
@@ -61,9 +63,9 @@ pub struct Johnson {
     xi: f64,
     lambda: f64,
     /// Cached mean and σ (SB's need quadrature).
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     mean: f64,
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     std: f64,
 }
 

@@ -30,7 +30,6 @@ use std::str::FromStr;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 use self::certified::{CertifiedSettings, LimbsMinSet, SupportSet};
 use crate::error::{Result, invalid};
@@ -45,8 +44,9 @@ use crate::propagation::{ErrorKind, PoseErrorModel};
 use crate::uncertainty::fuzzy::{CutReading, FuzzyNumber, check_alpha};
 
 /// Which optimiser finds the extremes of each α-cut.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum OptimizerKind {
     /// Certified where the structure allows (linear serial model; linear parallel model with
     /// the signed minimum and `J = I`), else the robust search.
@@ -100,7 +100,8 @@ pub fn default_alpha_levels() -> Vec<f64> {
 }
 
 /// Options of the fuzzy method.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FuzzyOptions {
     /// α levels of the membership function, each in [0, 1]; 0 and 1 are always added.
     pub alpha_levels: Vec<f64>,
@@ -118,10 +119,11 @@ pub struct FuzzyOptions {
     /// `false` only the maxima run: `e_alpha0`, `alpha_f` and `alpha_f_linear` are unchanged
     /// (they depend on `e_right` alone), every `e_left` in the membership is reported as NaN, and
     /// the cost falls to the certified or searched maxima (what α_f maps need).
-    #[serde(default = "default_left_branch")]
+    #[cfg_attr(feature = "serde", serde(default = "default_left_branch"))]
     pub left_branch: bool,
 }
 
+#[cfg(feature = "serde")]
 fn default_left_branch() -> bool {
     true
 }
@@ -157,7 +159,8 @@ impl FuzzyOptions {
 }
 
 /// The result of the fuzzy method at one pose.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FuzzyResult {
     /// `e_α0 = e_right(0)`, the largest error over the supports (Eq. 18).
     pub e_alpha0: f64,
