@@ -19,6 +19,7 @@ pub mod analysis;
 pub mod error;
 pub mod mechanism;
 pub mod optimize;
+mod par;
 pub mod propagation;
 pub mod random;
 pub mod reliability;

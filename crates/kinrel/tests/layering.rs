@@ -2,7 +2,7 @@
 //! every file (code, tests and doc links alike) must point down the layers
 //!
 //! `study → analysis → reliability → {propagation, optimize} → {mechanism, uncertainty} →
-//! {se3, special, random, units, error}`,
+//! {se3, special, random, units, error, par}`,
 //!
 //! with `optimize` importing only `error`, `uncertainty` only `special`, `random` and `error`,
 //! nothing but `study` naming `study`, and no cycle between the files of the crate.
@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// The layer of a top-level module (higher may import lower).
 fn level(top: &str) -> Option<u8> {
     Some(match top {
-        "error" | "units" | "special" | "random" | "se3" => 0,
+        "error" | "units" | "special" | "random" | "se3" | "par" => 0,
         "mechanism" | "uncertainty" => 1,
         "propagation" | "optimize" => 2,
         "reliability" => 3,

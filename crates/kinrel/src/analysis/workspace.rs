@@ -7,11 +7,11 @@
 //! Results carry `k`, so merging shards and sorting by `k` gives exactly the unsharded result.
 
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
 use super::reliability::{Method, Settings, analyze_pose, model_at, resolve};
 use super::scenario::{Scenario, Target};
 use crate::error::{Error, Result, invalid};
+use crate::par::prelude::*;
 use crate::reliability::context::RunContext;
 
 /// The largest grid evaluated without `force`.

@@ -9,10 +9,10 @@
 //! counter starts at 0 (the fuzzy paper's counter starts at 1, a `+1/N` bias; CONVENTIONS.md).
 
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
 use super::context::RunContext;
 use crate::error::{Result, invalid};
+use crate::par::prelude::*;
 use crate::propagation::{ErrorKind, PoseErrorModel};
 use crate::random::Stream;
 use crate::uncertainty::distribution::Distribution;
@@ -351,6 +351,7 @@ mod tests {
         assert!(r.pf_ci95[0] < 0.1 && 0.1 < r.pf_ci95[1]);
     }
 
+    #[cfg(feature = "parallel")]
     #[test]
     fn same_seed_same_bits_whatever_the_threads() {
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
@@ -422,5 +423,24 @@ mod tests {
         let b = run_blocks(&opts, 0.7, || (), block, &RunContext::new()).unwrap();
         assert_eq!(a, b);
         assert_eq!(b.values.as_ref().map(Vec::len), Some(20_001));
+    }
+
+    // The bits of one run pinned: the build with rayon and the sequential build (without the
+    // `parallel` feature) must both give them. Two waves and a partial chunk; the kept samples
+    // are hashed in order, so a chunk out of place or a changed bit fails.
+    #[test]
+    fn pinned_bits_with_or_without_parallel() {
+        let samples = (2 * WAVE * CHUNK + 17) as u64;
+        let opts = McsOptions { samples, seed: 11, target_cov: None, keep_samples: true };
+        let r = run(&opts, 0.9, || (), |rng, ()| rng.random::<f64>(), &RunContext::new()).unwrap();
+        let values = r.values.as_ref().unwrap();
+        let hash = values.iter().fold(0u64, |h, v| h.rotate_left(5) ^ v.to_bits());
+        let running: Vec<(u64, u64)> = r.running.iter().map(|&(n, p)| (n, p.to_bits())).collect();
+        assert_eq!(values.len() as u64, samples);
+        assert_eq!((r.failures, hash, r.pf.to_bits()), (52520, 0xba64_217b_73fc_f3eb, 0x3fb9_a4c9_81d3_cc1e));
+        assert_eq!(
+            running,
+            [(262_144, 0x3fb9_9ec0_0000_0000), (524_288, 0x3fb9_a4a0_0000_0000), (524_305, 0x3fb9_a4c9_81d3_cc1e)]
+        );
     }
 }
