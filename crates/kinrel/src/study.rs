@@ -432,3 +432,17 @@ fn dh_field(e: Error) -> Error {
     };
     e.at_field(field, "")
 }
+
+// Without the `urdf` feature a URDF robot is refused with an error that names the feature.
+#[cfg(all(test, not(feature = "urdf")))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn urdf_robot_needs_the_feature() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ur5-urdf.toml");
+        let e = Study::load(&path).unwrap_err();
+        assert!(matches!(e, Error::Urdf { .. }), "{e:?}");
+        assert!(e.to_string().contains("enable the `urdf` feature"), "{e}");
+    }
+}
