@@ -55,11 +55,13 @@ pub mod analysis;
 pub mod error;
 pub mod mechanism;
 pub mod optimize;
+mod par;
 pub mod propagation;
 pub mod random;
 pub mod reliability;
 pub mod se3;
 pub mod special;
+#[cfg(feature = "study")]
 pub mod study;
 pub mod uncertainty;
 pub mod units;
