@@ -2,8 +2,6 @@
 //! ([`PoseReport`], [`DexterityReport`]), a named analysis with its policy ([`AnalysisReport`]),
 //! a path with the SOFM paper's Eq. 31 table ([`PathReport`]).
 
-use serde::Serialize;
-
 use super::path::Path;
 use super::pose::{PoseErrorReport, parallel_error, serial_error};
 use super::reliability::{Method, PathReliability, PoseReliability, Settings, analyze, analyze_pose, sample_positions};
@@ -18,7 +16,8 @@ use crate::reliability::event::SampleFuzzyAs;
 use crate::units::Units;
 
 /// A pose of a chain, in file units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PoseReport {
     /// Joint values, file units.
     pub q: Vec<f64>,
@@ -50,7 +49,8 @@ impl PoseReport {
 }
 
 /// The dexterity of a configuration (fuzzy paper Fig. 8).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DexterityReport {
     /// Which Jacobian.
     pub jacobian: JacobianKind,
@@ -76,18 +76,19 @@ impl DexterityReport {
 }
 
 /// The pose of one analysis, in file units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PoseOut {
     /// End-effector (platform) position.
     pub position: [f64; 3],
     /// Serial: the configuration.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub q: Option<Vec<f64>>,
     /// Serial from a position: the inverse-kinematics residual.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub ik_residual: Option<f64>,
     /// Parallel: each limb's configuration.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub limbs: Option<Vec<Vec<f64>>>,
 }
 
@@ -121,22 +122,24 @@ impl PoseReliability {
 }
 
 /// One point of a path analysis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PathPointReport {
     /// The point's number, from 1.
     pub index: usize,
     /// The curve parameter of the point.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub t: Option<f64>,
     /// The pose.
-    #[serde(flatten)]
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub pose: PoseOut,
     /// One result per method.
     pub results: Vec<MethodResult>,
 }
 
 /// One method's summary along a path (the SOFM paper's Tables 3–6 and Eq. 31).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MethodSummary {
     /// The method.
     pub method: String,
@@ -145,7 +148,7 @@ pub struct MethodSummary {
     /// Seconds over the points.
     pub seconds_total: f64,
     /// Eq. 31: mean |Pf − Pf_MCS| over the points (absent without MCS or for MCS itself).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub a_err: Option<f64>,
     /// Eq. 31: mean seconds per point.
     pub a_time: f64,
@@ -153,7 +156,8 @@ pub struct MethodSummary {
 
 /// A path analysis in file units: every point, the per-method summary, and the path as a
 /// series system.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PathReport {
     /// The study (or another name of the scenario).
     pub study: String,
@@ -172,7 +176,7 @@ pub struct PathReport {
     /// Per method.
     pub table: Vec<MethodSummary>,
     /// The probability that the tool fails anywhere along the path (series system, MCS).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub path_mcs: Option<MethodResult>,
 }
 
@@ -231,7 +235,8 @@ fn summary(points: &[PathPointReport], methods: &[Method]) -> Vec<MethodSummary>
 }
 
 /// The pose error at the nominal inputs, in file units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ErrorReport {
     /// The model.
     pub model: ModelKind,
@@ -257,7 +262,8 @@ impl ErrorReport {
 }
 
 /// One inverse-kinematics solution, file units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SolutionReport {
     /// The configuration.
     pub q: Vec<f64>,
@@ -271,45 +277,46 @@ pub struct SolutionReport {
 /// every inverse-kinematics solution within the limits, the one nearest the home configuration
 /// used), pose and dexterity, the pose error at the nominal inputs (linear model), and every
 /// method's result; the Monte Carlo responses and end positions for figures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AnalysisReport {
     /// The analysis's name.
     pub name: String,
     /// Parallel: the platform position.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub position: Option<[f64; 3]>,
     /// Parallel: each limb's configuration, file units.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub limbs: Option<Vec<Vec<f64>>>,
     /// Serial: the configuration, file units.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub q: Option<Vec<f64>>,
     /// Serial: the pose.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub pose: Option<PoseReport>,
     /// Serial: the dexterity.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub dexterity: Option<DexterityReport>,
     /// Serial from a position: every solution within the limits.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub solutions: Option<Vec<SolutionReport>>,
     /// The pose error at the nominal inputs (linear model).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub error: Option<ErrorReport>,
     /// The limit, file units (with results).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub e_max: Option<f64>,
     /// One result per method, file units.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub results: Option<Vec<MethodResult>>,
     /// The Monte Carlo responses, file units (for a histogram).
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub samples: Option<Vec<f64>>,
     /// End positions drawn with the inputs' distributions (serial robots; for a scatter plot).
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub cloud: Option<Vec<[f64; 3]>>,
     /// The resolved position.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub nominal_position: [f64; 3],
 }
 
