@@ -12,43 +12,21 @@ use kinrel::analysis::reliability::{Method, Settings, analyze};
 use kinrel::analysis::scenario::{Robot, Scenario, Target};
 use kinrel::mechanism::{Chain, DhBuilder, DhConvention, DhRow};
 use kinrel::propagation::inputs::{Clearance, Inputs, InputsBuilder};
-use kinrel::propagation::parallel::{ActuatorJacobian, Combine, Elbow, Limb, Parallel, Readings, Rotate, Sharing};
+use kinrel::propagation::papers;
 use kinrel::reliability::context::RunContext;
 use kinrel::reliability::event::Limit;
-use kinrel::se3::{Iso3, rpy};
 use kinrel::study::{Study, parse_spec};
 use kinrel::uncertainty::Uncertain;
 use kinrel::units::Units;
-use nalgebra::{Point3, Translation3};
 use proptest::prelude::*;
 
 use common::{load_example, proptest_config};
 
 const THETA_A: [f64; 6] = [15.94, -87.43, -2.62, 0.0, 90.06, 61.68];
 
-/// The SOFM paper's arm (Table 1) in code, as `examples/sofm-6dof-normal.toml` describes it.
-fn sofm_chain() -> Chain {
-    let mut b = DhBuilder::new(DhConvention::Standard, Units::MM_DEG).name("6-DOF arm of the SOFM paper, Table 1");
-    for (a, d, alpha) in [
-        (40.0, 330.0, -90.0),
-        (315.0, 0.0, 0.0),
-        (70.0, 0.0, -90.0),
-        (0.0, 310.0, 90.0),
-        (0.0, 0.0, -90.0),
-        (0.0, 70.0, 0.0),
-    ] {
-        b = b.revolute(DhRow { a, d, alpha, theta: 0.0 });
-    }
-    b.build().unwrap()
-}
-
-/// Its inputs: N(0, 0.5°) on every joint value and the normal link tolerances of Table 2 (mm).
-fn sofm_inputs(chain: &Chain) -> Inputs {
-    let mut b = Inputs::builder(chain).joint_error_all(Uncertain::normal(0.0, 0.5f64.to_radians()).unwrap()).unwrap();
-    for (name, std) in [("a1", 0.04), ("a2", 0.32), ("a3", 0.07), ("d1", 0.33), ("d4", 0.31), ("d6", 0.07)] {
-        b = b.link_error(name, Uncertain::normal(0.0, std).unwrap()).unwrap();
-    }
-    b.build()
+/// The SOFM paper's arm (Table 1) with its inputs, in code.
+fn sofm() -> (Chain, Inputs) {
+    papers::sofm_arm().unwrap()
 }
 
 // Reference: the study parser's objects. The chain (every joint, link parameter and transform)
@@ -57,9 +35,8 @@ fn sofm_inputs(chain: &Chain) -> Inputs {
 #[test]
 fn the_sofm_arm_in_code_equals_the_study() {
     let study = load_example("sofm-6dof-normal.toml");
-    let chain = sofm_chain();
+    let (chain, inputs) = sofm();
     assert_eq!(&chain, study.scenario.chain());
-    let inputs = sofm_inputs(&chain);
     assert_eq!(&inputs, study.scenario.inputs());
     let q: Vec<f64> = THETA_A.iter().map(|v| v.to_radians()).collect();
     let robot = Robot::new(chain, Some(q.clone())).unwrap();
@@ -80,57 +57,23 @@ fn the_sofm_arm_in_code_equals_the_study() {
     assert!(a.results[0].pf.unwrap() > 0.8, "{:?}", a.results[0].pf);
 }
 
-// Reference: the parser's CPM (`examples/fuzzy-cpm.toml`): limbs, φ_i from the reference pose,
-// shared passive clearances, actuator errors; equal as values.
+// Reference: the parser's CPM (`examples/fuzzy-cpm.toml`) and 3R arm (`examples/fuzzy-3r.toml`):
+// limbs, φ_i from the reference pose, clearances, actuator errors; equal as values.
 #[test]
-fn the_cpm_in_code_equals_the_study() {
+fn the_fuzzy_papers_robots_in_code_equal_the_studies() {
     let study = load_example("fuzzy-cpm.toml");
-    let limb = DhBuilder::new(DhConvention::Modified, Units::M_DEG)
-        .name("CPM limb of the fuzzy paper (actuator + Table II)")
-        .prismatic(DhRow::ZERO)
-        .revolute(DhRow::ZERO)
-        .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
-        .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
-        .tool(DhRow { a: 0.022, ..DhRow::ZERO })
-        .build()
-        .unwrap();
-    let reference = Point3::new(0.069, 0.089, 0.089);
-    let limbs: Vec<Limb> = [[0.0f64, 0.0, 0.0], [90.0, 0.0, 0.0], [0.0, 90.0, 0.0]]
-        .iter()
-        .map(|r| {
-            let frame = Iso3::from_parts(
-                Translation3::identity(),
-                rpy(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
-            );
-            let local = frame.inverse_transform_point(&reference);
-            Limb { frame, phi: local.y.atan2(local.x), elbow: Elbow::Positive }
-        })
-        .collect();
-    let t = |l: f64, m: f64, r: f64| Uncertain::triangular(l, m, r).unwrap();
-    let deg = 1f64.to_radians();
-    let passive = Clearance {
-        beta_xy: t(0.0, 0.05 * deg, 0.1 * deg),
-        gamma: t(0.0, 180.0 * deg, 360.0 * deg),
-        b_xy: t(0.0, 0.5e-4, 1e-4),
-        b_z: t(0.0, 0.5e-4, 1e-4),
-        ..Clearance::NONE
-    };
-    let readings = Readings {
-        rotate: Rotate::After,
-        combine: Combine::SignedMin,
-        clearances: Sharing::Shared,
-        actuator_jacobian: ActuatorJacobian::Identity,
-    };
-    let clearances = [None, Some(passive), Some(passive), Some(passive)];
-    let par = Parallel::new(&limb, limbs, 0, readings, &clearances, Some(t(0.0, 0.5e-4, 1e-4))).unwrap();
+    let (limb, par) = papers::cpm(papers::CPM_READINGS).unwrap();
     assert_eq!(&par, study.scenario.parallel_manipulator().unwrap());
     assert_eq!(&limb, study.scenario.chain());
+    let study = load_example("fuzzy-3r.toml");
+    let (chain, inputs) = papers::three_r().unwrap();
+    assert_eq!((&chain, &inputs), (study.scenario.chain(), study.scenario.inputs()));
 }
 
 // The checks of the library, without a file: each names the joint and the parameter.
 #[test]
 fn builders_refuse_bad_input_naming_it() {
-    let chain = sofm_chain();
+    let (chain, inputs) = sofm();
     let bad = Clearance { b_xy: Uncertain::uniform(-2e-5, -1e-5).unwrap(), ..Clearance::NONE };
     let e = Inputs::builder(&chain).clearance(1, bad).unwrap_err().to_string();
     assert!(e.contains("joint 2 b_xy") && e.contains("magnitude"), "{e}");
@@ -162,7 +105,6 @@ fn builders_refuse_bad_input_naming_it() {
         DhBuilder::new(DhConvention::Standard, Units::M_RAD).limits(0.0, 1.0).revolute(DhRow::ZERO).build().is_err()
     );
     // a model with the wrong number of joint values, or inputs of another chain, is an error
-    let inputs = sofm_inputs(&chain);
     assert!(kinrel::propagation::exact::ExactModel::new(&chain, &inputs, &[0.1]).is_err());
     assert!(Robot::new(chain.clone(), Some(vec![0.0; 2])).is_err());
     let three = DhBuilder::new(DhConvention::Standard, Units::M_RAD).revolute(DhRow::ZERO).build().unwrap();

@@ -388,6 +388,25 @@ pub fn analyze_path(
     Ok(PathReliability { points, series })
 }
 
+/// What both path Monte Carlos start from: the limit, the error models at every configuration
+/// (and their kind), and the marginals (the event at the first point checks them).
+fn path_setup<'a>(
+    scenario: &'a Scenario,
+    qs: &[Vec<f64>],
+    settings: &Settings,
+) -> Result<(Limit, ModelKind, Vec<PointModel>, &'a [Distribution])> {
+    let limit = scenario.limit_or(settings.e_max)?;
+    if scenario.parameters().is_empty() {
+        return Err(no_inputs());
+    }
+    let (kind, models) = path_models(scenario, qs, settings)?;
+    let marginals = scenario.marginals(settings.sample_fuzzy_as)?;
+    if let Some(first) = models.first() {
+        Event::with_marginals(first, scenario.parameters(), marginals, limit)?;
+    }
+    Ok((limit, kind, models, marginals))
+}
+
 /// The error model at every configuration of a path, and its kind.
 fn path_models(scenario: &Scenario, qs: &[Vec<f64>], settings: &Settings) -> Result<(ModelKind, Vec<PointModel>)> {
     let kind = settings.model.unwrap_or(ModelKind::Exact);
@@ -443,12 +462,9 @@ fn path_mcs_all_points(
 ) -> Result<(MethodResult, Vec<MethodResult>)> {
     use std::sync::atomic::{AtomicU64, Ordering};
     let t0 = std::time::Instant::now();
-    let limit = scenario.limit_or(settings.e_max)?;
+    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
     let (response, e_max) = (limit.error, limit.e_max);
-    let (kind, models) = path_models(scenario, qs, settings)?;
     let params = scenario.parameters();
-    let p = event(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
-    let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<bool> = params.iter().map(|par| drawn_per_point(par, draw)).collect();
     let counts: Vec<AtomicU64> = (0..qs.len()).map(|_| AtomicU64::new(0)).collect();
     let init = || PathBlock { samples: SampleBlock::new(params.len()), e: vec![0.0; mcs::CHUNK] };
@@ -500,12 +516,9 @@ fn path_mcs(
     ctx: &RunContext,
 ) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
-    let limit = scenario.limit_or(settings.e_max)?;
+    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
     let (response, e_max) = (limit.error, limit.e_max);
-    let (kind, models) = path_models(scenario, qs, settings)?;
     let params = scenario.parameters();
-    let p = event(scenario, &models[0], limit, settings.sample_fuzzy_as)?;
-    let marginals: &[Distribution] = &p.marginals;
     let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
     let d = params.len();
     let sample = |rng: &mut crate::random::Stream, x: &mut Vec<f64>| {

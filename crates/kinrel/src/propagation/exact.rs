@@ -246,7 +246,9 @@ fn rotate_columns(r: &mut Matrix3<f64>, i: usize, j: usize, s: f64, c: f64) {
 /// `(cos α, sin α, cos φ, sin φ)` if `r = Rx(α) · Rz(φ)` to rounding (every DH joint's
 /// `F · M(q)` has this form: `Rx(α) Tx(a) Rz(θ + q) Tz(d)` or `Tx(a) Rx(α) Rz(θ + q) Tz(d)`).
 /// An `α` within rounding of a multiple of π/2 is snapped to it (`cos(π/2) = 6e-17` in floating
-/// point is an artefact of rounding π/2), so that `Rx(α)` is a signed swap or nothing.
+/// point is an artefact of rounding π/2), so that `Rx(α)` is a signed swap, a sign flip of two
+/// axes (α = π: `cos α = −1`, `sin α = 0`, which the kernels must not take for the identity) or
+/// nothing.
 fn dh_form(r: &Matrix3<f64>) -> Option<[f64; 4]> {
     let snap = |c: f64, s: f64| {
         if c.abs() <= 4.0 * f64::EPSILON {
@@ -588,7 +590,7 @@ impl ExactModel {
                                 let c2 = t.r.column(2).into_owned();
                                 t.r.set_column(1, &(c2 * sa));
                                 t.r.set_column(2, &(c1 * -sa));
-                            } else if sa != 0.0 {
+                            } else if sa != 0.0 || ca != 1.0 {
                                 rotate_columns(&mut t.r, 1, 2, sa, ca);
                             }
                             rotate_columns(&mut t.r, 0, 1, sp, cp);
@@ -872,7 +874,7 @@ impl ExactModel {
                             r[2][row][l] = c1[row][l] * -sa;
                         }
                     }
-                } else if sa != 0.0 {
+                } else if sa != 0.0 || ca != 1.0 {
                     rotate_pair(&mut r, 1, 2, [sa; 2], [ca; 2]);
                 }
                 let (sp2, cp2) = s.z_pair(sp, cp, &sin, &cos);
@@ -955,7 +957,7 @@ impl ExactModel {
                         v[1][l] = -sa * z[l];
                         v[2][l] = sa * y[l];
                     }
-                } else if sa != 0.0 {
+                } else if sa != 0.0 || ca != 1.0 {
                     for l in 0..N {
                         let (y, z) = (v[1][l], v[2][l]);
                         v[1][l] = ca * y - sa * z;
@@ -1125,22 +1127,60 @@ impl PoseErrorModel for ExactModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mechanism::JointKind;
 
     // Reference: the structure of the examples. The SOFM arm with its 12 inputs takes the
     // two-sample batch path (so tests/propagation_gradient.rs exercises it); the 3R arm with its
     // clearances does not.
     #[test]
     fn examples_take_the_expected_batch_path() {
-        let (c6, i6) = super::super::fixtures::sofm_arm();
+        let (c6, i6) = super::super::papers::sofm_arm().unwrap();
         let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
         let m6 = ExactModel::new(&c6, &i6, &q6).unwrap();
         assert!(m6.pair_eligible());
         assert!(m6.steps.iter().skip(1).all(|s| s.dh.is_some() && s.merge_z));
-        let (c3, i3) = super::super::fixtures::three_r();
+        let (c3, i3) = super::super::papers::three_r().unwrap();
         let m3 = ExactModel::new(&c3, &i3, &[0.1, 0.2, 0.3]).unwrap();
         assert!(!m3.pair_eligible());
         // bad input is an error, not a panic
         assert!(matches!(ExactModel::new(&c3, &i3, &[0.1]), Err(crate::Error::JointCount { expected: 3, found: 1 })));
         assert!(ExactModel::new(&c3, &i6, &[0.1, 0.2, 0.3]).is_err());
+    }
+
+    #[test]
+    fn rx_pi_is_not_the_identity() {
+        // Reference: the chain's own FK with the joint errors added to q, an independent route,
+        // to 1e-9 (mm and rad; the errors are 1e-3). DH twists of exactly ±180° (SCARA arms)
+        // were once taken for the identity by all three kernels (single, pair, lanes): the
+        // nominal pose error was 180° and twice the quill's stroke.
+        let mut b =
+            crate::mechanism::DhBuilder::new(crate::mechanism::DhConvention::Standard, crate::units::Units::MM_DEG);
+        for (alpha, kind) in [
+            (0.0, JointKind::Revolute),
+            (180.0, JointKind::Revolute),
+            (0.0, JointKind::Prismatic),
+            (-180.0, JointKind::Revolute),
+            (90.0, JointKind::Revolute),
+        ] {
+            b = b.joint(kind, crate::mechanism::DhRow { a: 300.0, d: 50.0, alpha, theta: 0.0 });
+        }
+        let scara = b.build().unwrap();
+        let e = crate::uncertainty::Uncertain::normal(0.0, 1e-3).unwrap();
+        let inputs = Inputs::builder(&scara).joint_error_all(e).unwrap().build();
+        let q = [0.3, -1.1, 40.0, 0.7, 0.2];
+        let model = ExactModel::new(&scara, &inputs, &q).unwrap();
+        let x = [1e-3, -2e-3, 0.05, 3e-3, -1e-3];
+        let qx: Vec<f64> = q.iter().zip(&x).map(|(a, b)| a + b).collect();
+        let want = crate::se3::pose_difference(&scara.pose(&qx), &scara.pose(&q));
+        let got = model.pose_error(&x);
+        assert!((got - want).amax() < 1e-9, "{got} vs {want}");
+        assert!(model.pose_error(&[0.0; 5]).amax() < 1e-12);
+        let xs: Vec<f64> = x.iter().chain(&x).copied().collect();
+        let mut pair = [Twist::zeros(); 2];
+        model.pose_error_batch(&xs, &mut pair);
+        assert!((pair[0] - want).amax() < 1e-9 && (pair[1] - want).amax() < 1e-9);
+        let mut t = [Vector3::zeros(); 2];
+        model.translation_error_columns(&[x[0], x[0], x[1], x[1], x[2], x[2], x[3], x[3], x[4], x[4]], 2, &mut t);
+        assert!((t[0] - want.fixed_rows::<3>(3)).amax() < 1e-9, "{} vs {want}", t[0]);
     }
 }

@@ -10,10 +10,9 @@
 //! end-effector origin.
 
 pub mod exact;
-#[cfg(test)]
-pub(crate) mod fixtures;
 pub mod inputs;
 pub mod linear;
+pub mod papers;
 pub mod parallel;
 pub mod point;
 

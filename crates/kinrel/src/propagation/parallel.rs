@@ -676,49 +676,12 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::*;
-    use crate::mechanism::{DhBuilder, DhConvention, DhRow};
-    use crate::units::Units;
 
-    /// The CPM of `examples/fuzzy-cpm.toml` built in code (the study's limb, limbs, clearances
-    /// and actuator error), with its readings changed by `edit`.
+    /// The CPM of `examples/fuzzy-cpm.toml`, its readings changed by `edit`.
     fn cpm(edit: impl FnOnce(&mut Readings)) -> Parallel {
-        let limb = DhBuilder::new(DhConvention::Modified, Units::M_DEG)
-            .prismatic(DhRow::ZERO)
-            .revolute(DhRow::ZERO)
-            .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
-            .revolute(DhRow { a: 0.077, ..DhRow::ZERO })
-            .tool(DhRow { a: 0.022, ..DhRow::ZERO })
-            .build()
-            .unwrap();
-        let reference = nalgebra::Point3::new(0.069, 0.089, 0.089);
-        let limbs = [[0.0, 0.0, 0.0], [90.0f64, 0.0, 0.0], [0.0, 90.0, 0.0]]
-            .map(|r: [f64; 3]| {
-                let frame = Iso3::from_parts(
-                    Translation3::identity(),
-                    crate::se3::rpy(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
-                );
-                let local = frame.inverse_transform_point(&reference);
-                Limb { frame, phi: local.y.atan2(local.x), elbow: Elbow::Positive }
-            })
-            .to_vec();
-        let t = |l: f64, m: f64, r: f64| Uncertain::triangular(l, m, r).unwrap();
-        let deg = 1f64.to_radians();
-        let passive = Clearance {
-            beta_xy: t(0.0, 0.05 * deg, 0.1 * deg),
-            beta_z: Uncertain::Crisp(0.0),
-            gamma: t(0.0, 180.0 * deg, 360.0 * deg),
-            b_xy: t(0.0, 0.5e-4, 1e-4),
-            b_z: t(0.0, 0.5e-4, 1e-4),
-        };
-        let mut readings = Readings {
-            rotate: Rotate::After,
-            combine: Combine::SignedMin,
-            clearances: Sharing::Shared,
-            actuator_jacobian: ActuatorJacobian::Identity,
-        };
+        let mut readings = super::super::papers::CPM_READINGS;
         edit(&mut readings);
-        let clearances = [None, Some(passive), Some(passive), Some(passive)];
-        Parallel::new(&limb, limbs, 0, readings, &clearances, Some(t(0.0, 0.5e-4, 1e-4))).unwrap()
+        super::super::papers::cpm(readings).unwrap().1
     }
 
     /// Parameter vectors spread over the supports (nominal × [0, 2]: the fuzzy numbers are

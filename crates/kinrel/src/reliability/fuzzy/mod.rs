@@ -922,7 +922,7 @@ mod tests {
         // Reference: the full run (both branches) of the fuzzy paper's 3R arm with its clearances
         // (§4); the certified maxima do not depend on the minima, so e_right, e_α0 and α_f must
         // agree bit for bit, and every e_left must be NaN.
-        let (chain, inputs) = crate::propagation::fixtures::three_r();
+        let (chain, inputs) = crate::propagation::papers::three_r().unwrap();
         let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
         let model = LinearModel::new(&chain, &inputs, &q).unwrap();
         let full = FuzzyOptions::new(1e-3, ErrorKind::Translation);
@@ -951,7 +951,7 @@ mod tests {
         // Reference: the full branch and bound (rel_tol 1e-7) over the 3R arm's α = 0 box; a
         // threshold 0.1 % below the maximum must be exceeded by a realised value, one 0.1 % above
         // must be certified out by the upper bound, each with fewer directions.
-        let (chain, inputs) = crate::propagation::fixtures::three_r();
+        let (chain, inputs) = crate::propagation::papers::three_r().unwrap();
         let q: Vec<f64> = [-2.866f64, -29.023, -14.280].iter().map(|v| v.to_radians()).collect();
         let model = LinearModel::new(&chain, &inputs, &q).unwrap();
         let (numbers, magnitude) = fuzzy_inputs(&inputs.parameters).unwrap();
