@@ -40,6 +40,15 @@ pub enum Error {
         /// What is wrong and how to fix it.
         message: String,
     },
+    /// A value of a file is out of its domain: the error of the value (at its field) and the
+    /// file it is in.
+    #[error("{path}: {error}")]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The error, naming the field (printed within this one's message, not as its cause).
+        error: Box<Error>,
+    },
     /// A list of joint values has the wrong length.
     #[error("expected {expected} joint values, found {found}: give one value per joint, comma-separated")]
     JointCount {
@@ -120,6 +129,9 @@ impl Error {
     /// returned unchanged. The study layer uses it to name the field a value came from.
     #[must_use]
     pub fn at_field(self, field: impl Into<String>, hint: &str) -> Self {
+        if let Self::InFile { error, .. } = self {
+            return error.at_field(field, hint);
+        }
         match self {
             Self::Input { message, .. } | Self::Invalid { message, .. } => {
                 Self::Invalid { field: field.into(), message: format!("{message}{hint}") }

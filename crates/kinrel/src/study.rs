@@ -251,7 +251,13 @@ impl Study {
     pub fn load(path: &Path) -> Result<Self> {
         let text = read(path)?;
         let spec = parse_spec(&text, path)?;
-        Self::from_spec(spec, path)
+        Self::from_spec(spec, path).map_err(|e| match e {
+            // the value's field is named; say which file it is in
+            Error::Invalid { .. } | Error::Input { .. } | Error::JointCount { .. } | Error::OutsideLimits { .. } => {
+                Error::InFile { path: path.to_owned(), error: Box::new(e) }
+            }
+            other => other,
+        })
     }
 
     /// Validates a parsed study; `path` resolves relative file names.

@@ -5,7 +5,8 @@
 //! {se3, special, random, units, error, par}`,
 //!
 //! with `optimize` importing only `error`, `uncertainty` only `special`, `random` and `error`,
-//! nothing but `study` naming `study`, and no cycle between the files of the crate.
+//! nothing but `study` naming `study`, and no cycle between the files of the crate (a file's
+//! unit-test module obeys the layers but adds no dependency: tests are leaves).
 //!
 //! Reference: the rule above (docs/design.md, "Layers"); the test reads the files, so a new
 //! upward import fails it with the file and the path named.
@@ -69,8 +70,9 @@ fn file_of(path: &[String], files: &BTreeMap<Vec<String>, PathBuf>) -> Option<Ve
     (1..=path.len()).rev().map(|n| path[..n].to_vec()).find(|p| files.contains_key(p))
 }
 
-/// Every module path a file names, resolved against the file's own module.
-fn referenced(text: &str, here: &[String]) -> Vec<Vec<String>> {
+/// Every module path a file names (with where it is named), resolved against the file's own
+/// module.
+fn referenced(text: &str, here: &[String]) -> Vec<(usize, Vec<String>)> {
     let mut out = Vec::new();
     let bytes = text.as_bytes();
     for (i, _) in text.match_indices("crate::").chain(text.match_indices("super::")) {
@@ -103,7 +105,7 @@ fn referenced(text: &str, here: &[String]) -> Vec<Vec<String>> {
             path.pop();
         }
         path.extend(it.map(|s| (*s).to_owned()));
-        out.push(path);
+        out.push((i, path));
     }
     out
 }
@@ -143,13 +145,18 @@ fn imports_run_down_the_layers_and_form_no_cycle() {
     for (module, file) in &files {
         let Some(top) = module.first() else { continue };
         let text = std::fs::read_to_string(file).unwrap();
+        // A file's unit tests (its `#[cfg(test)]` module, at the end by convention) obey the
+        // layers too, but are leaves: their references make no file depend on another.
+        let code_end = text.find("#[cfg(test)]\nmod tests").unwrap_or(text.len());
         // `super::` in a file is relative to the module that holds the file's items.
-        for target in referenced(&text, module) {
+        for (at, target) in referenced(&text, module) {
+            let in_tests = at >= code_end;
             let Some(t) = target.first() else { continue };
             if t == top {
                 if let Some(f) = file_of(&target, &files)
                     && f != *module
                     && !module.starts_with(&f)
+                    && !in_tests
                 {
                     edges.entry(module.clone()).or_default().insert(f);
                 }
@@ -162,7 +169,9 @@ fn imports_run_down_the_layers_and_form_no_cycle() {
             } else if !allowed_narrow(top, t) {
                 problems.push(format!("{name} names `{}`, which `{top}` may not import", target.join("::")));
             }
-            if let Some(f) = file_of(&target, &files) {
+            if let Some(f) = file_of(&target, &files)
+                && !in_tests
+            {
                 edges.entry(module.clone()).or_default().insert(f);
             }
         }
@@ -186,8 +195,8 @@ fn references_resolve() {
     let here: Vec<String> = ["reliability", "fuzzy", "certified"].map(String::from).to_vec();
     let got =
         referenced("use crate::propagation::linear::LinearModel; use super::mod_b::{X}; let x = $crate::y;", &here);
-    assert_eq!(got[0], ["propagation", "linear", "LinearModel"].map(String::from).to_vec());
-    assert_eq!(got[1], ["reliability", "fuzzy", "mod_b"].map(String::from).to_vec());
+    assert_eq!(got[0].1, ["propagation", "linear", "LinearModel"].map(String::from).to_vec());
+    assert_eq!(got[1].1, ["reliability", "fuzzy", "mod_b"].map(String::from).to_vec());
     assert_eq!(got.len(), 2);
     assert_eq!(level("study"), Some(5));
     assert!(!allowed_narrow("optimize", "propagation"));
