@@ -11,7 +11,8 @@ use kinrel::optimize::de::{DeSettings, differential_evolution};
 use kinrel::optimize::local::{CompassSettings, compass_search};
 use kinrel::propagation::inputs::Inputs;
 use kinrel::propagation::linear::LinearModel;
-use kinrel::propagation::{ErrorKind, ModelKind, PoseErrorModel};
+use kinrel::propagation::parallel::{Combine, Readings};
+use kinrel::propagation::{ErrorKind, ModelKind, PoseErrorModel, papers};
 use kinrel::reliability::fuzzy::certified::{CertifiedSettings, LimbsMinSet, SupportSet};
 use kinrel::reliability::fuzzy::{
     FuzzyOptions, OptimizerKind, alpha_box, alpha_f_crossing, alpha_f_linear, fuzzy_general, fuzzy_inputs,
@@ -493,10 +494,9 @@ fn cpm_readings_without_the_split_fall_back_to_the_robust_search() {
     // The absolute-minimum reading has no closed-form actuator errors: `fuzzy_parallel` must
     // equal `fuzzy_general` on the same function bit for bit (same search, same seed), with
     // no bound; `de-paper` likewise.
-    let path = example("fuzzy-cpm.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace("combine = \"signed-min\"", "combine = \"abs-min\"");
-    let s = Study::from_spec(kinrel::study::parse_spec(&text, &path).unwrap(), &path).unwrap();
-    let par = s.scenario.parallel_manipulator().unwrap();
+    let readings = Readings { combine: Combine::AbsMin, ..papers::CPM_READINGS };
+    let (_, par) = papers::cpm(readings).unwrap();
+    let par = &par;
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
     let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));

@@ -4,22 +4,28 @@
 
 mod common;
 
-use std::path::Path;
-
 use kinrel::analysis::reliability::{Method, PoseReliability, Settings, analyze};
 use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
+use kinrel::analysis::scenario::{Robot, Scenario};
+use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
 use kinrel::propagation::ModelKind;
+use kinrel::propagation::inputs::Inputs;
 use kinrel::reliability::context::RunContext;
-use kinrel::study::{Study, parse_spec};
+use kinrel::reliability::event::Limit;
+use kinrel::study::Study;
+use kinrel::uncertainty::Uncertain;
+use kinrel::units::Units;
 
 use common::{data, example, phi};
 
-/// A study from a file's text with one substring replaced (variants of a test study).
-fn study_variant(path: &Path, from: &str, to: &str) -> Study {
-    let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.contains(from), "`{from}` not in {}", path.display());
-    Study::from_spec(parse_spec(&text.replace(from, to), path).unwrap(), path).unwrap()
+/// The 1R arm of `tests/data/rel-1r.toml` (link 0.5 m) with a joint error N(μ, σ²) and the
+/// limit e_max = 0.01 m, built in code.
+fn one_r(mu: f64, sigma: f64) -> Scenario {
+    let chain =
+        DhBuilder::new(DhConvention::Standard, Units::M_RAD).revolute(DhRow { a: 0.5, ..DhRow::ZERO }).build().unwrap();
+    let inputs = Inputs::builder(&chain).joint_error_all(Uncertain::normal(mu, sigma).unwrap()).unwrap().build();
+    Scenario::serial(Robot::new(chain, None).unwrap(), inputs).unwrap().with_limit(Limit::translation(0.01).unwrap())
 }
 
 fn result<'a>(r: &'a PoseReliability, method: &str) -> &'a MethodResult {
@@ -52,15 +58,18 @@ const THETA_A: [f64; 6] = [15.94, -87.43, -2.62, 0.0, 90.06, 61.68];
 // MCS (2e5 samples): within 3 binomial standard errors.
 #[test]
 fn one_dimensional_linear_normal_case_is_exact() {
-    let path = data("rel-1r.toml");
     let (a, sigma, e) = (0.5, 0.01, 0.01);
+    // the study file and the builders give the same scenario
+    let file = Study::load(&data("rel-1r.toml")).unwrap();
+    assert_eq!(file.scenario.inputs(), one_r(0.004, sigma).inputs());
+    assert_eq!(file.scenario.chain().joints, one_r(0.004, sigma).chain().joints);
     for mu in [0.004, 0.0] {
-        let study = study_variant(&path, "mean = 0.004", &format!("mean = {mu}"));
+        let scenario = one_r(mu, sigma);
         let exact = phi(-(e / a - mu) / sigma) + phi(-(e / a + mu) / sigma);
         let mut s = settings(Some(ModelKind::Linear), 200_000, 11);
         s.form.tolerance = 1e-11;
         let r = analyze(
-            &study.scenario,
+            &scenario,
             &Target::Configuration(vec![0.3]),
             &[Method::Mcs, Method::Fosm, Method::Form],
             &s,
