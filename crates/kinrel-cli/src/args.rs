@@ -118,6 +118,13 @@ pub struct MethodArgs {
     /// FORM: number of starts.
     #[arg(long)]
     pub form_starts: Option<usize>,
+    /// The error each method can promise at this probability of failure: `e_at_pf` with
+    /// P(ε > e_at_pf) = P (MCS, FOSM, FORM, SOFM), e.g. 1e-3.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "reliability")]
+    pub target_pf: Option<f64>,
+    /// The same as a reliability R = 1 − P, e.g. 0.999.
+    #[arg(long, allow_hyphen_values = true)]
+    pub reliability: Option<f64>,
     /// Do not show a progress bar.
     #[arg(long)]
     pub quiet: bool,

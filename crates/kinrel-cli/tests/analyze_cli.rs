@@ -253,3 +253,49 @@ fn bad_options_are_refused() {
     fails_with(&with3(&["--alpha-levels", "0,0.5,1.5"]), &["alpha", "1.5"]);
     fails_with(&with3(&["--optimizer", "genetic"]), &["unknown optimizer `genetic`"]);
 }
+
+// `--target-pf` / `--reliability`: every probabilistic method reports the error it can promise.
+// Reference: the SOFM arm at point A, where the methods' own Pf curves cross P at their e_at_pf:
+// each method's Pf at e_max = its e_at_pf equals P (FOSM and FORM to 1e-6 relative, their own
+// inverses; MCS inside its interval). Also: R = 1 − P gives the same numbers; bad targets exit 1.
+#[test]
+fn target_pf_reports_the_error_each_method_promises() {
+    let s = example("sofm-6dof-normal.toml");
+    let st = s.to_str().unwrap();
+    let base = ["analyze", st, "--q", THETA_A, "--samples", "200000", "--json"];
+    let run = |methods: &str, extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(&["--method", methods]);
+        a.extend_from_slice(extra);
+        json(&a)
+    };
+    let with = |extra: &[&str]| run("mcs,fosm,form,sofm", extra);
+    let untimed = |mut v: serde_json::Value| {
+        for r in v["results"].as_array_mut().unwrap() {
+            r["seconds"] = serde_json::Value::Null;
+        }
+        v
+    };
+    let v = with(&["--target-pf", "0.01"]);
+    assert_eq!(untimed(v.clone()), untimed(with(&["--reliability", "0.99"])));
+    for r in v["results"].as_array().unwrap() {
+        let m = r["method"].as_str().unwrap();
+        let e = r["e_at_pf"].as_f64().unwrap_or_else(|| panic!("{m}: no e_at_pf"));
+        assert!(e > 2.8 && e < 20.0, "{m}: {e} mm");
+        let at = run(m, &["--e-max", &e.to_string()]);
+        let pf = at["results"][0]["pf"].as_f64().unwrap();
+        match m {
+            "fosm" | "form" => assert!((pf - 0.01).abs() <= 1e-6 * 0.01 + 1e-9, "{m}: pf {pf} at its e_at_pf {e}"),
+            "mcs" => {
+                let [lo, hi] = [0, 1].map(|k| r["e_at_pf_ci95"][k].as_f64().unwrap());
+                assert!(lo <= e && e <= hi, "{m}: {e} outside [{lo}, {hi}]");
+            }
+            _ => assert!((pf - 0.01).abs() <= 1e-6, "{m}: pf {pf} at its e_at_pf {e}"),
+        }
+    }
+    for bad in [["--target-pf", "0.7"], ["--target-pf", "0"], ["--reliability", "1.2"]] {
+        let mut a = base.to_vec();
+        a.extend_from_slice(&bad);
+        common::fails_with(&a, &["0.5"]);
+    }
+}

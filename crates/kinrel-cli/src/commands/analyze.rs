@@ -70,6 +70,12 @@ pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
     if let Some(n) = a.form_starts {
         s.form.starts = n;
     }
+    s.target_pf = a.target_pf.or(a.reliability.map(|r| 1.0 - r));
+    if let Some(p) = s.target_pf {
+        kinrel::reliability::result::check_target(p).map_err(|e| {
+            if a.reliability.is_some() { e.at_field("reliability", " (R = 1 − P in (0.5, 1))") } else { e }
+        })?;
+    }
     Ok(s)
 }
 
@@ -139,6 +145,12 @@ pub fn print_result(r: &MethodResult, unit: &str) {
     }
     if let Some(g) = r.gap {
         line += &format!(" (certified, gap {})", fmt_num(g));
+    }
+    if let Some(e) = r.e_at_pf {
+        line += &format!("  e_at_pf = {} {unit}", fmt_num(e));
+        if let Some([lo, hi]) = r.e_at_pf_ci95 {
+            line += &format!(" [{}, {}]", fmt_num(lo), fmt_num(hi));
+        }
     }
     line += &format!("  ({} evaluations, {} s)", r.evaluations, fmt_num(r.seconds));
     crate::outln!("{line}");

@@ -107,6 +107,9 @@ pub struct Settings {
     pub sample_fuzzy_as: SampleFuzzyAs,
     /// The limit, overriding the scenario's (internal units: the length unit, or radians).
     pub e_max: Option<f64>,
+    /// A target probability of failure: each method also reports the error `e_at_pf` with
+    /// `P(ε > e_at_pf)` = it (MCS, FOSM, FORM, SOFM).
+    pub target_pf: Option<f64>,
 }
 
 impl Default for Settings {
@@ -118,6 +121,7 @@ impl Default for Settings {
             model: None,
             sample_fuzzy_as: SampleFuzzyAs::default(),
             e_max: None,
+            target_pf: None,
         }
     }
 }
@@ -215,17 +219,40 @@ pub fn run_method(
     let has_fuzzy = params.iter().any(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy);
     let r = match method {
         Method::Mcs => {
-            let mut r = Mcs { options: settings.mcs }.run(&p, ctx)?;
+            let mut options = settings.mcs;
+            options.keep_samples |= settings.target_pf.is_some();
+            let mut r = Mcs { options }.run(&p, ctx)?;
             let values = r.values.take();
             let mut report = MethodResult::from_mcs(&r, r.samples);
             report.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
-            return Ok((report, values));
+            if let (Some(target), Some(v)) = (settings.target_pf, &values) {
+                let q = crate::reliability::result::sample_quantile(v, target)?;
+                (report.e_at_pf, report.e_at_pf_ci95) = (Some(q.e), q.ci95);
+            }
+            return Ok((report, values.filter(|_| settings.mcs.keep_samples)));
         }
-        Method::Fosm => (&Fosm.run(&p, ctx)?).into(),
+        Method::Fosm => {
+            let r = Fosm.run(&p, ctx)?;
+            let mut report = MethodResult::from(&r);
+            report.e_at_pf = settings.target_pf.map(|t| r.e_at_pf(t)).transpose()?;
+            report
+        }
         Method::FosmScalar => (&FosmScalar.run(&p, ctx)?).into(),
-        Method::Form => (&Form { options: settings.form.clone() }.run(&p, ctx)?).into(),
-        Method::Sofm => (&Sofm { paper: false }.run(&p, ctx)?).into(),
-        Method::SofmPaper => (&Sofm { paper: true }.run(&p, ctx)?).into(),
+        Method::Form => {
+            let form = Form { options: settings.form.clone() };
+            let mut report = MethodResult::from(&form.run(&p, ctx)?);
+            report.e_at_pf = settings
+                .target_pf
+                .map(|t| crate::reliability::methods::form_e_at_pf(&p, &form.options, t))
+                .transpose()?;
+            report
+        }
+        Method::Sofm | Method::SofmPaper => {
+            let r = Sofm { paper: method == Method::SofmPaper }.run(&p, ctx)?;
+            let mut report = MethodResult::from(&r);
+            report.e_at_pf = settings.target_pf.map(|t| r.e_at_pf(t)).transpose()?;
+            report
+        }
         Method::Fuzzy => unreachable!("handled above"),
     };
     Ok((r, None))

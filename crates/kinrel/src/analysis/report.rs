@@ -70,6 +70,14 @@ pub struct MethodResult {
     /// FOSM: covariance of the response's part of δp, rows.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub dp_cov: Option<[[f64; 3]; 3]>,
+    /// The error the method puts at the target probability of failure: `P(ε > e_at_pf) = P`
+    /// (MCS: the sample quantile; FOSM: the inverse chi-square; FORM: the performance-measure
+    /// approach; SOFM: the fitted density's quantile).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub e_at_pf: Option<f64>,
+    /// MCS: the distribution-free 95 % interval of `e_at_pf` (order statistics).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub e_at_pf_ci95: Option<[f64; 2]>,
     /// Fuzzy: the largest error at α = 0.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub e_alpha0: Option<f64>,
@@ -165,8 +173,13 @@ impl MethodResult {
         let f = units.to_file(Dimension::Angle, 1.0);
         let squared = self.z_unit == ZUnit::ResponseSquared;
         let fz = if squared { f * f } else { f };
-        for v in [&mut self.e_alpha0, &mut self.upper_bound, &mut self.gap].into_iter().flatten() {
+        for v in [&mut self.e_alpha0, &mut self.upper_bound, &mut self.gap, &mut self.e_at_pf].into_iter().flatten() {
             *v *= f;
+        }
+        if let Some(ci) = self.e_at_pf_ci95.as_mut() {
+            for v in ci.iter_mut() {
+                *v *= f;
+            }
         }
         if let Some(c) = self.error_density.as_mut() {
             for (e, d) in c.iter_mut() {

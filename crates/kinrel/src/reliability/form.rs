@@ -17,7 +17,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::gchisq::integrate;
-use crate::error::{Result, invalid};
+use crate::error::{Error, Result, invalid};
 
 /// A limit state in standard normal space.
 pub trait LimitStateU: Sync {
@@ -350,4 +350,78 @@ pub fn bivariate_normal_cdf(a: f64, b: f64, rho: f64) -> f64 {
     };
     let integral = integrate(&f, 0.0, top, 1e-16, 1e-13);
     (phi(a) * phi(b) + integral / std::f64::consts::TAU).clamp(0.0, 1.0)
+}
+
+/// The performance-measure approach of inverse FORM (Tu, Choi & Park 1999): the minimum of `G`
+/// over the sphere `‖u‖ = β`, by the advanced mean-value iteration `u ← −β ∇G/‖∇G‖` from the
+/// starts FORM uses (the origin's steepest descent, then ± seeded random directions). For a
+/// limit state `G = c − r(u)` this is the response `r` that FORM would put at reliability index
+/// β. Returns the smallest `G` found and the evaluations.
+///
+/// # Errors
+/// No inputs, bad options (as [`form`]), β not positive and finite, or no start that reaches a
+/// finite gradient.
+pub fn pma(g: &dyn LimitStateU, beta: f64, opts: &FormOptions) -> Result<(f64, usize)> {
+    let n = g.dim();
+    if n == 0 {
+        return Err(invalid("form", "the limit state has no inputs: give at least one random input"));
+    }
+    if !(beta > 0.0 && beta.is_finite()) {
+        return Err(invalid("beta", format!("the reliability index {beta} must be a positive number")));
+    }
+    if opts.starts == 0 || opts.max_iterations == 0 || !(opts.tolerance > 0.0 && opts.tolerance < 1.0) {
+        return Err(invalid("form", "give at least one start, one iteration and a tolerance in (0, 1)"));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let (mut u, mut grad, mut next, mut direction) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut best = f64::INFINITY;
+    let mut evaluations = 0;
+    for start in 0..opts.starts {
+        if start == 0 {
+            u.fill(0.0);
+        } else {
+            if start % 2 == 1 {
+                random_direction(&mut rng, &mut direction);
+            }
+            let sign = if start % 2 == 1 { 1.0 } else { -1.0 };
+            for (x, d) in u.iter_mut().zip(&direction) {
+                *x = sign * beta * d;
+            }
+        }
+        for _ in 0..opts.max_iterations {
+            let value = g.value_gradient(&u, &mut grad);
+            evaluations += 1;
+            let on_sphere = (dot(&u, &u).sqrt() - beta).abs() <= 1e-9 * beta;
+            if on_sphere && value.is_finite() {
+                best = best.min(value);
+            }
+            let norm = dot(&grad, &grad).sqrt();
+            if !(norm > 0.0 && norm.is_finite()) {
+                break;
+            }
+            for (x, gi) in next.iter_mut().zip(&grad) {
+                *x = -beta * gi / norm;
+            }
+            let step = next.iter().zip(&u).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+            std::mem::swap(&mut u, &mut next);
+            if step <= opts.tolerance * beta {
+                let value = g.value_gradient(&u, &mut grad);
+                evaluations += 1;
+                if value.is_finite() {
+                    best = best.min(value);
+                }
+                break;
+            }
+        }
+    }
+    if best.is_finite() {
+        Ok((best, evaluations))
+    } else {
+        Err(Error::NotConverged {
+            what: "inverse FORM".into(),
+            message: format!(
+                "no start reached the sphere ‖u‖ = {beta} with a finite gradient: add starts or check the model there"
+            ),
+        })
+    }
 }

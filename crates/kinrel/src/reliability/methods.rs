@@ -311,6 +311,21 @@ fn run_form(p: &Event, opts: &FormOptions) -> Result<FormResult> {
     })
 }
 
+/// Inverse FORM at the event's pose: the error `e*` that FORM puts at `P(ε > e*) = p`, the
+/// largest `ε(x(u))` over the sphere `‖u‖ = β`, `β = −Φ⁻¹(p)` (the performance-measure
+/// approach, [`form::pma`]), with FORM's options (starts, seed, tolerance). It shares FORM's
+/// limits: one design point's half-space, so on a two-sided failure set it is below the true
+/// quantile (docs/theory.md).
+///
+/// # Errors
+/// A target outside (0, 0.5), bad options, or no start that converges.
+pub fn form_e_at_pf(p: &Event, opts: &FormOptions, target: f64) -> Result<f64> {
+    let target = super::result::check_target(target)?;
+    let st = UState { p, scales: p.scales(), evaluations: 0.into() };
+    let (g_min, _) = form::pma(&st, -crate::special::norm_quantile(target), opts)?;
+    Ok((p.limit.e_max * p.limit.e_max - g_min).max(0.0).sqrt())
+}
+
 /// The Hessian of δp's part, contracted with `w`: `Σ_k w_k ∇²δp_k`, by central differences of
 /// the analytic Jacobian (steps `DIFFERENCE_STEP⁰ᐧ⁵`-relative to the input scales).
 fn contracted_hessian(p: &Event, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> {
@@ -399,11 +414,11 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
     }
     let mut notes = Vec::new();
     let mut pf_johnson = None;
-    let (pf, lambdas, density, pdf): (f64, Option<[f64; 5]>, String, Pdf) =
+    let (pf, lambdas, density, fitted): (f64, Option<[f64; 5]>, String, Distribution) =
         match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
             Ok(me) => {
                 pf_johnson = Johnson::fit(q.mean, std, q.skewness, q.kurtosis).ok().map(|j| j.cdf(0.0));
-                (me.cdf(0.0), Some(me.lambdas()), "max-entropy".to_owned(), Box::new(move |z| me.pdf(z)))
+                (me.cdf(0.0), Some(me.lambdas()), "max-entropy".to_owned(), Distribution::MaxEntropy(me))
             }
             Err(e) => {
                 // No maximum-entropy density at zero skewness with kurtosis above 3, nor (within our
@@ -436,7 +451,7 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
                     q.skewness, q.kurtosis
                 ));
                 let name = d.name().to_owned();
-                (d.cdf(0.0), None, name, Box::new(move |z| d.pdf(z)))
+                (d.cdf(0.0), None, name, d)
             }
         };
     // The density of the error e implied by the fitted density of Z (for histograms):
@@ -449,7 +464,11 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
     let curve: Vec<(f64, f64)> = (0..=400)
         .map(|k| {
             let e = e_top.max(0.0) * f64::from(k) / 400.0;
-            let f = if paper { pdf(p.limit.e_max - e) } else { 2.0 * e * pdf(p.limit.e_max * p.limit.e_max - e * e) };
+            let f = if paper {
+                fitted.pdf(p.limit.e_max - e)
+            } else {
+                2.0 * e * fitted.pdf(p.limit.e_max * p.limit.e_max - e * e)
+            };
             (e, f)
         })
         .collect();
@@ -462,14 +481,13 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
         pf_johnson,
         error_density: curve,
         performance,
+        fitted,
+        e_max: p.limit.e_max,
         notes,
         evaluations: 2 + 2 * n as u64,
         seconds: t0.elapsed().as_secs_f64(),
     })
 }
-
-/// A density function.
-type Pdf = Box<dyn Fn(f64) -> f64>;
 
 /// The shifted lognormal (Johnson SL) with the given mean, σ and skewness ≠ 0: `w = exp(1/δ²)`
 /// solves `(w + 2)√(w − 1) = |skewness|` (Cardano on `u = √(w − 1)`: `u³ + 3u = |s|`).

@@ -1,6 +1,9 @@
 //! The typed results of the probabilistic methods (Monte Carlo's is [`super::mcs::McsResult`],
 //! the fuzzy method's [`super::fuzzy::FuzzyResult`]), in internal units.
 
+use crate::error::{Result, input};
+use crate::uncertainty::distribution::Distribution;
+
 /// A named value (an importance factor, a contribution).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -109,7 +112,7 @@ pub struct FormResult {
 }
 
 /// SOFM: the second-order surrogate's four moments and the density fitted to them.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SofmResult {
     /// The paper's literal variant on `Z = e_max − ε` (else `Z₂ = e_max² − ε²`).
     pub paper: bool,
@@ -128,10 +131,131 @@ pub struct SofmResult {
     pub error_density: Vec<(f64, f64)>,
     /// The performance function, in words.
     pub performance: &'static str,
+    /// The density fitted to Z's four moments.
+    pub fitted: Distribution,
+    /// The limit Z was formed with (internal units).
+    pub e_max: f64,
     /// Remarks (a fallback density, …).
     pub notes: Vec<String>,
     /// Model evaluations (a gradient counts as one).
     pub evaluations: u64,
     /// Wall-clock seconds.
     pub seconds: f64,
+}
+
+/// Checks a target probability of failure for the quantile questions: in (0, 0.5), where the
+/// error with `P(ε > e*) = P` lies above the median.
+///
+/// # Errors
+/// [`crate::Error::Input`] naming `target_pf`.
+pub fn check_target(p: f64) -> Result<f64> {
+    if p.is_finite() && p > 0.0 && p < 0.5 {
+        Ok(p)
+    } else {
+        Err(input(
+            "target_pf",
+            format!("{p} must be a probability of failure in (0, 0.5), e.g. 1e-3 (a reliability of 0.999)"),
+        ))
+    }
+}
+
+impl SofmResult {
+    /// The error `e*` with `P(ε > e*) = p` under the fitted density: its `p`-quantile `z_p` of Z
+    /// gives `e* = √(e_max² − z_p)` for `Z₂ = e_max² − ε²` (`e_max − z_p` for the paper's
+    /// `Z = e_max − ε`).
+    ///
+    /// # Errors
+    /// A target outside (0, 0.5) ([`check_target`]), or a quantile with no error (`e_max² < z_p`).
+    pub fn e_at_pf(&self, p: f64) -> Result<f64> {
+        let z = self.fitted.quantile(check_target(p)?);
+        let e = if self.paper { self.e_max - z } else { (self.e_max * self.e_max - z).sqrt() };
+        if e.is_finite() && e >= 0.0 {
+            Ok(e)
+        } else {
+            Err(input("target_pf", format!("the fitted density of Z has no error at P = {p} (quantile z = {z})")))
+        }
+    }
+}
+
+impl FosmResult {
+    /// The error `e*` with `P(‖δp‖ > e*) = p` for the first-order Gaussian δp: the inverse of
+    /// the generalized chi-square (Imhof 1961), by Brent's method on `P(e) − p` (decreasing in e)
+    /// to 1e-12 relative.
+    ///
+    /// # Errors
+    /// A target outside (0, 0.5), or a chi-square that cannot be inverted.
+    pub fn e_at_pf(&self, p: f64) -> Result<f64> {
+        let p = check_target(p)?;
+        let cov = nalgebra::DMatrix::from_fn(3, 3, |r, c| self.dp_cov[r][c]);
+        let pf = |e: f64| crate::reliability::gchisq::prob_norm_exceeds(&self.dp_mean, &cov, e);
+        let scale = self.dp_mean.iter().map(|m| m * m).sum::<f64>().sqrt() + cov.trace().sqrt();
+        if !(scale > 0.0 && scale.is_finite()) {
+            return Err(input("target_pf", "the first-order error has no spread: every error is the nominal one"));
+        }
+        let mut hi = scale;
+        let mut doublings = 0;
+        while pf(hi)? > p {
+            hi *= 2.0;
+            doublings += 1;
+            if doublings > 200 {
+                return Err(input("target_pf", format!("no error has P(ε > e) = {p} below {hi}")));
+            }
+        }
+        let mut failure = None;
+        let root = crate::special::brent_root(
+            |e| match pf(e) {
+                Ok(v) => v - p,
+                Err(err) => {
+                    failure.get_or_insert(err);
+                    f64::NAN
+                }
+            },
+            1e-9 * scale, // P(ε > e) → 1 as e → 0; the chi-square takes positive thresholds
+            hi,
+            1e-12 * hi,
+            200,
+        );
+        if let Some(err) = failure {
+            return Err(err);
+        }
+        root.ok_or_else(|| input("target_pf", format!("the chi-square could not be inverted at P = {p}")))
+    }
+}
+
+/// The Monte Carlo estimate of the error `e*` with `P(ε > e*) = p`: the order statistic
+/// `e_(⌈N(1 − p)⌉)` of the N responses, with the distribution-free 95 % interval
+/// `[e_(k_lo), e_(k_hi)]`, `k = N(1 − p) ∓ 1.96 √(N p (1 − p))` (the binomial count of samples below
+/// the true quantile, normal approximation; David & Nagaraja, *Order Statistics*, §7.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleQuantile {
+    /// The estimate.
+    pub e: f64,
+    /// The 95 % interval (`None` where it reaches past the samples: too few for the target).
+    pub ci95: Option<[f64; 2]>,
+}
+
+/// [`SampleQuantile`] of `values` (sorted here).
+///
+/// # Errors
+/// A target outside (0, 0.5), no sample, or a non-finite response.
+pub fn sample_quantile(values: &[f64], p: f64) -> Result<SampleQuantile> {
+    let p = check_target(p)?;
+    if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
+        return Err(input("samples", "the quantile needs finite Monte Carlo responses: keep the samples"));
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len() as f64;
+    let at = |k: f64| -> Option<f64> {
+        let k = k.ceil();
+        (k >= 1.0 && k <= n).then(|| v[k as usize - 1])
+    };
+    let centre = n * (1.0 - p);
+    let half = crate::reliability::mcs::Z975 * (n * p * (1.0 - p)).sqrt();
+    let e = at(centre.max(1.0)).unwrap_or(v[v.len() - 1]);
+    let ci95 = match (at(centre - half), at(centre + half + 1.0)) {
+        (Some(lo), Some(hi)) => Some([lo, hi]),
+        _ => None,
+    };
+    Ok(SampleQuantile { e, ci95 })
 }
