@@ -114,3 +114,29 @@ fn sample_quantile_is_the_order_statistic() {
         assert!(sample_quantile(&v, bad).unwrap_err().to_string().contains("target_pf"), "{bad}");
     }
 }
+
+// Reference: single-pose analyses. Each node of an e_at_pf map is the Monte Carlo quantile at that
+// position with the node's own seed (`node_seed`), bit for bit; without a target the map is refused.
+#[test]
+fn e_at_pf_map_nodes_equal_single_pose_quantiles() {
+    use kinrel::analysis::workspace::{Grid, Metric, Plane, metrics_at, node_seed};
+    let study = common::load_example("sofm-6dof-normal.toml");
+    let mut s = study.settings.clone();
+    s.mcs.samples = 20_000;
+    let grid = Grid::new(Plane::Xz, 0.0, &[300.0, 700.0, 200.0, 600.0], 200.0, false).unwrap();
+    let e = metrics_at(&study.scenario, 0, &grid.position(4), &[Metric::EAtPf], &s).unwrap_err().to_string();
+    assert!(e.contains("--target-pf"), "{e}");
+    s.target_pf = Some(0.01);
+    let mut nodes = 0;
+    for k in 0..grid.len() {
+        let p = grid.position(k);
+        let Some(v) = metrics_at(&study.scenario, k, &p, &[Metric::EAtPf], &s).unwrap() else { continue };
+        let mut one = s.clone();
+        one.mcs.seed = node_seed(s.mcs.seed, k);
+        let r = analyze(&study.scenario, &Target::Position(p), &[Method::Mcs], &one, &RunContext::new()).unwrap();
+        assert_eq!(v[0], r.results[0].e_at_pf.unwrap(), "node {k}");
+        assert_eq!([v[1], v[2]], r.results[0].e_at_pf_ci95.unwrap(), "node {k}");
+        nodes += 1;
+    }
+    assert!(nodes >= 8, "{nodes} reachable nodes");
+}

@@ -84,7 +84,7 @@ pub fn column_labels(study: &Study, metrics: &[Metric]) -> Vec<(String, String)>
     for m in metrics {
         for &c in m.columns() {
             let label = match c {
-                "e_t" | "e_alpha0" => format!("{c} [{}]", u.length.symbol()),
+                "e_t" | "e_alpha0" | "e_at_pf" | "e_at_pf_lo" | "e_at_pf_hi" => format!("{c} [{}]", u.length.symbol()),
                 "e_r" => format!("e_r [{}]", u.angle.symbol()),
                 "dexterity" => "1/κ(J)".to_owned(),
                 "pf" => "p_f".to_owned(),

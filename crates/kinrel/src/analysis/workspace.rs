@@ -275,6 +275,9 @@ pub enum Metric {
     /// The failure possibility: `alpha_f` (exact crossing), `alpha_f_linear` (Eq. 17) and
     /// `e_alpha0` (Figs. 10, 15).
     AlphaF,
+    /// The error the design can promise at the target probability of failure (`e_at_pf` by
+    /// Monte Carlo: `P(ε > e_at_pf) = P`), with its distribution-free 95 % interval.
+    EAtPf,
 }
 
 impl Metric {
@@ -285,6 +288,7 @@ impl Metric {
             Self::Dexterity => &["dexterity"],
             Self::Pf => &["pf"],
             Self::AlphaF => &["alpha_f", "alpha_f_linear", "e_alpha0"],
+            Self::EAtPf => &["e_at_pf", "e_at_pf_lo", "e_at_pf_hi"],
         }
     }
 }
@@ -297,7 +301,8 @@ impl std::str::FromStr for Metric {
             "dexterity" => Ok(Self::Dexterity),
             "pf" => Ok(Self::Pf),
             "alpha_f" | "alpha-f" => Ok(Self::AlphaF),
-            _ => Err(invalid("metric", format!("unknown metric `{s}`: use error, dexterity, pf or alpha_f"))),
+            "e_at_pf" | "e-at-pf" => Ok(Self::EAtPf),
+            _ => Err(invalid("metric", format!("unknown metric `{s}`: use error, dexterity, pf, alpha_f or e_at_pf"))),
         }
     }
 }
@@ -367,8 +372,17 @@ pub fn metrics_at(
                 };
                 out.push(scenario.chain().dexterity(q, crate::mechanism::JacobianKind::Translational).dexterity);
             }
-            Metric::Pf | Metric::AlphaF => {
+            Metric::Pf | Metric::AlphaF | Metric::EAtPf => {
+                if m == Metric::EAtPf && settings.target_pf.is_none() {
+                    return Err(invalid(
+                        "metric",
+                        "an e_at_pf map needs a target probability of failure: give --target-pf P (or --reliability R)",
+                    ));
+                }
                 let mut s = settings.clone();
+                if m != Metric::EAtPf {
+                    s.target_pf = None; // the other metrics do not keep the samples a quantile needs
+                }
                 s.mcs.seed = node_seed(settings.mcs.seed, k);
                 s.fuzzy.seed = node_seed(settings.fuzzy.seed, k);
                 // A map shows α_f and e_α0: the right branch alone decides them.
@@ -377,12 +391,15 @@ pub fn metrics_at(
                     // Levels 0 and 1 (always present) bracket the crossing; no intermediate levels.
                     s.fuzzy.alpha_levels = Vec::new();
                 }
-                let method = if m == Metric::Pf { Method::Mcs } else { Method::Fuzzy };
+                let method = if m == Metric::AlphaF { Method::Fuzzy } else { Method::Mcs };
                 let r = analyze_pose(scenario, pose.clone(), &[method], &s, &RunContext::new())?;
                 let mut res = r.results[0].clone();
                 res.to_file_units(units, r.response, scenario.parameters());
                 if m == Metric::Pf {
                     out.push(res.pf.unwrap_or(f64::NAN));
+                } else if m == Metric::EAtPf {
+                    let [lo, hi] = res.e_at_pf_ci95.unwrap_or([f64::NAN; 2]);
+                    out.extend([res.e_at_pf.unwrap_or(f64::NAN), lo, hi]);
                 } else {
                     out.extend([
                         res.alpha_f.unwrap_or(f64::NAN),

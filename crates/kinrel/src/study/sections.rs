@@ -115,7 +115,7 @@ impl MapSpec {
         let field = |f: &str| format!("map[{i}].{f}");
         let wrap = |f: &str, e: crate::error::Error| invalid(field(f), e.to_string());
         if self.metrics.is_empty() {
-            return Err(invalid(field("metrics"), "name at least one metric: error, dexterity, pf, alpha_f"));
+            return Err(invalid(field("metrics"), "name at least one metric: error, dexterity, pf, alpha_f, e_at_pf"));
         }
         let metrics =
             self.metrics.iter().map(|m| m.parse::<Metric>().map_err(|e| wrap("metrics", e))).collect::<Result<_>>()?;
