@@ -62,7 +62,7 @@ fn sofm_arm(c: &mut Criterion) {
     let mut rng = chunk_rng(1, 0);
     c.bench_function("sofm-6dof sample 12 inputs", |b| {
         b.iter(|| {
-            for (xi, m) in x.iter_mut().zip(p.marginals.iter()) {
+            for (xi, m) in x.iter_mut().zip(p.marginals().iter()) {
                 *xi = m.sample(&mut rng);
             }
             black_box(x[0])
@@ -70,7 +70,7 @@ fn sofm_arm(c: &mut Criterion) {
     });
     c.bench_function("sofm-6dof sample and exact e_t", |b| {
         b.iter(|| {
-            for (xi, m) in x.iter_mut().zip(p.marginals.iter()) {
+            for (xi, m) in x.iter_mut().zip(p.marginals().iter()) {
                 *xi = m.sample(&mut rng);
             }
             p.response_at(black_box(&x))
@@ -86,7 +86,7 @@ fn sofm_arm(c: &mut Criterion) {
         for part in out.chunks_mut(256) {
             let n = part.len();
             cols.resize(d * n, 0.0);
-            for (k, m) in p.marginals.iter().enumerate() {
+            for (k, m) in p.marginals().iter().enumerate() {
                 m.sample_into(rng, &mut cols[k * n..(k + 1) * n]);
             }
             for (i, e) in part.iter_mut().enumerate() {
@@ -110,7 +110,7 @@ fn sofm_arm(c: &mut Criterion) {
     let mut cols = vec![0.0; d * CHUNK];
     c.bench_function("sofm-6dof sample 12 inputs x 4096, block", |b| {
         b.iter(|| {
-            for (k, m) in p.marginals.iter().enumerate() {
+            for (k, m) in p.marginals().iter().enumerate() {
                 m.sample_into(&mut rng, &mut cols[k * CHUNK..(k + 1) * CHUNK]);
             }
             black_box(cols[0])

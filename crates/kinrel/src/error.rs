@@ -129,8 +129,8 @@ impl Error {
     /// returned unchanged. The study layer uses it to name the field a value came from.
     #[must_use]
     pub fn at_field(self, field: impl Into<String>, hint: &str) -> Self {
-        if let Self::InFile { error, .. } = self {
-            return error.at_field(field, hint);
+        if let Self::InFile { path, error } = self {
+            return Self::InFile { path, error: Box::new(error.at_field(field, hint)) };
         }
         match self {
             Self::Input { message, .. } | Self::Invalid { message, .. } => {

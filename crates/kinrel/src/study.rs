@@ -198,6 +198,17 @@ pub struct Study {
     pub spec: StudySpec,
 }
 
+/// A value error (it names the field) placed in `path`; other errors unchanged (an
+/// [`Error::InFile`] already says its file).
+fn in_file(path: &Path, e: Error) -> Error {
+    match e {
+        Error::Invalid { .. } | Error::Input { .. } | Error::JointCount { .. } | Error::OutsideLimits { .. } => {
+            Error::InFile { path: path.to_owned(), error: Box::new(e) }
+        }
+        other => other,
+    }
+}
+
 fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })
 }
@@ -251,30 +262,24 @@ impl Study {
     pub fn load(path: &Path) -> Result<Self> {
         let text = read(path)?;
         let spec = parse_spec(&text, path)?;
-        Self::from_spec(spec, path).map_err(|e| match e {
-            // the value's field is named; say which file it is in
-            Error::Invalid { .. } | Error::Input { .. } | Error::JointCount { .. } | Error::OutsideLimits { .. } => {
-                Error::InFile { path: path.to_owned(), error: Box::new(e) }
-            }
-            other => other,
-        })
+        Self::from_spec(spec, path).map_err(|e| in_file(path, e))
     }
 
     /// Validates a parsed study; `path` resolves relative file names.
     pub fn from_spec(spec: StudySpec, path: &Path) -> Result<Self> {
         let dir = path.parent().unwrap_or(Path::new("."));
-        let (robot_spec, robot_dir) = match (&spec.robot, &spec.include) {
+        let (robot_spec, robot_dir, included) = match (&spec.robot, &spec.include) {
             (Some(_), Some(_)) => {
                 return Err(invalid("include", "a study has either `include` or a `[robot]` section, not both"));
             }
-            (Some(r), None) => (r.clone(), dir.to_owned()),
+            (Some(r), None) => (r.clone(), dir.to_owned(), None),
             (None, Some(inc)) => {
                 let p = dir.join(inc);
                 let inc_spec = parse_spec(&read(&p)?, &p)?;
                 let r = inc_spec
                     .robot
                     .ok_or_else(|| invalid("include", format!("{} has no [robot] section", p.display())))?;
-                (r, p.parent().unwrap_or(Path::new(".")).to_owned())
+                (r, p.parent().unwrap_or(Path::new(".")).to_owned(), Some(p))
             }
             (None, None) => {
                 return Err(invalid(
@@ -283,7 +288,11 @@ impl Study {
                 ));
             }
         };
-        let robot = validate_robot(&robot_spec, &robot_dir)?;
+        // a value error of an included robot is in the included file: say so
+        let robot = validate_robot(&robot_spec, &robot_dir).map_err(|e| match included {
+            Some(p) => in_file(&p, e),
+            None => e,
+        })?;
         let mut analyses = Vec::new();
         for (i, a) in spec.analysis.iter().enumerate() {
             let field = format!("analysis[{i}]");
@@ -313,7 +322,7 @@ impl Study {
                     "a parallel study takes its actuator errors in `parallel.actuator_error`; [joint_error] and [link_error] are for serial robots",
                 ));
             }
-            Scenario::parallel(robot, par)
+            Scenario::parallel(robot, par)?
         } else {
             let inputs = inputs::validate_inputs(
                 &robot.chain,
@@ -423,8 +432,6 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
     Robot::new(chain, home).map_err(|e| invalid("robot.home", e.to_string()))
 }
 
-/// Places an error of the DH builder (`joint N <parameter>`, `tool <parameter>`) at its field
-/// of `[robot]`.
 /// A study's `urdf = "file"` robot: the chain between `base_link` and `tip_link`.
 #[cfg(feature = "urdf")]
 fn chain_from_urdf(file: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
@@ -440,6 +447,8 @@ fn chain_from_urdf(file: &Path, _base_link: &str, _tip_link: &str, _units: Units
     })
 }
 
+/// Places an error of the DH builder (`joint N <parameter>`, `tool <parameter>`) at its field
+/// of `[robot]`.
 fn dh_field(e: Error) -> Error {
     let Error::Input { input, .. } = &e else { return e };
     let field = match input.split_once(' ') {

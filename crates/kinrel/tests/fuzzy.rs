@@ -247,7 +247,7 @@ fn cpm_global_search_against_a_vertex_gamma_grid() {
     let cpm = load_example("fuzzy-cpm.toml");
     let par = cpm.scenario.parallel_manipulator().unwrap();
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
-    let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
+    let (numbers, magnitude) = fuzzy_inputs(par.parameters()).unwrap();
     assert_eq!(numbers.len(), 15);
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
     let opts = FuzzyOptions { alpha_levels: vec![0.0, 1.0], ..FuzzyOptions::new(2.5e-4, ErrorKind::Translation) };
@@ -391,7 +391,7 @@ fn cpm_certified_membership_keeps_the_previous_search_values() {
         [1.0, 0.0, 0.0],
     ];
     let (cpm, m) = cpm_model();
-    let params = &cpm.scenario.parallel_manipulator().unwrap().parameters;
+    let params = cpm.scenario.parallel_manipulator().unwrap().parameters();
     // (cut, old membership, old α_f, old α_f_linear)
     let cases = [
         (CutReading::Literal, literal, 0.777_648_206_225_422_2, 0.686_966_760_474_218_3),
@@ -431,7 +431,7 @@ fn cpm_certified_bound_holds_against_a_grid_and_the_robust_search() {
     let (cpm, m) = cpm_model();
     let par = cpm.scenario.parallel_manipulator().unwrap();
     let split = m.actuator_split().unwrap();
-    let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
+    let (numbers, magnitude) = fuzzy_inputs(par.parameters()).unwrap();
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
     for alpha in [0.0, 0.5] {
         let (lo, hi) = alpha_box(&numbers, &magnitude, alpha, CutReading::Literal).unwrap();
@@ -498,15 +498,15 @@ fn cpm_readings_without_the_split_fall_back_to_the_robust_search() {
     let (_, par) = papers::cpm(readings).unwrap();
     let par = &par;
     let m = par.model(&Vector3::new(0.069, 0.089, 0.089), ModelKind::Linear).unwrap();
-    let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
+    let (numbers, magnitude) = fuzzy_inputs(par.parameters()).unwrap();
     let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
     let opts = FuzzyOptions { alpha_levels: vec![0.0], ..FuzzyOptions::new(2.5e-4, ErrorKind::Translation) };
-    let a = fuzzy_parallel(&m, &par.parameters, &opts).unwrap();
+    let a = fuzzy_parallel(&m, par.parameters(), &opts).unwrap();
     assert_eq!(a, fuzzy_general(&f, &numbers, &magnitude, &opts).unwrap());
     assert!(a.upper_bound.is_none() && a.optimizer == "de");
     let paper = FuzzyOptions { optimizer: OptimizerKind::DePaper, ..opts };
     assert_eq!(
-        fuzzy_parallel(&m, &par.parameters, &paper).unwrap(),
+        fuzzy_parallel(&m, par.parameters(), &paper).unwrap(),
         fuzzy_general(&f, &numbers, &magnitude, &paper).unwrap()
     );
 }
@@ -520,7 +520,7 @@ fn cpm_certified_bounds_hold_across_the_workspace() {
     // the value come from the search. At least half of the poses must certify.
     let cpm = load_example("fuzzy-cpm.toml");
     let par = cpm.scenario.parallel_manipulator().unwrap();
-    let (numbers, magnitude) = fuzzy_inputs(&par.parameters).unwrap();
+    let (numbers, magnitude) = fuzzy_inputs(par.parameters()).unwrap();
     let (lo, hi) = alpha_box(&numbers, &magnitude, 0.0, CutReading::Literal).unwrap();
     let opts =
         FuzzyOptions { alpha_levels: vec![], left_branch: false, ..FuzzyOptions::new(2.5e-4, ErrorKind::Translation) };
@@ -532,7 +532,7 @@ fn cpm_certified_bounds_hold_across_the_workspace() {
             let Ok(m) = par.model(&p, ModelKind::Linear) else { continue };
             poses += 1;
             let f = |x: &[f64]| ErrorKind::Translation.of(&m.pose_error(x));
-            let r = fuzzy_parallel(&m, &par.parameters, &opts).unwrap();
+            let r = fuzzy_parallel(&m, par.parameters(), &opts).unwrap();
             let s = kinrel::optimize::global::robust_search(
                 &f,
                 &lo,

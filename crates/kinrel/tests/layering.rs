@@ -70,42 +70,73 @@ fn file_of(path: &[String], files: &BTreeMap<Vec<String>, PathBuf>) -> Option<Ve
     (1..=path.len()).rev().map(|n| path[..n].to_vec()).find(|p| files.contains_key(p))
 }
 
+/// The identifier at `from` and where it ends.
+fn ident(text: &str, from: usize) -> (String, usize) {
+    let end = text[from..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).map_or(text.len(), |n| from + n);
+    (text[from..end].to_owned(), end)
+}
+
+/// The segments of a path starting at `from` (after a `::`), appended to `base`.
+fn walk(text: &str, from: usize, base: Vec<String>, out: &mut Vec<Vec<String>>) {
+    let mut path = base;
+    let mut j = from;
+    loop {
+        if text[j..].starts_with('{') {
+            // a group: every member at depth 0, each a path of its own
+            let (mut depth, mut start) = (0usize, j + 1);
+            for (k, c) in text[j..].char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' | ',' if depth == 1 => {
+                        let member = text[start..j + k].trim_start();
+                        let offset = j + k - text[start..j + k].len() + (text[start..j + k].len() - member.len());
+                        if !member.is_empty() {
+                            walk(text, offset, path.clone(), out);
+                        }
+                        start = j + k + 1;
+                        if c == '}' {
+                            return;
+                        }
+                    }
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            return;
+        }
+        let (name, end) = ident(text, j);
+        if name.is_empty() {
+            break;
+        }
+        match name.as_str() {
+            "super" => {
+                path.pop();
+            }
+            "self" => {}
+            _ => path.push(name),
+        }
+        if text[end..].starts_with("::") {
+            j = end + 2;
+        } else {
+            break;
+        }
+    }
+    out.push(path);
+}
+
 /// Every module path a file names (with where it is named), resolved against the file's own
-/// module.
+/// module; a grouped path `crate::{a::X, b}` names each of its members.
 fn referenced(text: &str, here: &[String]) -> Vec<(usize, Vec<String>)> {
-    let mut out = Vec::new();
     let bytes = text.as_bytes();
-    for (i, _) in text.match_indices("crate::").chain(text.match_indices("super::")) {
+    let mut out = Vec::new();
+    for (i, kw) in text.match_indices("crate::").chain(text.match_indices("super::")) {
         if i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_' || bytes[i - 1] == b'$') {
             continue; // `kinrel_crate::`, `$crate::`
         }
-        let rest = &text[i..];
-        let mut segs: Vec<&str> = Vec::new();
-        for seg in rest.split("::") {
-            let name: String = seg.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
-            if name.is_empty() || name.len() != seg.len() && !segs.is_empty() && !seg.starts_with(&name) {
-                break;
-            }
-            segs.push(&seg[..name.len()]);
-            if name.len() != seg.len() {
-                break;
-            }
-        }
-        let mut path: Vec<String> = match segs.first() {
-            Some(&"crate") => Vec::new(),
-            Some(&"super") => here.to_vec(),
-            _ => continue,
-        };
-        let mut it = segs.iter().peekable();
-        if segs[0] == "crate" {
-            it.next();
-        }
-        while it.peek() == Some(&&"super") {
-            it.next();
-            path.pop();
-        }
-        path.extend(it.map(|s| (*s).to_owned()));
-        out.push((i, path));
+        let base = if kw == "crate::" { Vec::new() } else { here[..here.len().saturating_sub(1)].to_vec() };
+        let mut paths = Vec::new();
+        walk(text, i + kw.len(), base, &mut paths);
+        out.extend(paths.into_iter().filter(|p| !p.is_empty()).map(|p| (i, p)));
     }
     out
 }
@@ -193,11 +224,21 @@ fn imports_run_down_the_layers_and_form_no_cycle() {
 #[test]
 fn references_resolve() {
     let here: Vec<String> = ["reliability", "fuzzy", "certified"].map(String::from).to_vec();
-    let got =
-        referenced("use crate::propagation::linear::LinearModel; use super::mod_b::{X}; let x = $crate::y;", &here);
-    assert_eq!(got[0].1, ["propagation", "linear", "LinearModel"].map(String::from).to_vec());
-    assert_eq!(got[1].1, ["reliability", "fuzzy", "mod_b"].map(String::from).to_vec());
-    assert_eq!(got.len(), 2);
+    let text = "use crate::propagation::linear::LinearModel; use super::mod_b::{X}; let x = $crate::y;\n\
+                use crate::{study::Study, analysis::{scenario::Scenario, path}};";
+    let got = referenced(text, &here);
+    let paths: Vec<String> = got.iter().map(|(_, p)| p.join("::")).collect();
+    assert_eq!(
+        paths,
+        [
+            "propagation::linear::LinearModel",
+            "study::Study",
+            "analysis::scenario::Scenario",
+            "analysis::path",
+            "reliability::fuzzy::mod_b::X",
+        ],
+        "{got:?}"
+    );
     assert_eq!(level("study"), Some(5));
     assert!(!allowed_narrow("optimize", "propagation"));
 }

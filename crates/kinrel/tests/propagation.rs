@@ -352,8 +352,8 @@ fn parallel_limb_ik_and_actuator_only_errors() {
     let par = s.scenario.parallel_manipulator().unwrap();
     let p = Vector3::new(0.05, 0.06, 0.07);
     let qs = par.limb_configurations(&p).unwrap();
-    for (limb, q) in par.limbs.iter().zip(&qs) {
-        let reached = limb.frame * par.limb.pose(q);
+    for (limb, q) in par.limbs().iter().zip(&qs) {
+        let reached = limb.frame * par.limb().pose(q);
         assert!((reached.translation.vector - p).norm() < 1e-12);
         assert!((q[1] + q[2] + q[3] - limb.phi).abs() < 1e-12);
     }
@@ -379,7 +379,7 @@ fn parallel_zero_clearance_limbs_contribute_nothing() {
     let p = Vector3::new(0.05, 0.06, 0.07);
     let m = par.model(&p, ModelKind::Linear).unwrap();
     let mut x = par.nominal();
-    for (k, prm) in par.parameters.iter().enumerate() {
+    for (k, prm) in par.parameters().iter().enumerate() {
         if !prm.name.starts_with("limb 1 ") {
             x[k] = 0.0;
         }
@@ -407,7 +407,7 @@ fn parallel_linear_matches_exact_per_limb() {
     for sc in [1.0, 0.1, 0.01] {
         // scale the magnitudes, keep γ
         let x: Vec<f64> =
-            x0.iter().zip(&par.parameters).map(|(v, p)| if p.name.ends_with("gamma") { *v } else { v * sc }).collect();
+            x0.iter().zip(par.parameters()).map(|(v, p)| if p.name.ends_with("gamma") { *v } else { v * sc }).collect();
         let mut worst: f64 = 0.0;
         for i in 0..3 {
             worst = worst.max((lin.limb_error(i, &x) - ex.limb_error(i, &x)).norm());

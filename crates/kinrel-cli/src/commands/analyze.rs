@@ -201,7 +201,7 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         response: r.response,
         e_max: r.e_max_in_file_units(&study.scenario),
         sample_fuzzy_as: settings.sample_fuzzy_as,
-        readings: study.scenario.parallel_manipulator().map(|p| p.readings),
+        readings: study.scenario.parallel_manipulator().map(kinrel::propagation::parallel::Parallel::readings),
         length_unit: units.length.symbol(),
         angle_unit: units.angle.symbol(),
         results,

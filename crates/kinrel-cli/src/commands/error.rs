@@ -114,9 +114,9 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         }
         let p = Vector3::new(p.0[0], p.0[1], p.0[2]);
         let (r, m) = parallel_error(par, &p, model, response)?;
-        let mut out = finish(model, &r, units, &par.parameters, [p.x, p.y, p.z]);
-        out.limbs = Some(m.configurations.iter().map(|q| par.limb.q_to_file(q)).collect());
-        out.readings = Some(par.readings);
+        let mut out = finish(model, &r, units, par.parameters(), [p.x, p.y, p.z]);
+        out.limbs = Some(m.configurations.iter().map(|q| par.limb().q_to_file(q)).collect());
+        out.readings = Some(par.readings());
         out
     } else {
         let (q, ik_residual) = match (&a.at.position, &a.at.q) {

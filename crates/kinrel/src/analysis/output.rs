@@ -191,7 +191,7 @@ impl PathReport {
             .enumerate()
             .map(|(i, p)| {
                 let (pose, results) = p.in_file_units(scenario);
-                PathPointReport { index: i + 1, t: path.t.as_ref().map(|t| t[i]), pose, results }
+                PathPointReport { index: i + 1, t: path.t.as_ref().and_then(|t| t.get(i).copied()), pose, results }
             })
             .collect();
         let table = summary(&points, methods);
@@ -210,6 +210,11 @@ impl PathReport {
     }
 }
 
+/// The `k`-th result of a point if it is `method`'s (the analysis keeps the methods' order).
+fn result_of(p: &PathPointReport, k: usize, method: Method) -> Option<&MethodResult> {
+    p.results.get(k).filter(|r| r.method == method.name())
+}
+
 fn summary(points: &[PathPointReport], methods: &[Method]) -> Vec<MethodSummary> {
     let n = points.len().max(1) as f64;
     let mcs: Option<Vec<Option<f64>>> = methods
@@ -219,8 +224,8 @@ fn summary(points: &[PathPointReport], methods: &[Method]) -> Vec<MethodSummary>
         .iter()
         .enumerate()
         .map(|(k, m)| {
-            let pf: Vec<Option<f64>> = points.iter().map(|p| p.results[k].pf).collect();
-            let seconds_total: f64 = points.iter().map(|p| p.results[k].seconds).sum();
+            let pf: Vec<Option<f64>> = points.iter().map(|p| result_of(p, k, *m).and_then(|r| r.pf)).collect();
+            let seconds_total: f64 = points.iter().filter_map(|p| result_of(p, k, *m)).map(|r| r.seconds).sum();
             let a_err = match (&mcs, *m == Method::Mcs) {
                 (Some(ref_pf), false) => {
                     let diffs: Option<Vec<f64>> =

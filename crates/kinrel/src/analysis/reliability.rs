@@ -386,6 +386,19 @@ pub fn analyze_path(
     settings: &Settings,
     ctx: &RunContext,
 ) -> Result<PathReliability> {
+    if scenario.parallel_manipulator().is_some() {
+        return Err(invalid(
+            "path",
+            "paths are supported for serial robots; analyse a parallel manipulator's platform positions one by one",
+        ));
+    }
+    let mut unique: Vec<Method> = Vec::with_capacity(methods.len());
+    for m in methods {
+        if !unique.contains(m) {
+            unique.push(*m);
+        }
+    }
+    let methods = &unique[..];
     let chain = scenario.chain();
     let qs = path_configurations(chain, path)?;
     // With a fixed sample count, one Monte Carlo pass gives every point's Pf and the path's: each

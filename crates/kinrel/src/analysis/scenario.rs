@@ -100,9 +100,19 @@ impl Scenario {
         Ok(Self::new(Mechanism::Serial { robot, inputs }))
     }
 
-    /// An identical-limb parallel manipulator whose limb is `limb`.
-    pub fn parallel(limb: Robot, parallel: Parallel) -> Self {
-        Self::new(Mechanism::Parallel { limb, parallel: Box::new(parallel) })
+    /// An identical-limb parallel manipulator; `limb` is its limb as a robot (its home
+    /// configuration for the limb's inverse kinematics and `fk`).
+    ///
+    /// # Errors
+    /// A `limb` whose chain is not the manipulator's limb chain.
+    pub fn parallel(limb: Robot, parallel: Parallel) -> Result<Self> {
+        if &limb.chain != parallel.limb() {
+            return Err(crate::error::input(
+                "limb",
+                format!("the robot `{}` is not the parallel manipulator's limb chain", limb.chain.name),
+            ));
+        }
+        Ok(Self::new(Mechanism::Parallel { limb, parallel: Box::new(parallel) }))
     }
 
     fn new(mechanism: Mechanism) -> Self {
@@ -170,7 +180,10 @@ impl Scenario {
     /// # Errors
     /// A crisp value (it has no distribution) or a four-moment fit that fails.
     pub fn marginals(&self, fuzzy_as: SampleFuzzyAs) -> Result<&[Distribution]> {
-        let cell = &self.marginals[usize::from(fuzzy_as == SampleFuzzyAs::Uniform)];
+        let cell = &self.marginals[match fuzzy_as {
+            SampleFuzzyAs::Triangular => 0,
+            SampleFuzzyAs::Uniform => 1,
+        }];
         if let Some(m) = cell.get() {
             return Ok(m);
         }

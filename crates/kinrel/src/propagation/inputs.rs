@@ -69,18 +69,28 @@ impl Clearance {
     /// [`crate::Error::Input`] naming the joint and the parameter, e.g. `joint 2 b_xy`.
     pub fn check(&self, joint: usize) -> Result<()> {
         for (k, v) in self.values().into_iter().enumerate() {
-            let name = format!("joint {} {}", joint + 1, CLEARANCE_NAMES[k]);
-            v.validate(&name).map_err(|e| e.at_input(&name))?;
-            if k != GAMMA && (v.support().0 < 0.0 || v.nominal() < 0.0) {
-                return Err(input(
-                    name,
-                    format!(
-                        "{} is a magnitude and cannot be negative (support starts at {})",
-                        CLEARANCE_NAMES[k],
-                        v.support().0
-                    ),
-                ));
-            }
+            Self::check_component(joint, k, v)?;
+        }
+        Ok(())
+    }
+
+    /// The check of [`Clearance::check`] for parameter `k` (index into [`CLEARANCE_NAMES`]) of
+    /// `joint` (0-based).
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the joint and the parameter.
+    pub fn check_component(joint: usize, k: usize, v: Uncertain) -> Result<()> {
+        let name = format!("joint {} {}", joint + 1, CLEARANCE_NAMES.get(k).copied().unwrap_or("?"));
+        v.validate(&name).map_err(|e| e.at_input(&name))?;
+        if k != GAMMA && (v.support().0 < 0.0 || v.nominal() < 0.0) {
+            return Err(input(
+                name,
+                format!(
+                    "{} is a magnitude and cannot be negative (support starts at {})",
+                    CLEARANCE_NAMES.get(k).copied().unwrap_or("?"),
+                    v.support().0
+                ),
+            ));
         }
         Ok(())
     }

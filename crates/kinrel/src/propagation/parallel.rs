@@ -105,6 +105,20 @@ pub struct Readings {
     pub actuator_jacobian: ActuatorJacobian,
 }
 
+impl Readings {
+    /// Checks the readings against the number of limbs: `J = I` maps the actuator errors along
+    /// the three base axes, so with actuator errors it needs three limbs.
+    ///
+    /// # Errors
+    /// [`Error::Input`] `actuator_jacobian`.
+    pub fn check_limbs(&self, limbs: usize, actuator_errors: bool) -> Result<()> {
+        if self.actuator_jacobian == ActuatorJacobian::Identity && limbs != 3 && actuator_errors {
+            return Err(input("actuator_jacobian", "J = I needs three limbs (one actuator per base axis)"));
+        }
+        Ok(())
+    }
+}
+
 /// A validated limb.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limb {
@@ -129,15 +143,15 @@ struct PlanarLimb {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parallel {
     /// The limb chain (in its own frame).
-    pub limb: Chain,
+    pub(crate) limb: Chain,
     /// The limbs.
-    pub limbs: Vec<Limb>,
+    pub(crate) limbs: Vec<Limb>,
     /// The actuated joint (0-based).
-    pub active: usize,
+    pub(crate) active: usize,
     /// The readings of the model.
-    pub readings: Readings,
+    pub(crate) readings: Readings,
     /// The uncertain parameters, in `x` order.
-    pub parameters: Vec<InputParameter>,
+    pub(crate) parameters: Vec<InputParameter>,
     /// Each limb's clearances (slots into `x`).
     limb_clearances: Vec<Vec<JointClearance>>,
     /// Each limb's actuator error.
@@ -218,9 +232,7 @@ impl Parallel {
                 c.check(j)?;
             }
         }
-        if readings.actuator_jacobian == ActuatorJacobian::Identity && limbs.len() != 3 && actuator_error.is_some() {
-            return Err(input("actuator_jacobian", "J = I needs three limbs (one actuator per base axis)"));
-        }
+        readings.check_limbs(limbs.len(), actuator_error.is_some())?;
         // Parameters: clearances (shared: once; independent: per limb), then one actuator error
         // per limb.
         let mut acc = Inputs::default();
@@ -273,6 +285,31 @@ impl Parallel {
 }
 
 impl Parallel {
+    /// The limb chain (in its own frame).
+    pub fn limb(&self) -> &Chain {
+        &self.limb
+    }
+
+    /// The limbs.
+    pub fn limbs(&self) -> &[Limb] {
+        &self.limbs
+    }
+
+    /// The actuated joint of the limb (0-based).
+    pub fn active(&self) -> usize {
+        self.active
+    }
+
+    /// The readings of the model.
+    pub fn readings(&self) -> Readings {
+        self.readings
+    }
+
+    /// The uncertain parameters, in `x` order.
+    pub fn parameters(&self) -> &[InputParameter] {
+        &self.parameters
+    }
+
     /// Number of uncertain parameters.
     pub fn dim(&self) -> usize {
         self.parameters.len()

@@ -37,6 +37,14 @@ impl PoseErrorModel for PointModel {
         }
     }
 
+    fn pose_error_batch(&self, xs: &[f64], out: &mut [Twist]) {
+        match self {
+            Self::Linear(m) => m.pose_error_batch(xs, out),
+            Self::Exact(m) => m.pose_error_batch(xs, out),
+            Self::Parallel(m) => m.pose_error_batch(xs, out),
+        }
+    }
+
     /// Analytic for serial chains (the adjoint columns of the linear model, the exact model's
     /// derivative); central differences with steps [`super::DIFFERENCE_STEP`] × `scales` for a
     /// parallel manipulator (Eq. 11 is piecewise).

@@ -126,13 +126,14 @@ pub fn fit_marginals(parameters: &[InputParameter], fuzzy_as: SampleFuzzyAs) -> 
 /// marginals, and the limit.
 pub struct Event<'a> {
     /// The error model at the pose.
-    pub model: &'a dyn PoseErrorModel,
+    pub(crate) model: &'a dyn PoseErrorModel,
     /// The uncertain parameters (names, values, units).
-    pub parameters: &'a [InputParameter],
-    /// Their distributions (probabilistic methods), fitted by [`Event::new`] or shared.
-    pub marginals: Cow<'a, [Distribution]>,
+    pub(crate) parameters: &'a [InputParameter],
+    /// Their distributions (probabilistic methods), fitted by [`Event::new`] or shared; one per
+    /// parameter (the constructors check it, so the fields are not public).
+    pub(crate) marginals: Cow<'a, [Distribution]>,
     /// The response and the limit: failure when the response exceeds `e_max`.
-    pub limit: Limit,
+    pub(crate) limit: Limit,
 }
 
 impl<'a> Event<'a> {
@@ -197,6 +198,26 @@ impl<'a> Event<'a> {
     /// Number of inputs.
     pub fn dim(&self) -> usize {
         self.parameters.len()
+    }
+
+    /// The error model.
+    pub fn model(&self) -> &dyn PoseErrorModel {
+        self.model
+    }
+
+    /// The uncertain parameters, in `x` order.
+    pub fn parameters(&self) -> &[InputParameter] {
+        self.parameters
+    }
+
+    /// Their marginal distributions, one per parameter.
+    pub fn marginals(&self) -> &[Distribution] {
+        &self.marginals
+    }
+
+    /// The response and the limit.
+    pub fn limit(&self) -> Limit {
+        self.limit
     }
 
     /// The response at `x`.

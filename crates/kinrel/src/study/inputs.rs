@@ -131,26 +131,17 @@ pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units)
         b_z: spec.b_z,
     };
     let mut values = [Uncertain::Crisp(0.0); 5];
-    let mut fields: [String; 5] = Default::default();
     for (k, name) in CLEARANCE_NAMES.iter().enumerate() {
         let (v, field) = match over.and_then(|o| o.get(k)) {
             Some(v) => (v, format!("clearance.joint.{}.{name}", joint + 1)),
             None => (top.get(k).unwrap_or(Uncertain::Crisp(0.0)), format!("clearance.{name}")),
         };
         values[k] = to_internal(&field, v, CLEARANCE_DIMENSIONS[k], units)?;
-        fields[k] = field;
+        // the domain's check of this parameter, placed at the field the value came from
+        Clearance::check_component(joint, k, values[k])
+            .map_err(|e| e.at_field(&field, if k == GAMMA { "" } else { MAGNITUDE_HINT }))?;
     }
-    let c = Clearance::from_values(values);
-    if let Err(e) = c.check(joint) {
-        // the check names `joint N <parameter>`: place it at the field the value came from
-        let k = match &e {
-            crate::Error::Input { input, .. } => CLEARANCE_NAMES.iter().position(|n| input.ends_with(n)),
-            _ => None,
-        };
-        let hint = if k == Some(GAMMA) { "" } else { MAGNITUDE_HINT };
-        return Err(e.at_field(k.map_or_else(|| fields[0].clone(), |k| fields[k].clone()), hint));
-    }
-    Ok(Some(c))
+    Ok(Some(Clearance::from_values(values)))
 }
 
 /// Validates the uncertainty sections of a serial study into [`Inputs`] (by

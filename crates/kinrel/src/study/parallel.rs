@@ -106,6 +106,9 @@ pub fn validate(spec: &ParallelSpec, limb: &Chain, clearance: Option<&ClearanceS
         };
         limbs.push(Limb { frame, phi, elbow: l.elbow });
     }
+    readings
+        .check_limbs(limbs.len(), spec.actuator_error.is_some())
+        .map_err(|e| e.at_field("parallel.actuator_jacobian", ""))?;
     let mut clearances = vec![None; limb.dof()];
     if let Some(c) = clearance {
         for key in c.joint.keys() {

@@ -145,7 +145,7 @@ impl FuzzyOptions {
     /// Checks the options and returns the sorted, deduplicated levels with 0 and 1.
     fn levels(&self) -> Result<Vec<f64>> {
         if !(self.e_max.is_finite() && self.e_max > 0.0) {
-            return Err(invalid("limit.e_max", format!("e_max = {} must be a finite number > 0", self.e_max)));
+            return Err(crate::error::input("e_max", format!("e_max = {} must be a finite number > 0", self.e_max)));
         }
         let mut levels = self.alpha_levels.clone();
         for &a in &levels {
