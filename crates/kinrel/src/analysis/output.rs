@@ -33,6 +33,9 @@ pub struct PoseReport {
 
 impl PoseReport {
     /// The pose of `chain` at `q` (internal units).
+    ///
+    /// # Panics
+    /// If `q` does not hold one value per joint ([`Chain::check_q`]).
     pub fn new(chain: &Chain, q: &[f64]) -> Self {
         let t = chain.pose(q);
         let r = t.rotation.to_rotation_matrix();
@@ -64,6 +67,9 @@ pub struct DexterityReport {
 
 impl DexterityReport {
     /// The translational dexterity of `chain` at `q`.
+    ///
+    /// # Panics
+    /// If `q` does not hold one value per joint ([`Chain::check_q`]).
     pub fn new(chain: &Chain, q: &[f64]) -> Self {
         let d = chain.dexterity(q, JacobianKind::Translational);
         Self {

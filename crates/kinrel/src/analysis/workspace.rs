@@ -197,15 +197,34 @@ pub struct MapRequest {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Shard {
-    /// Which part, 1 ≤ index ≤ count.
-    pub index: usize,
-    /// Number of parts.
-    pub count: usize,
+    index: usize,
+    count: usize,
 }
 
 impl Shard {
     /// The whole grid.
     pub const WHOLE: Self = Self { index: 1, count: 1 };
+
+    /// Part `index` of `count` (`"i/N"` parses to it too).
+    ///
+    /// # Errors
+    /// Not `1 ≤ index ≤ count`.
+    pub fn new(index: usize, count: usize) -> Result<Self> {
+        if index == 0 || index > count {
+            return Err(crate::error::input("shard", format!("{index}/{count} is not a shard: give 1 ≤ i ≤ N")));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Which part, from 1.
+    pub fn index(self) -> usize {
+        self.index
+    }
+
+    /// Number of parts.
+    pub fn count(self) -> usize {
+        self.count
+    }
 
     /// Whether node `k` belongs to this shard.
     pub fn contains(self, k: usize) -> bool {
@@ -432,6 +451,8 @@ mod tests {
     fn shards_partition_the_grid() {
         let s: Shard = "2/3".parse().unwrap();
         assert!(s.contains(1) && s.contains(4) && !s.contains(0));
+        assert_eq!(Shard::new(2, 3).unwrap(), s);
+        assert!(Shard::new(0, 0).is_err() && Shard::new(4, 3).is_err());
         for bad in ["0/3", "4/3", "1/0", "x", "1/2/3"] {
             assert!(bad.parse::<Shard>().unwrap_err().to_string().contains("i/N"), "{bad}");
         }
