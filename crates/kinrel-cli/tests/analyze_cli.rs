@@ -299,3 +299,24 @@ fn target_pf_reports_the_error_each_method_promises() {
         common::fails_with(&a, &["0.5"]);
     }
 }
+
+// `path --target-pf`: every point gets every method's e_at_pf (MCS from the point's own samples),
+// and the point's FOSM value equals the single-pose analysis at that configuration.
+#[test]
+fn path_target_pf_gives_every_point_its_quantiles() {
+    let s = example("sofm-6dof-normal.toml");
+    let st = s.to_str().unwrap();
+    let v =
+        json(&["path", st, "--method", "mcs,fosm,form,sofm", "--target-pf", "0.01", "--samples", "20000", "--json"]);
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 10);
+    for p in points {
+        for r in p["results"].as_array().unwrap() {
+            assert!(r["e_at_pf"].as_f64().is_some_and(|e| e > 0.0), "point {}: {}", p["index"], r["method"]);
+        }
+    }
+    let q: Vec<String> = points[2]["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap().to_string()).collect();
+    let one = json(&["analyze", st, "--q", &q.join(","), "--method", "fosm", "--target-pf", "0.01", "--json"]);
+    let (a, b) = (points[2]["results"][1]["e_at_pf"].as_f64().unwrap(), one["results"][0]["e_at_pf"].as_f64().unwrap());
+    assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+}

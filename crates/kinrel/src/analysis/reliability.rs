@@ -405,7 +405,9 @@ pub fn analyze_path(
     // sample draws the link errors once and the joint clearances and errors at each point, and
     // is evaluated at every point (a point's inputs then have exactly their marginal
     // distribution; the points' estimates share the link-error draws).
-    let joint_mcs = methods.contains(&Method::Mcs) && settings.mcs.target_cov.is_none();
+    // (A target probability of failure asks each point for its own quantile, which needs that
+    // point's samples: the points then run their Monte Carlo one by one.)
+    let joint_mcs = methods.contains(&Method::Mcs) && settings.mcs.target_cov.is_none() && settings.target_pf.is_none();
     let per_point: Vec<Method> = methods.iter().copied().filter(|m| !(joint_mcs && *m == Method::Mcs)).collect();
     let mut points = Vec::with_capacity(qs.len());
     for q in &qs {
