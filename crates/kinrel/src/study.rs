@@ -336,6 +336,17 @@ impl Study {
             scenario = scenario.with_limit(l);
         }
         let maps = spec.map.iter().enumerate().map(|(i, m)| m.validate(i)).collect::<Result<Vec<_>>>()?;
+        for (i, m) in maps.iter().enumerate() {
+            if let Some(j) = maps[..i].iter().position(|o| o.name == m.name) {
+                return Err(invalid(
+                    format!("map[{i}].name"),
+                    format!(
+                        "`{}` is also the name of map[{j}]: their files would overwrite each other; rename one",
+                        m.name
+                    ),
+                ));
+            }
+        }
         let robot = scenario.robot();
         let tool_path = spec.path.as_ref().map(|p| path::validate_path(p, &robot.chain, &robot.home)).transpose()?;
         if tool_path.is_some() && is_parallel {

@@ -352,3 +352,16 @@ fn include_with_robot_or_of_a_file_without_robot_is_refused() {
     let e = error("include = \"tilted.urdf\"\n");
     assert!(matches!(e, Error::Parse { .. }) && e.to_string().contains("tilted.urdf"), "{e}");
 }
+
+// Bad inputs that were once accepted silently: two forms in one value (the first was used), an
+// empty method list, two maps of one name (their files overwrote each other).
+#[test]
+fn once_silent_bad_inputs_are_refused() {
+    assert_parse_error(
+        &format!("{GOOD}\n[joint_error]\nall = {{ normal = {{ mean = 0, std = 0.1 }}, uniform = [0, 1] }}\n"),
+        &["`uniform` is a second one"],
+    );
+    assert_invalid(&format!("{GOOD}\n[methods]\nmethods = []\n"), "methods.methods", &["at least one method"]);
+    let map = "[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xz\"\nrange = [-0.2, 0.2]\nstep = 0.1\n";
+    assert_invalid(&format!("{GOOD}\n{map}{map}"), "map[1].name", &["also the name of map[0]", "rename"]);
+}

@@ -72,6 +72,13 @@ impl MethodsSpec {
     /// The methods the section names (repeats dropped), if it names any.
     pub fn method_list(&self) -> Result<Option<Vec<Method>>> {
         let Some(list) = &self.methods else { return Ok(None) };
+        if list.is_empty() {
+            return Err(invalid(
+                "methods.methods",
+                "the list is empty: name at least one method (mcs, fosm, fosm-scalar, form, sofm, sofm-paper, fuzzy), \
+                 or leave `methods` out for the defaults",
+            ));
+        }
         let mut out = Vec::new();
         for name in list {
             let m: Method = name.parse().map_err(|e: Error| invalid("methods.methods", e.to_string()))?;

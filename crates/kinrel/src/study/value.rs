@@ -94,8 +94,16 @@ impl<'de> Deserialize<'de> for UncertainSpec {
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
                 Ok(UncertainSpec(Uncertain::Crisp(v as f64)))
             }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                Form::deserialize(de::value::MapAccessDeserializer::new(map)).map(|f| UncertainSpec(f.into()))
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let form = Form::deserialize(de::value::MapAccessDeserializer::new(&mut map))?;
+                // the enum reads the table's first key; a second one would be dropped silently
+                if let Some(extra) = map.next_key::<String>()? {
+                    return Err(de::Error::custom(format!(
+                        "a value takes one form, and `{extra}` is a second one in the same table: write one of \
+                         {{ triangular = [l, m, r] }}, {{ uniform = [lo, hi] }}, {{ normal = {{ mean, std }} }}, …"
+                    )));
+                }
+                Ok(UncertainSpec(form.into()))
             }
         }
         d.deserialize_any(V)
@@ -157,6 +165,9 @@ mod tests {
         assert!(parse("{ gaussian = [0, 1] }").unwrap_err().contains("unknown variant"));
         assert!(parse("{ normal = { mean = 0, sigma = 1 } }").unwrap_err().contains("sigma"));
         assert!(parse("{ triangular = [0, 1] }").unwrap_err().contains("exactly 3"));
+        // two forms in one table were once read as the first, silently
+        let e = parse("{ triangular = [0, 0.5, 1], uniform = [0, 1] }").unwrap_err();
+        assert!(e.contains("`uniform` is a second one"), "{e}");
         assert!(parse("\"abc\"").is_err());
     }
 
