@@ -15,15 +15,10 @@
 mod common;
 
 use kinrel::analysis::reliability::{Method, Settings, analyze};
-use kinrel::analysis::scenario::{Robot, Scenario, Target};
-use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
+use kinrel::analysis::scenario::{Scenario, Target};
 use kinrel::propagation::ModelKind;
-use kinrel::propagation::inputs::Inputs;
 use kinrel::reliability::context::RunContext;
-use kinrel::reliability::event::Limit;
 use kinrel::reliability::result::sample_quantile;
-use kinrel::uncertainty::Uncertain;
-use kinrel::units::Units;
 
 use common::phi;
 
@@ -31,10 +26,7 @@ const A: f64 = 0.5;
 const SIGMA: f64 = 0.01;
 
 fn one_r(mu: f64, e_max: f64) -> Scenario {
-    let chain =
-        DhBuilder::new(DhConvention::Standard, Units::M_RAD).revolute(DhRow { a: A, ..DhRow::ZERO }).build().unwrap();
-    let inputs = Inputs::builder(&chain).joint_error_all(Uncertain::normal(mu, SIGMA).unwrap()).unwrap().build();
-    Scenario::serial(Robot::new(chain, None).unwrap(), inputs).unwrap().with_limit(Limit::translation(e_max).unwrap())
+    common::one_r(mu, SIGMA, e_max)
 }
 
 /// The closed form's root of `P(ε > e) = p`, by bisection.

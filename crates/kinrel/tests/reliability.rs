@@ -7,26 +7,11 @@ mod common;
 use kinrel::analysis::reliability::{Method, PoseReliability, Settings, analyze};
 use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
-use kinrel::analysis::scenario::{Robot, Scenario};
-use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
 use kinrel::propagation::ModelKind;
-use kinrel::propagation::inputs::Inputs;
 use kinrel::reliability::context::RunContext;
-use kinrel::reliability::event::Limit;
 use kinrel::study::Study;
-use kinrel::uncertainty::Uncertain;
-use kinrel::units::Units;
 
-use common::{data, example, phi};
-
-/// The 1R arm of `tests/data/rel-1r.toml` (link 0.5 m) with a joint error N(μ, σ²) and the
-/// limit e_max = 0.01 m, built in code.
-fn one_r(mu: f64, sigma: f64) -> Scenario {
-    let chain =
-        DhBuilder::new(DhConvention::Standard, Units::M_RAD).revolute(DhRow { a: 0.5, ..DhRow::ZERO }).build().unwrap();
-    let inputs = Inputs::builder(&chain).joint_error_all(Uncertain::normal(mu, sigma).unwrap()).unwrap().build();
-    Scenario::serial(Robot::new(chain, None).unwrap(), inputs).unwrap().with_limit(Limit::translation(0.01).unwrap())
-}
+use common::{data, example, one_r, phi};
 
 fn result<'a>(r: &'a PoseReliability, method: &str) -> &'a MethodResult {
     r.results.iter().find(|m| m.method == method).unwrap_or_else(|| panic!("no {method} result"))
@@ -61,10 +46,10 @@ fn one_dimensional_linear_normal_case_is_exact() {
     let (a, sigma, e) = (0.5, 0.01, 0.01);
     // the study file and the builders give the same scenario
     let file = Study::load(&data("rel-1r.toml")).unwrap();
-    assert_eq!(file.scenario.inputs(), one_r(0.004, sigma).inputs());
-    assert_eq!(file.scenario.chain().joints, one_r(0.004, sigma).chain().joints);
+    assert_eq!(file.scenario.inputs(), one_r(0.004, sigma, e).inputs());
+    assert_eq!(file.scenario.chain().joints, one_r(0.004, sigma, e).chain().joints);
     for mu in [0.004, 0.0] {
-        let scenario = one_r(mu, sigma);
+        let scenario = one_r(mu, sigma, e);
         let exact = phi(-(e / a - mu) / sigma) + phi(-(e / a + mu) / sigma);
         let mut s = settings(Some(ModelKind::Linear), 200_000, 11);
         s.form.tolerance = 1e-11;

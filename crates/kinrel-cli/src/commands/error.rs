@@ -1,8 +1,8 @@
 //! `kinrel error`: the pose error at the nominal inputs.
 
 use anyhow::{Context, bail};
+use kinrel::analysis::output::ErrorReport;
 use kinrel::analysis::pose::{ContributionBasis, PoseErrorReport, configuration_for, parallel_error, serial_error};
-use kinrel::mechanism::chain::Dimension;
 use kinrel::propagation::parallel::Readings;
 use kinrel::propagation::{ErrorKind, ModelKind};
 use kinrel::study::Study;
@@ -61,10 +61,7 @@ fn finish(
     params: &[kinrel::propagation::inputs::InputParameter],
     position: [f64; 3],
 ) -> ErrorOut {
-    let resp_dim = match r.response {
-        ErrorKind::Translation => Dimension::Length,
-        ErrorKind::Rotation => Dimension::Angle,
-    };
+    let resp_dim = r.response.dimension();
     let contributions = r
         .contributions
         .iter()
@@ -78,7 +75,7 @@ fn finish(
             scale: units.to_file(p.dimension, p.value.scale()),
         })
         .collect();
-    let a = |v: f64| units.angle.from_rad(v);
+    let e = ErrorReport::new(r, units);
     ErrorOut {
         model,
         q: None,
@@ -86,9 +83,9 @@ fn finish(
         readings: None,
         position,
         ik_residual: None,
-        dp: [a(r.dp[0]), a(r.dp[1]), a(r.dp[2]), r.dp[3], r.dp[4], r.dp[5]],
-        e_t: r.e_t,
-        e_r: a(r.e_r),
+        dp: e.dp,
+        e_t: e.e_t,
+        e_r: e.e_r,
         response: r.response,
         contribution_basis: r.basis,
         contributions,

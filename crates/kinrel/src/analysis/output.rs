@@ -288,7 +288,7 @@ pub struct SolutionReport {
 /// every inverse-kinematics solution within the limits, the one nearest the home configuration
 /// used), pose and dexterity, the pose error at the nominal inputs (linear model), and every
 /// method's result; the Monte Carlo responses and end positions for figures.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AnalysisReport {
     /// The analysis's name.
@@ -352,21 +352,7 @@ impl AnalysisReport {
         let chain = scenario.chain();
         let units = chain.units;
         let response = scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
-        let mut report = Self {
-            name: name.to_owned(),
-            position: None,
-            limbs: None,
-            q: None,
-            pose: None,
-            dexterity: None,
-            solutions: None,
-            error: None,
-            e_max: None,
-            results: None,
-            samples: None,
-            cloud: None,
-            nominal_position: [0.0; 3],
-        };
+        let mut report = Self { name: name.to_owned(), ..Self::default() };
         let at = if let Some(par) = scenario.parallel_manipulator() {
             let Target::Position(p) = target else {
                 return Err(crate::error::invalid(

@@ -8,7 +8,13 @@
 
 use std::path::{Path, PathBuf};
 
+use kinrel::analysis::scenario::{Robot, Scenario};
+use kinrel::mechanism::{DhBuilder, DhConvention, DhRow};
+use kinrel::propagation::inputs::Inputs;
+use kinrel::reliability::event::Limit;
 use kinrel::study::Study;
+use kinrel::uncertainty::Uncertain;
+use kinrel::units::Units;
 use proptest::test_runner::Config as ProptestConfig;
 
 /// A file of the workspace's `examples/` folder.
@@ -39,4 +45,14 @@ pub fn phi(x: f64) -> f64 {
 /// Proptest settings with `cases` cases and no regression files in the source tree.
 pub fn proptest_config(cases: u32) -> ProptestConfig {
     ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+}
+
+/// The 1R arm of `tests/data/rel-1r.toml` (one revolute joint, link a = 0.5 m, m and rad) with a
+/// joint error N(μ, σ²) and the limit `e_max` on the translation error, built in code: with the
+/// linear model ε = a|δθ| is a folded normal, the closed-form case of the reliability tests.
+pub fn one_r(mu: f64, sigma: f64, e_max: f64) -> Scenario {
+    let chain =
+        DhBuilder::new(DhConvention::Standard, Units::M_RAD).revolute(DhRow { a: 0.5, ..DhRow::ZERO }).build().unwrap();
+    let inputs = Inputs::builder(&chain).joint_error_all(Uncertain::normal(mu, sigma).unwrap()).unwrap().build();
+    Scenario::serial(Robot::new(chain, None).unwrap(), inputs).unwrap().with_limit(Limit::translation(e_max).unwrap())
 }
