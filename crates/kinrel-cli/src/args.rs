@@ -188,6 +188,15 @@ pub struct MethodArgs {
     /// FORM: number of starts.
     #[arg(long)]
     pub form_starts: Option<usize>,
+    /// Check every approximate method (fosm, form, sorm, sofm) by importance sampling or subset simulation on a small budget, and say whether it agrees.
+    #[arg(long)]
+    pub verify: bool,
+    /// Subset simulation: samples per level (default 2000).
+    #[arg(long)]
+    pub subset_samples: Option<usize>,
+    /// Subset simulation: conditional sampler, mma (modified Metropolis, default) or pcn (preconditioned Crank–Nicolson).
+    #[arg(long)]
+    pub subset_sampler: Option<String>,
     /// The error each method can promise at this probability of failure: `e_at_pf` with
     /// P(ε > e_at_pf) = P (MCS, FOSM, FORM, SOFM), e.g. 1e-3.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "reliability")]

@@ -43,8 +43,16 @@ pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
     if let Some(n) = a.samples {
         s.mcs.samples = n;
     }
-    if a.target_cov.is_some() {
-        s.mcs.target_cov = a.target_cov;
+    if let Some(c) = a.target_cov {
+        s.mcs.target_cov = Some(c);
+        s.is.target_cov = c;
+    }
+    s.verify |= a.verify;
+    if let Some(n) = a.subset_samples {
+        s.subset.samples_per_level = n;
+    }
+    if let Some(m) = &a.subset_sampler {
+        s.subset.sampler = m.parse()?;
     }
     if let Some(seed) = a.seed {
         s.mcs.seed = seed;
@@ -169,8 +177,27 @@ pub fn print_result(r: &MethodResult, unit: &str) {
             fmt_num(m.kurtosis)
         );
     }
+    if let Some(pts) = &r.sorm {
+        for (i, p) in pts.iter().enumerate() {
+            crate::outln!(
+                "      design point {}: curvatures {}; Breitung {}, Hohenbichler–Rackwitz {}, Tvedt {}",
+                i + 1,
+                fmt_list(&p.curvatures),
+                fmt_num(p.breitung),
+                p.hohenbichler_rackwitz.map_or_else(|| "undefined".into(), fmt_num),
+                p.tvedt.map_or_else(|| "undefined".into(), fmt_num)
+            );
+        }
+    }
+    if let Some(levels) = &r.levels {
+        let t: Vec<f64> = levels.iter().map(|l| l.threshold).collect();
+        crate::outln!("      {} levels, thresholds {} {unit}", levels.len(), fmt_list(&t));
+    }
     for n in &r.notes {
         crate::outln!("      note: {n}");
+    }
+    if let Some(v) = &r.verification {
+        crate::outln!("      check ({}): {}: {}", v.method, v.trust.name(), v.message);
     }
 }
 
@@ -292,6 +319,17 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
     }
     if let Some(pf) = out.path_mcs.as_ref().and_then(|m| m.pf) {
         crate::outln!("whole path (series system, MCS): pf = {}", fmt_num(pf));
+    }
+    if let Some(m) = &out.path_subset
+        && let (Some(pf), Some([lo, hi])) = (m.pf, m.pf_ci95)
+    {
+        crate::outln!(
+            "whole path (series system, subset simulation): pf = {} [{}, {}] ({} evaluations)",
+            fmt_num(pf),
+            fmt_num(lo),
+            fmt_num(hi),
+            m.evaluations
+        );
     }
     Ok(())
 }

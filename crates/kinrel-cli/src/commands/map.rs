@@ -88,6 +88,8 @@ pub fn column_labels(study: &Study, metrics: &[Metric]) -> Vec<(String, String)>
                 "e_r" => format!("e_r [{}]", u.angle.symbol()),
                 "dexterity" => "1/κ(J)".to_owned(),
                 "pf" => "p_f".to_owned(),
+                "pf_is" => "p_f (importance sampling)".to_owned(),
+                "pf_subset" => "p_f (subset simulation)".to_owned(),
                 other => other.to_owned(),
             };
             out.push((c.to_owned(), label));
@@ -130,7 +132,7 @@ pub fn figures(study: &Study, map: &MapResult, path: &Path, log_scale: bool) -> 
             y_label: format!("{} [{unit}]", names[1]),
             title: format!("{} — {}", study.scenario.chain().name, label),
             value_label: label.clone(),
-            scale: if log_scale && col == "pf" {
+            scale: if log_scale && matches!(col.as_str(), "pf" | "pf_is" | "pf_subset") {
                 kinrel_plot::ColorScale::Log10
             } else {
                 kinrel_plot::ColorScale::Linear

@@ -209,6 +209,12 @@ fn echo(study: &Study, methods: &[Method], s: &Settings, sens: Option<&Sensitivi
         alpha_levels: Some(s.fuzzy.alpha_levels.clone()),
         alpha_cut: Some(s.fuzzy.cut.to_string()),
         target_cov: s.mcs.target_cov,
+        verify: Some(s.verify),
+        subset_samples: Some(s.subset.samples_per_level),
+        subset_sampler: Some(match s.subset.sampler {
+            kinrel::reliability::subset::Sampler::Mma => "mma".into(),
+            kinrel::reliability::subset::Sampler::Pcn => "pcn".into(),
+        }),
     });
     let body = toml::to_string(&spec).context("cannot echo the study")?;
     Ok(format!(
@@ -223,7 +229,9 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let chain = study.scenario.chain();
     let target = a.output.clone().unwrap_or_else(|| default_dir(&a.study));
     let dir = OutDir::create(&target, a.force)?;
-    let settings = settings(&study, &MethodArgs::default())?;
+    let mut settings = settings(&study, &MethodArgs::default())?;
+    // `run` checks its approximate methods unless the study says not to.
+    settings.verify = study.spec.methods.as_ref().and_then(|m| m.verify).unwrap_or(true);
     let methods = if study.scenario.limit().is_some() && !study.scenario.parameters().is_empty() {
         study.methods_or_default()
     } else {

@@ -16,7 +16,7 @@ use crate::propagation::{ModelKind, PointModel, PoseErrorModel};
 use crate::reliability::context::RunContext;
 use crate::reliability::event::{Event, Limit};
 use crate::reliability::mcs::{self, McsOptions};
-use crate::reliability::methods::{Form, Fosm, FosmScalar, ReliabilityMethod, Sofm};
+use crate::reliability::methods::{Form, Fosm, FosmScalar, ReliabilityMethod, Sofm, Sorm};
 use crate::reliability::scale::{self, PoseSampler, ScaleSampler, SeriesSampler};
 use crate::uncertainty::Uncertain;
 
@@ -303,6 +303,15 @@ fn check_request(r: &ScaleRequest) -> Result<()> {
             Err(input("target_alpha", format!("{a} must be a possibility in (0, 1)")))
         }
         (Method::Fuzzy, _) => Ok(()),
+        (m @ (Method::Is | Method::IsCe | Method::Subset), _) => Err(input(
+            "method",
+            format!(
+                "the tolerance scale is solved with mcs (common random numbers, exact for its sample set) or a \
+                 deterministic method (fosm, fosm-scalar, form, sorm, sofm); {} draws new samples at every scale, so \
+                 its root would be noise: use mcs with --target-cov or sorm",
+                m.name()
+            ),
+        )),
         (_, Criterion::TargetPf(p)) => crate::reliability::result::check_target(p).map(|_| ()),
         (m, _) => Err(input(
             "target_alpha",
@@ -415,7 +424,10 @@ fn scale_at(
             Method::FosmScalar => FosmScalar.run(&e, ctx)?.pf,
             Method::Form => Form { options: settings.form.clone() }.run(&e, ctx)?.pf_series,
             Method::Sofm | Method::SofmPaper => Sofm { paper: method == Method::SofmPaper }.run(&e, ctx)?.pf,
-            Method::Mcs | Method::Fuzzy => unreachable!("solved apart"),
+            Method::Sorm => Sorm { form: settings.form.clone() }.run(&e, ctx)?.pf,
+            Method::Mcs | Method::Fuzzy | Method::Is | Method::IsCe | Method::Subset => {
+                unreachable!("solved apart or refused by check_request")
+            }
         })
     };
     if request.method == Method::Mcs {

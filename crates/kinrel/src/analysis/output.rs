@@ -192,6 +192,9 @@ pub struct PathReport {
     /// The probability that the tool fails anywhere along the path (series system, MCS).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub path_mcs: Option<MethodResult>,
+    /// The path as a series system by subset simulation, when `subset` was asked.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub path_subset: Option<MethodResult>,
 }
 
 impl PathReport {
@@ -220,6 +223,7 @@ impl PathReport {
             points,
             table,
             path_mcs: r.series.clone(),
+            path_subset: r.series_subset.clone(),
         }
     }
 }

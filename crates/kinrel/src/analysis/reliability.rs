@@ -19,9 +19,11 @@ use crate::reliability::event::Limit;
 use crate::reliability::event::{Event, SampleFuzzyAs};
 use crate::reliability::form::FormOptions;
 use crate::reliability::fuzzy::{FuzzyOptions, FuzzyResult};
+use crate::reliability::importance::{CeOptions, IsOptions};
 use crate::reliability::mcs::SampleBlock;
 use crate::reliability::mcs::{self, McsOptions};
-use crate::reliability::methods::{Form, Fosm, FosmScalar, Mcs, ReliabilityMethod, Sofm};
+use crate::reliability::methods::{Form, Fosm, FosmScalar, Is, Mcs, ReliabilityMethod, Sofm, Sorm, Subset};
+use crate::reliability::subset::SubsetOptions;
 use crate::uncertainty::distribution::Distribution;
 use crate::uncertainty::fuzzy::FuzzyNumber;
 
@@ -44,12 +46,31 @@ pub enum Method {
     SofmPaper,
     /// The fuzzy paper's failure possibility by α-cuts.
     Fuzzy,
+    /// Importance sampling from a mixture on FORM's design points.
+    Is,
+    /// Importance sampling from the cross-entropy adapted Gaussian.
+    IsCe,
+    /// Subset simulation (Au & Beck 2001).
+    Subset,
+    /// Second-order reliability method at FORM's design points.
+    Sorm,
 }
 
 impl Method {
     /// Every method, in the order of results.
-    pub const ALL: [Self; 7] =
-        [Self::Mcs, Self::Fosm, Self::FosmScalar, Self::Form, Self::Sofm, Self::SofmPaper, Self::Fuzzy];
+    pub const ALL: [Self; 11] = [
+        Self::Mcs,
+        Self::Fosm,
+        Self::FosmScalar,
+        Self::Form,
+        Self::Sofm,
+        Self::SofmPaper,
+        Self::Fuzzy,
+        Self::Is,
+        Self::IsCe,
+        Self::Subset,
+        Self::Sorm,
+    ];
 
     /// The name on the command line and in results.
     pub fn name(self) -> &'static str {
@@ -61,7 +82,17 @@ impl Method {
             Self::Sofm => "sofm",
             Self::SofmPaper => "sofm-paper",
             Self::Fuzzy => "fuzzy",
+            Self::Is => "is",
+            Self::IsCe => "is-ce",
+            Self::Subset => "subset",
+            Self::Sorm => "sorm",
         }
+    }
+
+    /// Whether the method is an approximation whose `pf` a verification checks (FOSM, FORM,
+    /// SORM, SOFM); the sampling methods are unbiased and carry their own intervals.
+    pub fn is_approximate(self) -> bool {
+        matches!(self, Self::Fosm | Self::FosmScalar | Self::Form | Self::Sorm | Self::Sofm | Self::SofmPaper)
     }
 
     /// The default error model: linear for fuzzy methods (certified maxima), exact otherwise.
@@ -110,6 +141,17 @@ pub struct Settings {
     /// A target probability of failure: each method also reports the error `e_at_pf` with
     /// `P(ε > e_at_pf)` = it (MCS, FOSM, FORM, SOFM).
     pub target_pf: Option<f64>,
+    /// Importance sampling: budget and target CoV (its seed is the Monte Carlo seed).
+    pub is: IsOptions,
+    /// The cross-entropy adaptation of `is-ce`.
+    pub ce: CeOptions,
+    /// The weight of importance sampling's defensive standard normal component (default 0.1).
+    pub is_defensive: f64,
+    /// Subset simulation (its seed is the Monte Carlo seed).
+    pub subset: SubsetOptions,
+    /// Check every approximate method's `pf` by an unbiased estimate on a small budget
+    /// ([`crate::reliability::methods::check_event`]) and attach the verdict.
+    pub verify: bool,
 }
 
 impl Default for Settings {
@@ -122,6 +164,11 @@ impl Default for Settings {
             sample_fuzzy_as: SampleFuzzyAs::default(),
             e_max: None,
             target_pf: None,
+            is: IsOptions::default(),
+            ce: CeOptions::default(),
+            is_defensive: 0.1,
+            subset: SubsetOptions::default(),
+            verify: false,
         }
     }
 }
@@ -272,9 +319,56 @@ pub fn run_method(
             report.e_at_pf = settings.target_pf.map(|t| r.e_at_pf(t)).transpose()?;
             report
         }
+        Method::Is | Method::IsCe => {
+            let is = Is {
+                adaptive: method == Method::IsCe,
+                options: IsOptions { seed: settings.mcs.seed, ..settings.is },
+                ce: settings.ce,
+                // The mixture is only as good as its design points: at least 21 starts (on the SOFM
+                // arm's arbitrary case 7 find 2 of its 4 points and the estimate is 27 % low).
+                form: FormOptions { starts: settings.form.starts.max(21), ..settings.form.clone() },
+                defensive: settings.is_defensive,
+            };
+            (&is.run(&p, ctx)?).into()
+        }
+        Method::Subset => {
+            let s = Subset { options: SubsetOptions { seed: settings.mcs.seed, ..settings.subset } };
+            (&s.run(&p, ctx)?).into()
+        }
+        Method::Sorm => (&Sorm { form: settings.form.clone() }.run(&p, ctx)?).into(),
         Method::Fuzzy => unreachable!("handled above"),
     };
+    let mut r = r;
+    if method == Method::Sofm || method == Method::SofmPaper {
+        sofm_tail_note(&mut r);
+    }
+    if settings.verify
+        && method.is_approximate()
+        && let Some(pf) = r.checked_pf()
+    {
+        r.verification = Some(match crate::reliability::methods::check_event(&p, settings.mcs.seed, ctx) {
+            Ok(check) => crate::reliability::verify::verdict(method.name(), pf, &check),
+            Err(e @ Error::Cancelled { .. }) => return Err(e),
+            Err(e) => crate::reliability::verify::failed("is-ce and subset", &e.to_string()),
+        });
+    }
     Ok((r, None))
+}
+
+/// SOFM's tail check: four moments do not pin a tail down, so where the maximum-entropy and the
+/// Johnson densities on the same moments give failure probabilities more than a factor 10 apart,
+/// the fitted tail is not supported by the moments and the result says so.
+fn sofm_tail_note(r: &mut MethodResult) {
+    if let (Some(pf), Some(pj)) = (r.pf, r.pf_johnson) {
+        let (lo, hi) = if pf < pj { (pf, pj) } else { (pj, pf) };
+        if hi > 0.0 && (lo <= 0.0 || hi / lo > 10.0) {
+            r.notes.push(format!(
+                "the tail is not supported by the four moments: the max-entropy density gives Pf = {pf:.3e} and the \
+                 Johnson density on the same moments {pj:.3e}; do not use SOFM at this limit — use is, is-ce, \
+                 subset or mcs"
+            ));
+        }
+    }
 }
 
 /// The error of a probabilistic method on a scenario without uncertain inputs.
@@ -407,6 +501,8 @@ pub struct PathReliability {
     pub points: Vec<PoseReliability>,
     /// The probability that the tool fails anywhere along the path (MCS), when MCS was asked.
     pub series: Option<MethodResult>,
+    /// The same by subset simulation, when `subset` was asked: small path probabilities.
+    pub series_subset: Option<MethodResult>,
 }
 
 /// Runs `methods` at every point of `path`, and the path-wide MCS if `mcs` is among them: one
@@ -460,7 +556,84 @@ pub fn analyze_path(
     } else {
         None
     };
-    Ok(PathReliability { points, series })
+    let series_subset = if methods.contains(&Method::Subset) {
+        Some(path_subset(scenario, &qs, path.clearances, settings, ctx)?)
+    } else {
+        None
+    };
+    Ok(PathReliability { points, series, series_subset })
+}
+
+/// The path's response in standard normal space: the worst point's error, each point with the
+/// link errors of `u`'s first block and its own joint clearances and errors where they are drawn
+/// per point (the path-wide Monte Carlo's sampling, [`drawn_per_point`]).
+struct PathU<'a> {
+    models: &'a [PointModel],
+    marginals: &'a [Distribution],
+    redraw: Vec<usize>,
+    response: ErrorKind,
+}
+
+impl crate::reliability::importance::ResponseU for PathU<'_> {
+    fn dim(&self) -> usize {
+        self.marginals.len() + self.redraw.len() * self.models.len().saturating_sub(1)
+    }
+    fn response(&self, u: &[f64], _: &mut [f64]) -> f64 {
+        let d = self.marginals.len();
+        let mut x: Vec<f64> = u[..d].iter().zip(self.marginals).map(|(u, m)| m.from_standard_normal(*u)).collect();
+        let mut worst = 0.0f64;
+        for (i, m) in self.models.iter().enumerate() {
+            if i > 0 {
+                let block = &u[d + (i - 1) * self.redraw.len()..d + i * self.redraw.len()];
+                for (&k, &v) in self.redraw.iter().zip(block) {
+                    x[k] = self.marginals[k].from_standard_normal(v);
+                }
+            }
+            let e = m.response(self.response, &x);
+            if e.is_nan() {
+                return e;
+            }
+            worst = worst.max(e);
+        }
+        worst
+    }
+}
+
+/// The path as a series system by subset simulation (Au & Beck 2001) on the worst point's error.
+fn path_subset(
+    scenario: &Scenario,
+    qs: &[Vec<f64>],
+    draw: Draw,
+    settings: &Settings,
+    ctx: &RunContext,
+) -> Result<MethodResult> {
+    let t0 = std::time::Instant::now();
+    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
+    let params = scenario.parameters();
+    let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
+    let g = PathU { models: &models, marginals, redraw, response: limit.error };
+    let opts = SubsetOptions { seed: settings.mcs.seed, ..settings.subset };
+    let estimate = crate::reliability::subset::subset(&g, limit.e_max, &opts, ctx)?;
+    let dim = crate::reliability::importance::ResponseU::dim(&g);
+    let r = crate::reliability::result::SubsetResult {
+        estimate,
+        sampler: match opts.sampler {
+            crate::reliability::subset::Sampler::Mma => "modified Metropolis (component-wise)",
+            crate::reliability::subset::Sampler::Pcn => "preconditioned Crank–Nicolson",
+        },
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    let mut m = MethodResult::from(&r);
+    m.model = Some(kind);
+    m.performance = Some(format!(
+        "max over the {} points of the path ({dim} standard normal inputs); link errors drawn once per path, joint \
+         clearances and errors {}; subset simulation",
+        qs.len(),
+        if draw == Draw::PerPoint { "at each point" } else { "once per path" }
+    ));
+    m.evaluations *= qs.len() as u64;
+    m.notes.push("evaluations counts one model evaluation per point of every sample".into());
+    Ok(m)
 }
 
 /// What both path Monte Carlos start from: the limit, the error models at every configuration

@@ -7,7 +7,8 @@ use crate::propagation::inputs::InputParameter;
 use crate::reliability::fuzzy::FuzzyResult;
 use crate::reliability::mcs::McsResult;
 use crate::reliability::result::{
-    DesignPointReport, FormResult, FosmResult, FosmScalarResult, Moments, SofmResult, ZUnit,
+    DesignPointReport, FormResult, FosmResult, FosmScalarResult, IsResult, Moments, SofmResult, SormResult,
+    SubsetResult, ZUnit,
 };
 use crate::units::{Dimension, Units};
 
@@ -118,6 +119,31 @@ pub struct MethodResult {
     pub evaluations: u64,
     /// Wall-clock seconds of the method.
     pub seconds: f64,
+    /// Importance sampling: Kish's effective sample size of the failed samples' weights.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub effective_failures: Option<f64>,
+    /// `is-ce`: the adaptation's intermediate thresholds (the response's unit).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub thresholds: Option<Vec<f64>>,
+    /// Subset simulation: the levels (threshold, conditional probability, CoV, chain correlation).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub levels: Option<Vec<crate::reliability::subset::Level>>,
+    /// Subset simulation: the CoV with uncorrelated levels (a lower estimate; `cov` assumes fully
+    /// correlated levels).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub cov_uncorrelated: Option<f64>,
+    /// SORM: the second-order estimates at every design point.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub sorm: Option<Vec<crate::reliability::sorm::SormPoint>>,
+    /// SORM: the formula of `pf` (`tvedt`, `hohenbichler-rackwitz` or `breitung`).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub formula: Option<String>,
+    /// SORM: the series-system estimate with Breitung's formula.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub pf_breitung: Option<f64>,
+    /// An approximate method's check by an unbiased estimate, and the verdict.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub verification: Option<crate::reliability::verify::Verification>,
     /// Remarks on the result.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
     pub notes: Vec<String>,
@@ -204,6 +230,90 @@ impl MethodResult {
         if let Some(m) = self.moments.as_mut() {
             m.mean *= fz;
             m.std *= fz;
+        }
+        if let Some(t) = self.thresholds.as_mut() {
+            for v in t.iter_mut() {
+                *v *= f;
+            }
+        }
+        if let Some(l) = self.levels.as_mut() {
+            for v in l.iter_mut() {
+                v.threshold *= f;
+            }
+        }
+    }
+
+    /// The `pf` an approximate method's verification checks: FORM's series-system estimate (the
+    /// union of its design points), every other method's `pf`.
+    pub fn checked_pf(&self) -> Option<f64> {
+        self.pf_series.or(self.pf)
+    }
+}
+
+impl From<&IsResult> for MethodResult {
+    fn from(r: &IsResult) -> Self {
+        let e = &r.estimate;
+        let performance = if r.adaptive {
+            "ε > e_max; importance sampling from the cross-entropy adapted Gaussian".to_owned()
+        } else {
+            format!("ε > e_max; importance sampling from the mixture on FORM's {} design points", r.design_points)
+        };
+        Self {
+            method: if r.adaptive { "is-ce" } else { "is" }.into(),
+            pf: Some(e.pf),
+            pf_ci95: Some(e.pf_ci95),
+            cov: Some(e.cov),
+            samples: Some(e.samples),
+            failures: Some(e.failures),
+            effective_failures: Some(e.effective_failures),
+            thresholds: r.adaptive.then(|| r.thresholds.clone()),
+            performance: Some(performance),
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            notes: r.notes.clone(),
+            ..Self::default()
+        }
+    }
+}
+
+impl From<&SubsetResult> for MethodResult {
+    fn from(r: &SubsetResult) -> Self {
+        let e = &r.estimate;
+        Self {
+            method: "subset".into(),
+            pf: Some(e.pf),
+            pf_ci95: Some(e.pf_ci95),
+            cov: Some(e.cov),
+            cov_uncorrelated: Some(e.cov_uncorrelated),
+            levels: Some(e.levels.clone()),
+            performance: Some(format!("ε > e_max; subset simulation, {} chains", r.sampler)),
+            evaluations: e.evaluations,
+            seconds: r.seconds,
+            ..Self::default()
+        }
+    }
+}
+
+impl From<&SormResult> for MethodResult {
+    fn from(r: &SormResult) -> Self {
+        Self {
+            method: "sorm".into(),
+            pf: Some(r.pf),
+            beta: r.points.first().map(|p| p.beta),
+            formula: Some(r.formula.into()),
+            pf_breitung: Some(r.pf_breitung),
+            sorm: Some(r.points.clone()),
+            performance: Some("Z = e_max² − ε², second order at every design point".into()),
+            z_unit: ZUnit::ResponseSquared,
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            notes: vec![format!(
+                "pf is the series system over {} design points with {}'s formula; FORM's series estimate is {:.4e}",
+                r.points.len(),
+                r.formula,
+                r.pf_form
+            )],
+            ..Self::default()
         }
     }
 }

@@ -297,6 +297,11 @@ pub enum Metric {
     /// The error the design can promise at the target probability of failure (`e_at_pf` by
     /// Monte Carlo: `P(ε > e_at_pf) = P`), with its distribution-free 95 % interval.
     EAtPf,
+    /// The probability of failure by importance sampling on FORM's design points, with its CoV:
+    /// small probabilities at a cost per node of a few thousand evaluations.
+    PfIs,
+    /// The probability of failure by subset simulation, with its CoV.
+    PfSubset,
 }
 
 impl Metric {
@@ -308,6 +313,8 @@ impl Metric {
             Self::Pf => &["pf"],
             Self::AlphaF => &["alpha_f", "alpha_f_linear", "e_alpha0"],
             Self::EAtPf => &["e_at_pf", "e_at_pf_lo", "e_at_pf_hi"],
+            Self::PfIs => &["pf_is", "pf_is_cov"],
+            Self::PfSubset => &["pf_subset", "pf_subset_cov"],
         }
     }
 }
@@ -321,7 +328,12 @@ impl std::str::FromStr for Metric {
             "pf" => Ok(Self::Pf),
             "alpha_f" | "alpha-f" => Ok(Self::AlphaF),
             "e_at_pf" | "e-at-pf" => Ok(Self::EAtPf),
-            _ => Err(invalid("metric", format!("unknown metric `{s}`: use error, dexterity, pf, alpha_f or e_at_pf"))),
+            "pf_is" | "pf-is" => Ok(Self::PfIs),
+            "pf_subset" | "pf-subset" => Ok(Self::PfSubset),
+            _ => Err(invalid(
+                "metric",
+                format!("unknown metric `{s}`: use error, dexterity, pf, pf_is, pf_subset, alpha_f or e_at_pf"),
+            )),
         }
     }
 }
@@ -391,7 +403,7 @@ pub fn metrics_at(
                 };
                 out.push(scenario.chain().dexterity(q, crate::mechanism::JacobianKind::Translational).dexterity);
             }
-            Metric::Pf | Metric::AlphaF | Metric::EAtPf => {
+            Metric::Pf | Metric::AlphaF | Metric::EAtPf | Metric::PfIs | Metric::PfSubset => {
                 if m == Metric::EAtPf && settings.target_pf.is_none() {
                     return Err(invalid(
                         "metric",
@@ -410,12 +422,19 @@ pub fn metrics_at(
                     // Levels 0 and 1 (always present) bracket the crossing; no intermediate levels.
                     s.fuzzy.alpha_levels = Vec::new();
                 }
-                let method = if m == Metric::AlphaF { Method::Fuzzy } else { Method::Mcs };
+                let method = match m {
+                    Metric::AlphaF => Method::Fuzzy,
+                    Metric::PfIs => Method::Is,
+                    Metric::PfSubset => Method::Subset,
+                    _ => Method::Mcs,
+                };
                 let r = analyze_pose(scenario, pose.clone(), &[method], &s, &RunContext::new())?;
                 let mut res = r.results[0].clone();
                 res.to_file_units(units, r.response, scenario.parameters());
                 if m == Metric::Pf {
                     out.push(res.pf.unwrap_or(f64::NAN));
+                } else if matches!(m, Metric::PfIs | Metric::PfSubset) {
+                    out.extend([res.pf.unwrap_or(f64::NAN), res.cov.unwrap_or(f64::NAN)]);
                 } else if m == Metric::EAtPf {
                     let [lo, hi] = res.e_at_pf_ci95.unwrap_or([f64::NAN; 2]);
                     out.extend([res.e_at_pf.unwrap_or(f64::NAN), lo, hi]);

@@ -187,6 +187,32 @@ fn ihlrf(g: &dyn LimitStateU, opts: &FormOptions, s: &mut Scratch) -> (Outcome, 
     (Outcome { converged: false, iterations: opts.max_iterations, evaluations }, value)
 }
 
+/// One iHLRF search from `u0` (the search of [`form`] from a given start): the design point it
+/// converges to and the limit-state evaluations it cost, or `None` with the cost when it does
+/// not converge. Importance sampling starts it from a failed sample that its density missed.
+pub fn design_point_from(g: &dyn LimitStateU, opts: &FormOptions, u0: &[f64]) -> (Option<DesignPoint>, usize) {
+    let n = g.dim();
+    let mut s =
+        Scratch { u: u0.to_vec(), grad: vec![0.0; n], d: vec![0.0; n], trial: vec![0.0; n], grad_trial: vec![0.0; n] };
+    let (outcome, _) = ihlrf(g, opts, &mut s);
+    if !outcome.converged {
+        return (None, outcome.evaluations);
+    }
+    let gn = dot(&s.grad, &s.grad).sqrt();
+    let alpha: Vec<f64> = s.grad.iter().map(|x| -x / gn).collect();
+    let beta = dot(&alpha, &s.u);
+    let point = DesignPoint {
+        beta,
+        pf: phi(-beta),
+        u: s.u,
+        alpha,
+        iterations: outcome.iterations,
+        evaluations: outcome.evaluations,
+        start: usize::MAX,
+    };
+    (Some(point), outcome.evaluations)
+}
+
 /// A seeded random unit vector (Box–Muller normals, normalised).
 fn random_direction(rng: &mut ChaCha8Rng, out: &mut [f64]) {
     loop {
@@ -305,7 +331,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
 /// First-order series system over design points sorted by β: exact for one or two points,
 /// otherwise Ditlevsen's (1979) bounds `P₁ + Σᵢ max(0, Pᵢ − Σ_{j<i} Pᵢⱼ) ≤ P ≤ Σᵢ Pᵢ − Σ_{i≥2} max_{j<i} Pᵢⱼ`
 /// with the upper bound as the (conservative) estimate.
-fn series_system(points: &[DesignPoint]) -> (f64, (f64, f64)) {
+pub(crate) fn series_system(points: &[DesignPoint]) -> (f64, (f64, f64)) {
     let p: Vec<f64> = points.iter().map(|d| d.pf).collect();
     let joint = |i: usize, j: usize| -> f64 {
         let rho = dot(&points[i].alpha, &points[j].alpha).clamp(-1.0, 1.0);

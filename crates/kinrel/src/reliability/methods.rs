@@ -15,9 +15,15 @@ use super::context::RunContext;
 use super::event::Event;
 use super::form::{self, FormOptions, LimitStateU};
 use super::gchisq;
+use super::importance::{self, CeOptions, IsOptions, ResponseU};
 use super::mcs::{self, McsOptions, McsResult, SampleBlock};
 use super::quadratic;
-use super::result::{DesignPointReport, FormResult, FosmResult, FosmScalarResult, Moments, Named, SofmResult};
+use super::result::{
+    DesignPointReport, FormResult, FosmResult, FosmScalarResult, IsResult, Moments, Named, SofmResult, SormResult,
+    SubsetResult,
+};
+use super::sorm;
+use super::subset::{self, SubsetOptions};
 use crate::error::{Error, Result};
 use crate::random::Stream;
 use crate::special::norm_cdf;
@@ -351,12 +357,17 @@ pub fn form_pma_points(p: &Event, opts: &FormOptions, target: f64) -> Result<Vec
 /// The Hessian of δp's part, contracted with `w`: `Σ_k w_k ∇²δp_k`, by central differences of
 /// the analytic Jacobian (steps `DIFFERENCE_STEP⁰ᐧ⁵`-relative to the input scales).
 fn contracted_hessian(p: &Event, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> {
+    contracted_hessian_step(p, x, w, 1e-4)
+}
+
+/// [`contracted_hessian`] with steps `rel`·σ.
+fn contracted_hessian_step(p: &Event, x: &[f64], w: &Vector3<f64>, rel: f64) -> DMatrix<f64> {
     let n = p.dim();
     let scales = p.scales();
     let mut h = DMatrix::zeros(n, n);
     let mut xp = x.to_vec();
     for i in 0..n {
-        let step = 1e-4 * scales[i];
+        let step = rel * scales[i];
         xp[i] = x[i] + step;
         let a = p.part_jacobian(&xp);
         xp[i] = x[i] - step;
@@ -527,4 +538,306 @@ fn shifted_lognormal(mean: f64, std: f64, skewness: f64) -> Option<Distribution>
     let sign = skewness.signum();
     let xi = mean - sign * scale * w.sqrt();
     Johnson::new(JohnsonKind::SL, gamma, delta, xi, sign).ok().map(Distribution::Johnson)
+}
+
+/// The event's response in standard normal space: `ε(x(u))` with the marginal transforms.
+struct EventU<'a, 'b> {
+    p: &'a Event<'b>,
+}
+
+impl ResponseU for EventU<'_, '_> {
+    fn dim(&self) -> usize {
+        self.p.dim()
+    }
+    fn response(&self, u: &[f64], x: &mut [f64]) -> f64 {
+        for ((x, u), m) in x.iter_mut().zip(u).zip(self.p.marginals.iter()) {
+            *x = m.from_standard_normal(*u);
+        }
+        self.p.response_at(x)
+    }
+}
+
+/// Importance sampling (`is`): FORM's design points (all of them, with [`Is::form`]'s starts),
+/// then the Gaussian mixture centred on them with weights `Φ(−βₖ)` ([`importance`]); with
+/// `adaptive` (`is-ce`), the cross-entropy adapted Gaussian instead, no FORM.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Is {
+    /// The cross-entropy variant.
+    pub adaptive: bool,
+    /// Sample budget, target CoV, seed.
+    pub options: IsOptions,
+    /// The cross-entropy adaptation's settings.
+    pub ce: CeOptions,
+    /// FORM's settings (the design points of `is`).
+    pub form: FormOptions,
+    /// The weight of the defensive standard normal component ([`importance::Mixture::defensive`]),
+    /// 0 for none.
+    pub defensive: f64,
+}
+
+impl ReliabilityMethod for Is {
+    type Output = IsResult;
+    fn name(&self) -> &'static str {
+        if self.adaptive { "is-ce" } else { "is" }
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<IsResult> {
+        ctx.check(self.name())?;
+        let t0 = Instant::now();
+        let g = EventU { p: event };
+        let n = event.dim();
+        let mut wrap = f64::INFINITY;
+        let mut thresholds = Vec::new();
+        let (density, design_points, known, pre) = if self.adaptive {
+            let ce = importance::cross_entropy(&g, event.limit.e_max, &self.ce, self.options.seed, ctx)?;
+            thresholds = ce.thresholds;
+            (ce.density, 0, Vec::new(), ce.evaluations)
+        } else {
+            let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
+            let f = form::form(&st, &self.form)?;
+            let found = f.design_points.clone();
+            let points: Vec<(f64, Vec<f64>)> = found.iter().map(|d| (d.beta, d.u.clone())).collect();
+            // Where the limit state wraps round the origin (βκ near −1: a sphere, a cylinder with
+            // equal principal errors), the failure mass is spread far from the design points and
+            // a mixture on them misses it without its weights showing it.
+            wrap = found
+                .iter()
+                .map(|d| {
+                    let (grad, hess) = u_hessian(event, &d.u);
+                    sorm::curvatures(&grad, &hess).iter().fold(f64::INFINITY, |m, k| m.min(d.beta * k))
+                })
+                .fold(f64::INFINITY, f64::min);
+            let pre = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + (4 * n * points.len()) as u64;
+            (importance::design_point_mixture(&points)?, points.len(), points, pre)
+        };
+        let with_defence =
+            |d: importance::Mixture| if self.defensive > 0.0 { d.defensive(self.defensive) } else { Ok(d) };
+        let mut estimate = importance::estimate(&g, event.limit.e_max, &with_defence(density)?, &self.options, ctx)?;
+        let mut evaluations = pre + estimate.samples;
+        let mut design_points = design_points;
+        let mut discovered: Vec<f64> = Vec::new();
+        // Discovery (`is`): a failed sample that carries more than DISCOVERY_SHARE of the estimate
+        // lies where the mixture is thin — most often a design point FORM's starts missed. The
+        // search from it adds that point and the estimate is made again, up to three times.
+        if !self.adaptive {
+            let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
+            let mut points = known;
+            for _ in 0..3 {
+                if estimate.heaviest_share <= DISCOVERY_SHARE || estimate.heaviest.is_empty() {
+                    break;
+                }
+                let (found, cost) = form::design_point_from(&st, &self.form, &estimate.heaviest);
+                evaluations += cost as u64;
+                let heavy = estimate.heaviest.clone();
+                let centre = match found {
+                    Some(d) if !points.iter().any(|(_, u)| distance(u, &d.u) <= 1e-3 * d.beta.abs().max(1.0)) => d.u,
+                    // The search slides back to a known point: the region is a ridge of the failure
+                    // domain with no design point of its own; a component goes on the sample.
+                    _ => heavy,
+                };
+                let beta = centre.iter().map(|v| v * v).sum::<f64>().sqrt();
+                points.push((beta, centre));
+                design_points += 1;
+                discovered.push(beta);
+                let mixture = with_defence(importance::design_point_mixture(&points)?)?;
+                estimate = importance::estimate(&g, event.limit.e_max, &mixture, &self.options, ctx)?;
+                evaluations += estimate.samples;
+            }
+        }
+        let mut notes: Vec<String> = estimate.warning().into_iter().collect();
+        if !discovered.is_empty() {
+            notes.push(format!(
+                "{} component(s) were added to the mixture where heavily weighted failed samples showed mass FORM's \
+                 design points miss (at ‖u‖ = {}); the estimate is from the last mixture",
+                discovered.len(),
+                discovered.iter().map(|b| format!("{b:.3}")).collect::<Vec<_>>().join(", ")
+            ));
+        }
+        if wrap < WRAP_LIMIT {
+            notes.push(format!(
+                "at a design point the failure domain wraps round the origin (βκ = {wrap:.3} for a main curvature κ): \
+                 its probability lies far from the design points, which a mixture on them misses without its \
+                 weights showing it; use is-ce or subset"
+            ));
+        }
+        Ok(IsResult {
+            adaptive: self.adaptive,
+            evaluations,
+            estimate,
+            design_points,
+            thresholds,
+            notes,
+            seconds: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// The smallest `βκ` at a design point below which `is` says that its mixture cannot be
+/// trusted: `1 + βκ = 0.2` spreads the failure mass √5 ≈ 2.2 times wider than the unit
+/// component along that direction (Breitung's factor).
+pub const WRAP_LIMIT: f64 = -0.8;
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}
+
+/// The share of an importance-sampling estimate that one failed sample may carry before `is`
+/// searches for a design point from it.
+pub const DISCOVERY_SHARE: f64 = 0.05;
+
+/// Subset simulation (Au & Beck 2001) on the event's response in standard normal space.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Subset {
+    /// Samples per level, p₀, sampler, seed.
+    pub options: SubsetOptions,
+}
+
+impl ReliabilityMethod for Subset {
+    type Output = SubsetResult;
+    fn name(&self) -> &'static str {
+        "subset"
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<SubsetResult> {
+        ctx.check(self.name())?;
+        let t0 = Instant::now();
+        let estimate = subset::subset(&EventU { p: event }, event.limit.e_max, &self.options, ctx)?;
+        let sampler = match self.options.sampler {
+            subset::Sampler::Mma => "modified Metropolis (component-wise)",
+            subset::Sampler::Pcn => "preconditioned Crank–Nicolson",
+        };
+        Ok(SubsetResult { estimate, sampler, seconds: t0.elapsed().as_secs_f64() })
+    }
+}
+
+/// SORM at every design point FORM finds, on `Z₂ = e_max² − ε²` ([`sorm`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sorm {
+    /// FORM's settings.
+    pub form: FormOptions,
+}
+
+impl ReliabilityMethod for Sorm {
+    type Output = SormResult;
+    fn name(&self) -> &'static str {
+        "sorm"
+    }
+    fn run(&self, event: &Event, ctx: &RunContext) -> Result<SormResult> {
+        ctx.check(self.name())?;
+        let t0 = Instant::now();
+        let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
+        let f = form::form(&st, &self.form)?;
+        let n = event.dim();
+        let mut points = Vec::with_capacity(f.design_points.len());
+        for d in &f.design_points {
+            let (grad, hess) = u_hessian(event, &d.u);
+            points.push(sorm::sorm_point(d.beta, &sorm::curvatures(&grad, &hess))?);
+        }
+        // The series system of FORM's correlation structure with each point's second-order
+        // probability as its marginal (generalized reliability indices).
+        let series = |pick: &dyn Fn(&sorm::SormPoint) -> f64| {
+            let eq: Vec<form::DesignPoint> = f
+                .design_points
+                .iter()
+                .zip(&points)
+                .map(|(d, s)| {
+                    let p = pick(s);
+                    form::DesignPoint { beta: sorm::equivalent_beta(p), pf: p, ..d.clone() }
+                })
+                .collect();
+            form::series_system(&eq).0
+        };
+        let formula = if points.iter().all(|s| s.tvedt.is_some()) {
+            "tvedt"
+        } else if points.iter().all(|s| s.hohenbichler_rackwitz.is_some()) {
+            "hohenbichler-rackwitz"
+        } else {
+            "breitung"
+        };
+        let pf = series(&|s| match formula {
+            "tvedt" => s.tvedt.unwrap_or(s.breitung),
+            "hohenbichler-rackwitz" => s.hohenbichler_rackwitz.unwrap_or(s.breitung),
+            _ => s.breitung,
+        });
+        Ok(SormResult {
+            pf,
+            formula,
+            pf_breitung: series(&|s| s.breitung),
+            pf_form: f.pf_series,
+            points,
+            evaluations: st.evaluations.load(std::sync::atomic::Ordering::Relaxed)
+                + (4 * n * f.design_points.len()) as u64,
+            seconds: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// The gradient and Hessian of `G(u) = e_max² − ‖d(x(u))‖²` (d the response's part of δp) in
+/// standard normal space:
+/// `∂²G/∂uᵢ∂uⱼ = −2[(Jᵢx′ᵢ)·(Jⱼx′ⱼ) + (dᵀ∂²d/∂xᵢ∂xⱼ) x′ᵢx′ⱼ] − 2δᵢⱼ (d·Jᵢ) x″ᵢ`, with the analytic
+/// Jacobian `J`, the transforms' analytic `x′ = dx/du` and `x″ = −x′u − (d ln f/dx) x′²` (the
+/// inverse-function rule differentiated once more), and `dᵀ∂²d` by central differences of the
+/// analytic Jacobian with one Richardson extrapolation (error O(h⁴), h = 1e-3 σ: ~1e-12
+/// relative).
+fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
+    let n = p.dim();
+    let m = &p.marginals;
+    let x: Vec<f64> = u.iter().zip(m.iter()).map(|(&u, m)| m.from_standard_normal(u)).collect();
+    let d = p.part(&p.model.pose_error(&x));
+    let j = p.part_jacobian(&x);
+    let xp: Vec<f64> = u.iter().zip(m.iter()).map(|(&u, m)| m.dx_du(u)).collect();
+    let xpp: Vec<f64> = (0..n).map(|i| -xp[i] * u[i] - m[i].log_pdf_derivative(x[i]) * xp[i] * xp[i]).collect();
+    let h1 = contracted_hessian_step(p, &x, &d, 2e-3);
+    let h2 = contracted_hessian_step(p, &x, &d, 1e-3);
+    let hd = (h2 * 4.0 - h1) / 3.0;
+    let dj: Vec<f64> = (0..n).map(|i| d.dot(&j.column(i))).collect();
+    let grad: Vec<f64> = (0..n).map(|i| -2.0 * dj[i] * xp[i]).collect();
+    let mut h = DMatrix::zeros(n, n);
+    for a in 0..n {
+        for b in 0..n {
+            let jj = j.column(a).dot(&j.column(b));
+            h[(a, b)] = -2.0 * (jj + hd[(a, b)]) * xp[a] * xp[b];
+        }
+        let corr = if xpp[a].is_finite() { xpp[a] } else { 0.0 };
+        h[(a, a)] -= 2.0 * dj[a] * corr;
+    }
+    (grad, h)
+}
+
+/// An unbiased check of an event's failure probability on a small budget: importance sampling
+/// with the cross-entropy adapted density (target CoV 0.1, at most 2e4 samples after an
+/// adaptation of 1000 samples a level), or subset simulation (2000 samples a level) where the
+/// adaptation fails. The seed is the caller's plus 7, apart from the checked method's streams.
+///
+/// # Errors
+/// Both checks failing, or a cancelled run.
+pub fn check_event(event: &Event, seed: u64, ctx: &RunContext) -> Result<super::verify::Check> {
+    let seed = seed.wrapping_add(7);
+    let is = Is {
+        adaptive: true,
+        options: IsOptions { max_samples: 20_000, target_cov: 0.1, seed, ..IsOptions::default() },
+        ce: CeOptions { samples_per_level: 1000, ..CeOptions::default() },
+        form: FormOptions::default(),
+        defensive: 0.0,
+    };
+    match is.run(event, ctx) {
+        Ok(r) => Ok(super::verify::Check {
+            method: "is-ce".into(),
+            pf: r.estimate.pf,
+            pf_ci95: r.estimate.pf_ci95,
+            cov: r.estimate.cov,
+            evaluations: r.evaluations,
+            warning: r.estimate.warning(),
+        }),
+        Err(e @ Error::Cancelled { .. }) => Err(e),
+        Err(_) => {
+            let s = Subset { options: SubsetOptions { seed, ..SubsetOptions::default() } }.run(event, ctx)?;
+            Ok(super::verify::Check {
+                method: "subset".into(),
+                pf: s.estimate.pf,
+                pf_ci95: s.estimate.pf_ci95,
+                cov: s.estimate.cov,
+                evaluations: s.estimate.evaluations,
+                warning: None,
+            })
+        }
+    }
 }

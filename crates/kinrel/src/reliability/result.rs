@@ -143,6 +143,57 @@ pub struct SofmResult {
     pub seconds: f64,
 }
 
+/// Importance sampling (`is`: the mixture on FORM's design points; `is-ce`: the cross-entropy
+/// adapted Gaussian).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsResult {
+    /// The cross-entropy variant.
+    pub adaptive: bool,
+    /// The estimate.
+    pub estimate: super::importance::IsEstimate,
+    /// `is`: the design points the density was centred on; `is-ce`: 0.
+    pub design_points: usize,
+    /// `is-ce`: the adaptation's intermediate thresholds (internal units).
+    pub thresholds: Vec<f64>,
+    /// Model evaluations, FORM's or the adaptation's included.
+    pub evaluations: u64,
+    /// Remarks (a weak estimate, …).
+    pub notes: Vec<String>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// Subset simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubsetResult {
+    /// The estimate with its levels.
+    pub estimate: super::subset::SubsetEstimate,
+    /// The sampler's name.
+    pub sampler: &'static str,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// SORM at FORM's design points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SormResult {
+    /// The series-system estimate with the preferred formula ([`SormResult::formula`]).
+    pub pf: f64,
+    /// The formula of `pf`: `tvedt` where it is defined at every design point, else
+    /// `hohenbichler-rackwitz`, else `breitung`.
+    pub formula: &'static str,
+    /// The series-system estimate with Breitung's formula at every point.
+    pub pf_breitung: f64,
+    /// FORM's series-system estimate, for comparison.
+    pub pf_form: f64,
+    /// The second-order estimates at every design point, most likely first.
+    pub points: Vec<super::sorm::SormPoint>,
+    /// Model evaluations (FORM's, and the Hessians' Jacobians).
+    pub evaluations: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
 /// Checks a target probability of failure for the quantile questions: in (0, 0.5), where the
 /// error with `P(ε > e*) = P` lies above the median.
 ///

@@ -13,7 +13,8 @@ use crate::error::{Error, Result, invalid};
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct MethodsSpec {
-    /// Methods by name (`mcs`, `fosm`, `fosm-scalar`, `form`, `sofm`, `sofm-paper`, `fuzzy`).
+    /// Methods by name (`mcs`, `is`, `is-ce`, `subset`, `fosm`, `fosm-scalar`, `form`, `sorm`, `sofm`,
+    /// `sofm-paper`, `fuzzy`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub methods: Option<Vec<String>>,
     /// Monte Carlo samples.
@@ -37,9 +38,19 @@ pub struct MethodsSpec {
     /// α-cut reading: `literal` or `null-core`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_cut: Option<String>,
-    /// Monte Carlo target coefficient of variation.
+    /// Monte Carlo target coefficient of variation (also importance sampling's, default 0.05).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target_cov: Option<f64>,
+    /// Check every approximate method (FOSM, FORM, SORM, SOFM) by an unbiased estimate on a
+    /// small budget (default: on in `kinrel run`, off elsewhere unless `--verify`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verify: Option<bool>,
+    /// Subset simulation: samples per level (default 2000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subset_samples: Option<usize>,
+    /// Subset simulation: the conditional sampler, `mma` (default) or `pcn`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subset_sampler: Option<String>,
 }
 
 impl MethodsSpec {
@@ -55,6 +66,16 @@ impl MethodsSpec {
             s.fuzzy.seed = seed;
         }
         s.mcs.target_cov = self.target_cov;
+        if let Some(c) = self.target_cov {
+            s.is.target_cov = c;
+        }
+        s.verify = self.verify.unwrap_or(false);
+        if let Some(n) = self.subset_samples {
+            s.subset.samples_per_level = n;
+        }
+        if let Some(m) = &self.subset_sampler {
+            s.subset.sampler = m.parse().map_err(|e: Error| invalid("methods.subset_sampler", e.to_string()))?;
+        }
         s.model = self.model;
         if let Some(f) = self.sample_fuzzy_as {
             s.sample_fuzzy_as = f;
@@ -77,7 +98,8 @@ impl MethodsSpec {
         if list.is_empty() {
             return Err(invalid(
                 "methods.methods",
-                "the list is empty: name at least one method (mcs, fosm, fosm-scalar, form, sofm, sofm-paper, fuzzy), \
+                "the list is empty: name at least one method (mcs, is, is-ce, subset, fosm, fosm-scalar, form, sorm, sofm, \
+                 sofm-paper, fuzzy), \
                  or leave `methods` out for the defaults",
             ));
         }
