@@ -374,3 +374,39 @@ fn subset_cov_estimate_matches_the_spread_over_seeds() {
         }
     }
 }
+
+// Reference: Monte Carlo, 1e6 samples (seed 1): Pf = 2.9e-4 at e_max = 2.5 mm, 0.355 at 0.9 mm
+// (about 1σ of the error) for the UR5 of tests/data/ur5-tail.toml. SOFM's maximum-entropy tail
+// gives 1.9e-10 at 2.5 mm — eleven orders low in a default method — and must be flagged (the
+// tail note and a `disagrees` verdict); FORM's series estimate at 0.9 mm is about half the truth
+// (many design points, strong curvature) and must be flagged too; FOSM is right at both.
+#[test]
+fn verification_flags_the_sofm_tail_and_forms_one_sigma_underestimate() {
+    let study = common::load(&common::data("ur5-tail.toml"));
+    let q: Vec<f64> = [0.0f64, -90.0, 90.0, -90.0, -90.0, 0.0].iter().map(|d| d.to_radians()).collect();
+    for (e_mm, wrong) in [(2.5, "sofm"), (0.9, "form")] {
+        let s = Settings {
+            e_max: Some(study.e_max_from_file(e_mm / 1000.0).unwrap()),
+            verify: true,
+            ..Settings::default()
+        };
+        let r = analyze(
+            &study.scenario,
+            &Target::Configuration(q.clone()),
+            &[Method::Fosm, Method::Form, Method::Sofm],
+            &s,
+            &RunContext::new(),
+        )
+        .unwrap();
+        let v = by(&r.results, wrong).verification.clone().unwrap();
+        assert_eq!(v.trust, Trust::Disagrees, "{e_mm} mm {wrong}: {v:?}");
+        assert!(v.ratio.unwrap() < 0.6, "{e_mm} mm {wrong}: {v:?}");
+        let fosm = by(&r.results, "fosm").verification.clone().unwrap();
+        assert_eq!(fosm.trust, Trust::Agrees, "{e_mm} mm fosm: {fosm:?}");
+        if wrong == "sofm" {
+            let sofm = by(&r.results, "sofm");
+            assert!(sofm.pf.unwrap() < 1e-8, "{sofm:?}");
+            assert!(sofm.notes.iter().any(|n| n.contains("tail is not supported")), "{sofm:?}");
+        }
+    }
+}

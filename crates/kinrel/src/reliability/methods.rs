@@ -803,8 +803,8 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// An unbiased check of an event's failure probability on a small budget: importance sampling
-/// with the cross-entropy adapted density (target CoV 0.1, at most 2e4 samples after an
-/// adaptation of 1000 samples a level), or subset simulation (2000 samples a level) where the
+/// with the cross-entropy adapted density (target CoV 0.05 — a 95 % interval of about ±10 %, the
+/// resolution of the verdict — at most 1e5 samples after an adaptation of 1000 samples a level), or subset simulation (2000 samples a level) where the
 /// adaptation fails. The seed is the caller's plus 7, apart from the checked method's streams.
 ///
 /// # Errors
@@ -813,7 +813,7 @@ pub fn check_event(event: &Event, seed: u64, ctx: &RunContext) -> Result<super::
     let seed = seed.wrapping_add(7);
     let is = Is {
         adaptive: true,
-        options: IsOptions { max_samples: 20_000, target_cov: 0.1, seed, ..IsOptions::default() },
+        options: IsOptions { max_samples: 100_000, target_cov: 0.05, seed, ..IsOptions::default() },
         ce: CeOptions { samples_per_level: 1000, ..CeOptions::default() },
         form: FormOptions::default(),
         defensive: 0.0,
