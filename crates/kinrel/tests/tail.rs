@@ -410,3 +410,35 @@ fn verification_flags_the_sofm_tail_and_forms_one_sigma_underestimate() {
         }
     }
 }
+
+// Reference: the path-wide Monte Carlo (1e6 samples, seed 3) of the SOFM arm's 10-point path
+// (normal case) at e_max = 19 mm, Pf of the series system ≈ 2e-3. Tolerance: the two-sample z
+// statistic from the stated intervals at most 3.
+#[test]
+fn path_series_by_subset_simulation_agrees_with_the_path_monte_carlo() {
+    let study = load_example("sofm-6dof-normal.toml");
+    let path = study.tool_path.as_ref().unwrap();
+    let mut s = Settings { e_max: Some(study.e_max_from_file(19.0).unwrap()), ..Settings::default() };
+    s.mcs.samples = 1_000_000;
+    s.mcs.seed = 3;
+    let r = kinrel::analysis::reliability::analyze_path(
+        &study.scenario,
+        path,
+        &[Method::Mcs, Method::Subset],
+        &s,
+        &RunContext::new(),
+    )
+    .unwrap();
+    let mcs = r.series.unwrap();
+    let sub = r.series_subset.unwrap();
+    let (pm, ps) = (mcs.pf.unwrap(), sub.pf.unwrap());
+    let se_m = (pm * (1.0 - pm) / 1e6).sqrt();
+    let [a, b] = sub.pf_ci95.unwrap();
+    let se_s = if ps < pm { (b - ps) / 1.96 } else { (ps - a) / 1.96 };
+    let z = (ps - pm).abs() / (se_m * se_m + se_s * se_s).sqrt();
+    assert!(pm > 5e-4 && pm < 1e-2, "{mcs:?}");
+    assert!(z <= 3.0, "subset {ps:e} [{a:e}, {b:e}] vs MCS {pm:e}: z = {z:.2}");
+    // Six link errors drawn once, six joint errors at each of the ten points: 6 + 6·10 inputs.
+    let perf = sub.performance.unwrap();
+    assert!(perf.contains("(66 standard normal inputs)"), "{perf}");
+}
