@@ -194,7 +194,7 @@ pub struct MethodArgs {
     /// Subset simulation: samples per level (default 2000).
     #[arg(long)]
     pub subset_samples: Option<usize>,
-    /// Subset simulation: conditional sampler, mma (modified Metropolis, default) or pcn (preconditioned Crank–Nicolson).
+    /// Subset simulation: conditional sampler, pcn (preconditioned Crank–Nicolson, default) or mma (modified Metropolis, component-wise).
     #[arg(long)]
     pub subset_sampler: Option<String>,
     /// The error each method can promise at this probability of failure: `e_at_pf` with

@@ -339,9 +339,8 @@ fn sampling_methods_are_deterministic_across_thread_counts() {
 
 // Subset simulation's stated CoV holds: over 20 seeds at Pf ≈ 1e-6 on the 1-D two-lobed set
 // (ε = |x| > e, the ± failure set where implementations are biased low), the spread of the
-// estimates matches the mean stated CoV within 30 % (modified Metropolis; preconditioned
-// Crank–Nicolson: the stated CoV is not below the spread), and the mean is unbiased within 3
-// standard errors of the mean.
+// estimates matches the mean stated CoV within 30 % for both samplers, and the mean is unbiased
+// within 3 standard errors of the mean.
 #[test]
 fn subset_cov_estimate_matches_the_spread_over_seeds() {
     let model = Axes(vec![1.0, 0.0]);
@@ -364,14 +363,8 @@ fn subset_cov_estimate_matches_the_spread_over_seeds() {
         let spread = sd / exact;
         eprintln!("{sampler:?}: mean {mean:e} (exact {exact:e}), spread CoV {spread:.3}, stated {stated:.3}");
         assert!((mean / exact - 1.0).abs() < 3.0 * spread / 20f64.sqrt(), "{sampler:?}: biased: {mean:e}");
-        if sampler == Sampler::Mma {
-            // The default sampler's chains stay in their lobe: the levels are fully correlated
-            // and the stated CoV (Σ δ_j) matches the spread.
-            assert!((spread / stated - 1.0).abs() < 0.3, "{sampler:?}: spread {spread:.3}, stated {stated:.3}");
-        } else {
-            // pCN's chains jump between the lobes: the stated bound is conservative, never low.
-            assert!(spread <= 1.3 * stated, "{sampler:?}: spread {spread:.3}, stated {stated:.3}");
-        }
+        // Modified Metropolis states Σ δ_j (its chains stay in their lobe), pCN √(Σ δ_j²).
+        assert!((spread / stated - 1.0).abs() < 0.3, "{sampler:?}: spread {spread:.3}, stated {stated:.3}");
     }
 }
 
@@ -441,4 +434,32 @@ fn path_series_by_subset_simulation_agrees_with_the_path_monte_carlo() {
     // Six link errors drawn once, six joint errors at each of the ten points: 6 + 6·10 inputs.
     let perf = sub.performance.unwrap();
     assert!(perf.contains("(66 standard normal inputs)"), "{perf}");
+}
+
+// Reference: the SOFM arm at point A (normal case, 22.51 mm), Pf = 1.0e-6 (a 1e8-sample Monte
+// Carlo gives 1.06e-6 [0.88, 1.28]e-6 and FOSM, exact for the near-Gaussian error, 1.004e-6). Over
+// 20 seeds subset simulation (pCN, 10⁴ samples a level, 64 000 evaluations ≤ 1e5) is unbiased
+// within 3 standard errors of the mean and its stated CoV matches the spread within 30 %.
+#[test]
+fn subset_cov_holds_over_seeds_on_the_sofm_arm() {
+    let study = load_example("sofm-6dof-normal.toml");
+    let q: Vec<f64> = THETA_A.iter().map(|d| d.to_radians()).collect();
+    let mut s = Settings { e_max: Some(study.e_max_from_file(22.51).unwrap()), ..Settings::default() };
+    s.subset.samples_per_level = 10_000;
+    let reference = 1.004e-6;
+    let runs: Vec<(f64, f64, u64)> = (0..20)
+        .map(|seed| {
+            s.mcs.seed = 200 + seed;
+            let r =
+                analyze(&study.scenario, &Target::Configuration(q.clone()), &[Method::Subset], &s, &RunContext::new())
+                    .unwrap();
+            (r.results[0].pf.unwrap(), r.results[0].cov.unwrap(), r.results[0].evaluations)
+        })
+        .collect();
+    let mean = runs.iter().map(|r| r.0).sum::<f64>() / 20.0;
+    let spread = (runs.iter().map(|r| (r.0 - mean).powi(2)).sum::<f64>() / 19.0).sqrt() / reference;
+    let stated = runs.iter().map(|r| r.1).sum::<f64>() / 20.0;
+    assert!(runs.iter().all(|r| r.2 <= 100_000), "{runs:?}");
+    assert!((mean / reference - 1.0).abs() < 3.0 * spread / 20f64.sqrt(), "mean {mean:e}");
+    assert!((spread / stated - 1.0).abs() < 0.3, "spread {spread:.3}, stated {stated:.3}");
 }

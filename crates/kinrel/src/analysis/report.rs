@@ -128,10 +128,12 @@ pub struct MethodResult {
     /// Subset simulation: the levels (threshold, conditional probability, CoV, chain correlation).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub levels: Option<Vec<crate::reliability::subset::Level>>,
-    /// Subset simulation: the CoV with uncorrelated levels (a lower estimate; `cov` assumes fully
-    /// correlated levels).
+    /// Subset simulation: the CoV with uncorrelated levels, `√(Σ δ_j²)`.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub cov_uncorrelated: Option<f64>,
+    /// Subset simulation: the CoV with fully correlated levels, `Σ δ_j`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub cov_correlated: Option<f64>,
     /// SORM: the second-order estimates at every design point.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub sorm: Option<Vec<crate::reliability::sorm::SormPoint>>,
@@ -285,6 +287,7 @@ impl From<&SubsetResult> for MethodResult {
             pf_ci95: Some(e.pf_ci95),
             cov: Some(e.cov),
             cov_uncorrelated: Some(e.cov_uncorrelated),
+            cov_correlated: Some(e.cov_correlated),
             levels: Some(e.levels.clone()),
             performance: Some(format!("ε > e_max; subset simulation, {} chains", r.sampler)),
             evaluations: e.evaluations,

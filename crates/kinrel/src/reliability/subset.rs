@@ -14,13 +14,16 @@
 //!
 //! The coefficient of variation is Au & Beck's Eq. 29 per level — the chains' correlation
 //! `γ_j = 2 Σ_{k=1}^{N_s−1} (1 − k/N_s) ρ_j(k)` from the indicator autocovariances `R_j(k)` —
-//! combined over the levels by Au & Beck's bound for fully correlated level estimates,
-//! `δ = Σ_j δ_j`, which is the stated CoV and sets the interval. The common
-//! `δ = √(Σ_j δ_j²)` (uncorrelated levels) is reported beside it, and it is too small where the
-//! failure set has separate lobes (±δp): a chain never crosses from one lobe to the other, so
-//! the share of seeds each lobe got at the first level carries through every later level and
-//! the level estimates are strongly correlated. On the two-lobed set `|x| > 4.89` (Pf = 1e-6) the
-//! spread over 20 seeds is 0.83 where `√(Σ δ_j²)` claims 0.35 (tests/tail.rs).
+//! combined over the levels by the sampler's behaviour on separate failure lobes (±δp). A
+//! modified-Metropolis chain moves one coordinate at a time and never crosses from one lobe to
+//! the other, so the share of seeds each lobe got at the first level carries through every later
+//! level and the level estimates are strongly correlated: its stated CoV is Au & Beck's bound for
+//! fully correlated levels, `δ = Σ_j δ_j`. A pCN proposal moves every coordinate at once and its
+//! chains do cross, so the levels are nearly independent and its stated CoV is
+//! `δ = √(Σ_j δ_j²)`. Measured over 20 seeds (docs/benchmarks.md): on `|x| > 4.89` (Pf = 1e-6)
+//! modified Metropolis spreads 0.83 against a stated 0.86 (`√(Σ δ_j²)` would claim 0.35), pCN
+//! 0.28 against 0.30; at point A of the SOFM arm (Pf = 1.0e-6, 10⁴ samples a level) 0.25 against
+//! 0.32 and 0.09 against 0.12. Both are reported (`cov_correlated`, `cov_uncorrelated`).
 //!
 //! Level 0's block `k` uses stream `k` of the seed, level `j`'s chain `c` stream
 //! `j·2³² + c`; chains run in parallel and are collected in order: the same seed gives the same
@@ -38,9 +41,11 @@ use crate::random::{Stream, standard_normal, standard_normal_block, unit_block};
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Sampler {
     /// The modified (component-wise) Metropolis algorithm of Au & Beck (2001).
-    #[default]
     Mma,
-    /// The preconditioned Crank–Nicolson proposal.
+    /// The preconditioned Crank–Nicolson proposal (the default: its chains cross between the
+    /// lobes of a two-lobed failure set, so its levels are nearly independent and its estimate
+    /// 2–3 times less variable than the modified Metropolis algorithm's at the same cost).
+    #[default]
     Pcn,
 }
 
@@ -63,7 +68,7 @@ pub struct SubsetOptions {
     pub samples_per_level: usize,
     /// The conditional probability of each level `p₀` (default 0.1).
     pub p0: f64,
-    /// The conditional sampler (default the modified Metropolis algorithm).
+    /// The conditional sampler (default the preconditioned Crank–Nicolson proposal).
     pub sampler: Sampler,
     /// The most levels before the run counts as not converged (default 30: `p₀³⁰ = 1e-30`).
     pub max_levels: usize,
@@ -73,7 +78,7 @@ pub struct SubsetOptions {
 
 impl Default for SubsetOptions {
     fn default() -> Self {
-        Self { samples_per_level: 2000, p0: 0.1, sampler: Sampler::Mma, max_levels: 30, seed: 1 }
+        Self { samples_per_level: 2000, p0: 0.1, sampler: Sampler::Pcn, max_levels: 30, seed: 1 }
     }
 }
 
@@ -99,11 +104,14 @@ pub struct Level {
 pub struct SubsetEstimate {
     /// `P̂_f`.
     pub pf: f64,
-    /// The coefficient of variation with fully correlated levels, `Σ δ_j` (Au & Beck's upper
-    /// bound; the stated CoV, see the module's notes).
+    /// The stated coefficient of variation (it sets the interval): `√(Σ δ_j²)` for the
+    /// preconditioned Crank–Nicolson sampler, `Σ δ_j` for the modified Metropolis algorithm (see
+    /// the module's notes).
     pub cov: f64,
-    /// The coefficient of variation with uncorrelated levels, `√(Σ δ_j²)` (a lower estimate).
+    /// The coefficient of variation with uncorrelated levels, `√(Σ δ_j²)`.
     pub cov_uncorrelated: f64,
+    /// The coefficient of variation with fully correlated levels, `Σ δ_j` (Au & Beck's bound).
+    pub cov_correlated: f64,
     /// 95 % interval `P̂_f·exp(±1.96 δ)` (lognormal: the product of the levels' estimates).
     pub pf_ci95: [f64; 2],
     /// The levels, the first at the unconditional samples.
@@ -238,14 +246,17 @@ pub fn subset(g: &dyn ResponseU, threshold: f64, opts: &SubsetOptions, ctx: &Run
         ctx.progress(level as u64 + 1, opts.max_levels as u64);
     }
     let cov_uncorrelated = levels.iter().map(|l| l.cov * l.cov).sum::<f64>().sqrt();
-    let cov = levels.iter().map(|l| l.cov).sum::<f64>();
-    let cov_uncorrelated = cov_uncorrelated.min(cov);
+    let cov_correlated = levels.iter().map(|l| l.cov).sum::<f64>();
+    let cov = match opts.sampler {
+        Sampler::Pcn => cov_uncorrelated,
+        Sampler::Mma => cov_correlated,
+    };
     let pf_ci95 = if pf > 0.0 {
         [pf * (-super::mcs::Z975 * cov).exp(), (pf * (super::mcs::Z975 * cov).exp()).min(1.0)]
     } else {
         [0.0, opts.p0.powf(levels.len() as f64 - 1.0)]
     };
-    Ok(SubsetEstimate { pf, cov, cov_uncorrelated, pf_ci95, levels, evaluations })
+    Ok(SubsetEstimate { pf, cov, cov_uncorrelated, cov_correlated, pf_ci95, levels, evaluations })
 }
 
 fn check_finite(ys: &[f64], level: usize) -> Result<()> {

@@ -48,7 +48,7 @@ pub struct MethodsSpec {
     /// Subset simulation: samples per level (default 2000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subset_samples: Option<usize>,
-    /// Subset simulation: the conditional sampler, `mma` (default) or `pcn`.
+    /// Subset simulation: the conditional sampler, `pcn` (default) or `mma`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subset_sampler: Option<String>,
 }
