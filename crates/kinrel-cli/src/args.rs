@@ -217,7 +217,7 @@ pub struct AnalyzeArgs {
     #[command(flatten)]
     pub at: Where,
     /// Methods, comma-separated: mcs, fosm, fosm-scalar, form, sofm, sofm-paper, fuzzy
-    /// (default: mcs,fosm,form,sofm for random inputs; fuzzy,mcs for fuzzy inputs).
+    /// (default: mcs,is,fosm,form,sofm for random inputs; fuzzy,mcs for fuzzy inputs).
     #[arg(long)]
     pub method: Option<String>,
     #[command(flatten)]
@@ -273,7 +273,7 @@ pub struct SensitivityArgs {
 pub struct PathArgs {
     /// The study file (with a [path] section).
     pub study: PathBuf,
-    /// Methods, comma-separated (default: mcs,fosm,form,sofm).
+    /// Methods, comma-separated (default: mcs,is,fosm,form,sofm).
     #[arg(long)]
     pub method: Option<String>,
     #[command(flatten)]

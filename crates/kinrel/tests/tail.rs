@@ -463,3 +463,27 @@ fn subset_cov_holds_over_seeds_on_the_sofm_arm() {
     assert!((mean / reference - 1.0).abs() < 3.0 * spread / 20f64.sqrt(), "mean {mean:e}");
     assert!((spread / stated - 1.0).abs() < 0.3, "spread {spread:.3}, stated {stated:.3}");
 }
+
+// Reference: the certified maximum (branch and bound with a rigorous upper bound) of the fuzzy
+// paper's 3R arm at p = [0.2, 0, 0] m: e_α0 = 1.159397e-3 m, α_f = 0.2072 (docs/reproduction.md).
+// The paper's DE settings stop at 8.70e-4 m (α_f = 0) and must be flagged; the robust DE finds
+// the maximum and agrees.
+#[test]
+fn fuzzy_de_variants_are_checked_against_the_certified_maximum() {
+    let study = load_example("fuzzy-3r.toml");
+    let at = Target::Position(nalgebra::Vector3::new(0.2, 0.0, 0.0));
+    for (optimizer, trust) in [("de-paper", Trust::Disagrees), ("de", Trust::Agrees)] {
+        let mut s = Settings { verify: true, ..study.settings.clone() };
+        s.fuzzy.optimizer = optimizer.parse().unwrap();
+        let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &RunContext::new()).unwrap();
+        let v = r.results[0].verification.clone().unwrap();
+        assert_eq!(v.trust, trust, "{optimizer}: {v:?}");
+        if trust == Trust::Disagrees {
+            assert!(v.ratio.unwrap() < 0.8 && v.message.contains("certified maximum 1.159397e-3"), "{v:?}");
+        }
+    }
+    // The certified optimiser itself carries no check: it is the reference.
+    let s = Settings { verify: true, ..study.settings.clone() };
+    let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &RunContext::new()).unwrap();
+    assert!(r.results[0].verification.is_none());
+}

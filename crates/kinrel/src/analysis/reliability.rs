@@ -113,12 +113,14 @@ impl std::str::FromStr for Method {
 
 impl Method {
     /// The methods to run when none are named: fuzzy (and MCS on the fuzzy inputs) when every
-    /// uncertain input is fuzzy, else MCS, FOSM, FORM and SOFM.
+    /// uncertain input is fuzzy, else MCS and importance sampling (unbiased, the latter right in
+    /// the tail too) before FOSM, FORM and SOFM (fast approximations, each checked in
+    /// `kinrel run`).
     pub fn defaults_for(parameters: &[InputParameter]) -> Vec<Self> {
         if !parameters.is_empty() && parameters.iter().all(|p| p.value.nature() == crate::uncertainty::Nature::Fuzzy) {
             vec![Self::Fuzzy, Self::Mcs]
         } else {
-            vec![Self::Mcs, Self::Fosm, Self::Form, Self::Sofm]
+            vec![Self::Mcs, Self::Is, Self::Fosm, Self::Form, Self::Sofm]
         }
     }
 }
@@ -408,7 +410,29 @@ fn run_fuzzy(scenario: &Scenario, model: &PointModel, limit: Limit, settings: &S
         }
     };
     let e_at_pf = settings.target_pf.and_then(|p| r.membership.iter().find(|row| row[0] == p).map(|row| row[2]));
+    // A DE variant's α_f and e_α0 are heuristic maxima: checked against the certified maximum
+    // where the structure allows one (the linear serial model).
+    let verification = match model {
+        PointModel::Linear(m)
+            if settings.verify
+                && opts.optimizer != crate::reliability::fuzzy::OptimizerKind::Auto
+                && scenario.parallel_manipulator().is_none() =>
+        {
+            let certified = FuzzyOptions { optimizer: crate::reliability::fuzzy::OptimizerKind::Auto, ..opts.clone() };
+            Some(match crate::reliability::fuzzy::fuzzy_serial_linear(m, scenario.inputs(), &certified) {
+                Ok(c) => crate::reliability::verify::verdict_maximum(
+                    &format!("fuzzy ({})", opts.optimizer),
+                    (r.e_alpha0, r.alpha_f),
+                    (c.e_alpha0, c.alpha_f, c.upper_bound.unwrap_or(c.e_alpha0)),
+                    c.evaluations_total as u64,
+                ),
+                Err(e) => crate::reliability::verify::failed("certified", &e.to_string()),
+            })
+        }
+        _ => None,
+    };
     let mut report = MethodResult::from_fuzzy(r, t0.elapsed().as_secs_f64());
+    report.verification = verification;
     report.e_at_pf = e_at_pf;
     if e_at_pf.is_some() {
         report.notes.push(

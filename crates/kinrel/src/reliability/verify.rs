@@ -1,7 +1,7 @@
 //! Methods that check themselves: an approximate method's failure probability (FOSM, FORM,
 //! SORM, SOFM) set beside an unbiased estimate on a small budget — importance sampling with the
 //! cross-entropy adapted density, or subset simulation where that adaptation fails — and a
-//! verdict.
+//! verdict; the fuzzy method's heuristic (DE) maxima set beside the certified maximum.
 //!
 //! The verdict is `agrees` when the method's `P_f` lies in the check's 95 % interval or within
 //! [`AGREEMENT`] of its estimate (a check with a 10 % CoV cannot resolve a closer difference);
@@ -124,6 +124,38 @@ pub fn verdict(method: &str, pf: f64, check: &Check) -> Verification {
         );
     }
     v
+}
+
+/// The verdict on a heuristic maximum (the fuzzy method's DE variants): its `e_α0` and `α_f`
+/// against the certified maximum `e_α0`, its `α_f` and the rigorous upper bound. It `agrees`
+/// when the heuristic `e_α0` is within 1e-6 (relative) of the certified one, else `disagrees`
+/// with the ratio `e_α0(DE)/e_α0(certified)` (a heuristic maximum can only fall short).
+pub fn verdict_maximum(method: &str, found: (f64, f64), certified: (f64, f64, f64), evaluations: u64) -> Verification {
+    let (e, alpha) = found;
+    let (ec, alpha_c, bound) = certified;
+    let ratio = if ec > 0.0 { e / ec } else { 1.0 };
+    let agrees = (ratio - 1.0).abs() <= 1e-6 || (e - ec).abs() <= 1e-12 * bound.abs().max(1.0);
+    let message = if agrees {
+        format!(
+            "{method}'s e_α0 {e:.6e} and α_f {alpha:.6} agree with the certified maximum {ec:.6e} (bound {bound:.6e})"
+        )
+    } else {
+        format!(
+            "{method}'s e_α0 {e:.6e} is {:.3e} below the certified maximum {ec:.6e} (bound {bound:.6e}), and its α_f \
+             {alpha:.6} against {alpha_c:.6}: the search missed the maximum; use the default optimizer",
+            ec - e
+        )
+    };
+    Verification {
+        method: "certified".into(),
+        pf: None,
+        pf_ci95: None,
+        cov: None,
+        evaluations,
+        trust: if agrees { Trust::Agrees } else { Trust::Disagrees },
+        ratio: Some(ratio),
+        message,
+    }
 }
 
 /// The block of a check that could not run.
