@@ -4,7 +4,7 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
-use kinrel::analysis::output::{PathReport, PoseOut};
+use kinrel::analysis::output::{PathReport, PoseAnalysisReport};
 use kinrel::analysis::reliability::{self, Method, Settings};
 use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
@@ -12,7 +12,6 @@ use kinrel::propagation::ErrorKind;
 use kinrel::reliability::context::RunContext;
 use kinrel::study::Study;
 use nalgebra::Vector3;
-use serde::Serialize;
 
 use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, Where};
 use crate::output::{fmt_list, fmt_num, print_json};
@@ -92,21 +91,6 @@ pub fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
     );
     pb.set_message(what.to_owned());
     pb
-}
-
-#[derive(Debug, Serialize)]
-struct AnalyzeOut {
-    study: String,
-    #[serde(flatten)]
-    pose: PoseOut,
-    response: ErrorKind,
-    e_max: f64,
-    sample_fuzzy_as: kinrel::reliability::event::SampleFuzzyAs,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    readings: Option<kinrel::propagation::parallel::Readings>,
-    length_unit: &'static str,
-    angle_unit: &'static str,
-    results: Vec<MethodResult>,
 }
 
 /// The target of `--position` or `--q`.
@@ -194,19 +178,7 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
         let units = study.scenario.chain().units;
         write_samples(file, &values.iter().map(|&v| units.to_file(dim, v)).collect::<Vec<_>>())?;
     }
-    let (pose, results) = r.in_file_units(&study.scenario);
-    let units = study.scenario.chain().units;
-    let out = AnalyzeOut {
-        study: study.path.display().to_string(),
-        pose,
-        response: r.response,
-        e_max: r.e_max_in_file_units(&study.scenario),
-        sample_fuzzy_as: settings.sample_fuzzy_as,
-        readings: study.scenario.parallel_manipulator().map(kinrel::propagation::parallel::Parallel::readings),
-        length_unit: units.length.symbol(),
-        angle_unit: units.angle.symbol(),
-        results,
-    };
+    let out = PoseAnalysisReport::new(&study.path.display().to_string(), &study.scenario, &r, settings.sample_fuzzy_as);
     if a.common.json {
         return print_json(&out);
     }

@@ -135,6 +135,54 @@ impl PoseReliability {
     }
 }
 
+/// The reliability of one pose in file units, as `kinrel analyze --json` prints it and the
+/// Python module's `Study.analyze(…).to_dict()` returns it: the study's file, the pose, the
+/// limit, the parallel readings and every method's result (one type, so the two agree).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PoseAnalysisReport {
+    /// The study's file, as given.
+    pub study: String,
+    /// The pose analysed.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub pose: PoseOut,
+    /// The response the limit bounds.
+    pub response: ErrorKind,
+    /// The admissible error, file units.
+    pub e_max: f64,
+    /// How probabilistic methods sampled fuzzy inputs.
+    pub sample_fuzzy_as: SampleFuzzyAs,
+    /// A parallel manipulator's readings.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub readings: Option<crate::propagation::parallel::Readings>,
+    /// Length unit.
+    pub length_unit: &'static str,
+    /// Angle unit.
+    pub angle_unit: &'static str,
+    /// Every method's result, file units.
+    pub results: Vec<MethodResult>,
+}
+
+impl PoseAnalysisReport {
+    /// The report of `r` (from [`analyze`] on `scenario` with `sample_fuzzy_as`), the study's
+    /// file named `study`.
+    pub fn new(study: &str, scenario: &Scenario, r: &PoseReliability, sample_fuzzy_as: SampleFuzzyAs) -> Self {
+        let (pose, results) = r.in_file_units(scenario);
+        let units = scenario.chain().units;
+        Self {
+            study: study.to_owned(),
+            pose,
+            response: r.response,
+            e_max: r.e_max_in_file_units(scenario),
+            sample_fuzzy_as,
+            readings: scenario.parallel_manipulator().map(crate::propagation::parallel::Parallel::readings),
+            length_unit: units.length.symbol(),
+            angle_unit: units.angle.symbol(),
+            results,
+        }
+    }
+}
+
 /// One point of a path analysis.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
