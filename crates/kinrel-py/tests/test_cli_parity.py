@@ -1,0 +1,77 @@
+"""The module's numbers equal the CLI's, bit for bit (same seed), on the paper examples.
+
+Reference: the JSON of `target/release/kinrel` for the same study, pose, methods and options;
+tolerance: none (float equality after JSON round trip, which is exact for f64), wall-clock
+times excepted."""
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+import kinrel
+from conftest import FUZZY, POINT_A, SOFM, cli, cli_json, without_timings
+
+Q_A = ",".join(str(v) for v in POINT_A)
+
+
+def test_analyze_sofm_point_a_equals_cli():
+    study = kinrel.Study.load(str(SOFM.relative_to(SOFM.parents[1])))
+    r = study.analyze(q=POINT_A, methods=["mcs", "fosm", "form", "sofm"], samples=20000, seed=7)
+    ref = cli_json("analyze", "examples/sofm-6dof-normal.toml", "--q", Q_A, "--method", "mcs,fosm,form,sofm",
+                   "--samples", "20000", "--seed", "7")
+    assert without_timings(r.to_dict()) == without_timings(ref)
+    # and the attributes read the same document
+    assert r.method("mcs").pf == ref["results"][0]["pf"]
+    assert r.method("form").beta == ref["results"][2]["beta"]
+    assert len(r.method("form").design_points) == len(ref["results"][2]["design_points"])
+
+
+def test_analyze_fuzzy_3r_position_equals_cli():
+    study = kinrel.Study.load("examples/fuzzy-3r.toml")
+    r = study.analyze(position=[0.2, 0, 0], methods="fuzzy,mcs", samples=5000, seed=3, e_max=0.004)
+    ref = cli_json("analyze", "examples/fuzzy-3r.toml", "--position", "0.2,0,0", "--method", "fuzzy,mcs",
+                   "--samples", "5000", "--seed", "3", "--e-max", "0.004")
+    assert without_timings(r.to_dict()) == without_timings(ref)
+    assert r.method("fuzzy").alpha_f == ref["results"][0]["alpha_f"]
+
+
+def test_path_equals_cli():
+    study = kinrel.Study.load("examples/sofm-6dof-normal.toml")
+    r = study.path(methods=["mcs", "fosm"], samples=2000, seed=11)
+    ref = cli_json("path", "examples/sofm-6dof-normal.toml", "--method", "mcs,fosm", "--samples", "2000",
+                   "--seed", "11")
+    assert without_timings(r.to_dict()) == without_timings(ref)
+    pf = r.pf("mcs")
+    assert pf.shape == (10,)
+    assert list(pf) == [p["results"][0]["pf"] for p in ref["points"]]
+
+
+def test_map_equals_cli_csv(tmp_path):
+    study = kinrel.Study.load("examples/fuzzy-3r.toml")
+    m = study.map(["error", "dexterity"], "xz", [-0.27, 0.27], 0.03)
+    out = tmp_path / "map.csv"
+    r = cli("map", "examples/fuzzy-3r.toml", "--metric", "error,dexterity", "--plane", "xz",
+            "--range", "-0.27,0.27", "--step", "0.03", "--csv", str(out))
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.reader(io.StringIO(out.read_text())))
+    assert rows[0] == ["x", "z", "e_t", "e_r", "dexterity"]
+    ref = [[float(v) for v in row] for row in rows[1:]]
+    assert m.to_rows() == ref
+    # the grid: 19 × 19 nodes, NaN exactly at the unreachable ones
+    assert m.values["e_t"].shape == (len(m.axes["z"]), len(m.axes["x"])) == (19, 19)
+    assert int(np.sum(~np.isnan(m.values["e_t"]))) == len(ref) == m.reachable
+
+
+def test_fk_and_ik_equal_cli():
+    robot = kinrel.Study.load("examples/sofm-6dof-normal.toml").robot
+    ref = cli_json("fk", "examples/sofm-6dof-normal.toml", "--q", Q_A)
+    t = robot.fk(POINT_A)
+    assert list(t[:3, 3]) == ref["position"]
+    assert [list(r) for r in t[:3, :3]] == ref["rotation"]
+    assert list(t[3]) == [0, 0, 0, 1]
+    ik_ref = cli_json("ik", "examples/fuzzy-3r.toml", "--position", "0.2,0,0")
+    sols = kinrel.Study.load("examples/fuzzy-3r.toml").robot.ik([0.2, 0, 0])
+    assert [s["q"] for s in sols] == [s["q"] for s in ik_ref["solutions"]]
+    assert [s["residual"] for s in sols] == [s["residual"] for s in ik_ref["solutions"]]
