@@ -20,6 +20,9 @@ use crate::{InputError, OrPy};
 /// Samples per parallel task of [`ErrorModel::evaluate`].
 const CHUNK: usize = 2048;
 
+/// Rows converted and evaluated at a time within a task (a multiple of the model's lanes).
+const BLOCK: usize = 64;
+
 /// The pose-error model of a study at one pose: `δp = [δr; δt] = f(x)` for the vector `x` of
 /// the study's uncertain inputs (kinrel's `PoseErrorModel`, the function every method of the
 /// library evaluates). Inputs and outputs are in the study's file units: lengths in its length
@@ -176,32 +179,44 @@ impl ErrorModel {
             &owned
         };
         let out = py.detach(|| -> Result<Vec<f64>, usize> {
-            if let Some(i) = xs.par_iter().position_first(|v| !v.is_finite()) {
-                return Err(i);
-            }
             let mut out = vec![0.0; n * 6];
-            out.par_chunks_mut(CHUNK * 6).enumerate().for_each(|(c, o)| {
-                let m = o.len() / 6;
-                let start = c * CHUNK;
-                let mut x = Vec::with_capacity(m * dim);
-                for s in start..start + m {
-                    for k in 0..dim {
-                        x.push(self.to_internal(k, xs[s * dim + k]));
+            // Each task converts its rows to internal units, checking them (the first bad value
+            // of the batch is reported), then evaluates them in one batch.
+            let bad = out
+                .par_chunks_mut(CHUNK * 6)
+                .enumerate()
+                .filter_map(|(c, o)| {
+                    let m = o.len() / 6;
+                    let rows = &xs[c * CHUNK * dim..(c * CHUNK + m) * dim];
+                    if let Some(i) = rows.iter().position(|v| !v.is_finite()) {
+                        return Some(c * CHUNK * dim + i);
                     }
-                }
-                let mut dp = vec![Twist::zeros(); m];
-                if dim == 0 {
-                    for t in &mut dp {
-                        *t = self.model.pose_error(&[]);
+                    // blocks of BLOCK rows: the converted inputs and the twists stay in cache
+                    let mut x = vec![0.0; BLOCK * dim];
+                    let mut dp = [Twist::zeros(); BLOCK];
+                    for (rows, o) in rows.chunks(BLOCK * dim.max(1)).zip(o.chunks_mut(BLOCK * 6)) {
+                        let b = o.len() / 6;
+                        if dim == 0 {
+                            dp[..b].fill(self.model.pose_error(&[]));
+                        } else {
+                            for (xr, r) in x.chunks_exact_mut(dim).zip(rows.chunks_exact(dim)) {
+                                for ((v, &r), &angle) in xr.iter_mut().zip(r).zip(&self.angle_input) {
+                                    *v = if angle { self.units.angle.to_rad(r) } else { r };
+                                }
+                            }
+                            self.model.pose_error_batch(&x[..b * dim], &mut dp[..b]);
+                        }
+                        for (t, row) in dp[..b].iter().zip(o.chunks_exact_mut(6)) {
+                            self.twist_to_file(t, row);
+                        }
                     }
-                } else {
-                    self.model.pose_error_batch(&x, &mut dp);
-                }
-                for (t, row) in dp.iter().zip(o.chunks_exact_mut(6)) {
-                    self.twist_to_file(t, row);
-                }
-            });
-            Ok(out)
+                    None
+                })
+                .min();
+            match bad {
+                Some(i) => Err(i),
+                None => Ok(out),
+            }
         });
         match out {
             Ok(v) => array(py, v, &[n, 6]),
