@@ -1,23 +1,6 @@
-//! `kinrel`: kinematic reliability of robotic manipulators, from the command line.
-//!
-//! Thin by design: parse the arguments, load the study, call the library, print a table or one
-//! JSON document. Errors go to stderr with a non-zero exit code.
+//! `kinrel`: kinematic reliability of robotic manipulators, from the command line (the commands
+//! are in the library target, `src/lib.rs`).
 
-mod args;
-mod commands;
-mod output;
-
-use std::process::ExitCode;
-
-use clap::Parser;
-
-fn main() -> ExitCode {
-    let cli = args::Cli::parse();
-    match commands::dispatch(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(1)
-        }
-    }
+fn main() -> std::process::ExitCode {
+    kinrel_cli::main()
 }

@@ -354,6 +354,42 @@ impl Study {
         Ok(ErrorModel::new(study.scenario.clone(), model, &pose))
     }
 
+    /// Everything the study asks for, written to the folder `out_dir` (default
+    /// `out/<file stem>/`) exactly as `kinrel run` writes it: `results.json`, the maps' CSV
+    /// files, figures, `index.md`, the study echoed. Runs the CLI's own command (its summary is
+    /// printed on the process's standard output); a folder kinrel did not make is refused
+    /// unless `force`. Returns the folder. Needs a study loaded from a file (`Study.load`).
+    #[pyo3(signature = (out_dir = None, force = false))]
+    fn run(&self, py: Python<'_>, out_dir: Option<PathBuf>, force: bool) -> PyResult<PathBuf> {
+        let file = &self.study.path;
+        if !file.is_file() {
+            return Err(InputError::new_err(format!(
+                "Study.run runs the study's file, and `{}` is not a file: load the study with Study.load(path)",
+                file.display()
+            )));
+        }
+        let target = out_dir.clone().unwrap_or_else(|| {
+            let stem = file.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("out").join(stem)
+        });
+        let mut args: Vec<std::ffi::OsString> = vec!["kinrel".into(), "run".into(), file.into(), "-o".into()];
+        args.push(target.clone().into());
+        if force {
+            args.push("--force".into());
+        }
+        py.detach(|| kinrel_cli::run(args)).map_err(|e| {
+            let msg = format!("{e:#}");
+            match e.downcast_ref::<kinrel::Error>() {
+                Some(k) => {
+                    let py_err = crate::to_py(k);
+                    Python::attach(|py| PyErr::from_type(py_err.get_type(py), msg))
+                }
+                None => crate::KinrelError::new_err(msg),
+            }
+        })?;
+        Ok(target)
+    }
+
     fn __repr__(&self) -> String {
         format!("Study({:?})", self.name())
     }

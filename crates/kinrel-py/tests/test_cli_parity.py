@@ -75,3 +75,31 @@ def test_fk_and_ik_equal_cli():
     sols = kinrel.Study.load("examples/fuzzy-3r.toml").robot.ik([0.2, 0, 0])
     assert [s["q"] for s in sols] == [s["q"] for s in ik_ref["solutions"]]
     assert [s["residual"] for s in sols] == [s["residual"] for s in ik_ref["solutions"]]
+
+
+def test_run_writes_what_kinrel_run_writes(tmp_path):
+    # Reference: `kinrel run` on the same study; results.json equal but for wall-clock times,
+    # the same files written.
+    import json
+
+    text = SOFM.read_text()
+    text = text[: text.index("# The 10-point path")].replace("samples = 100000", "samples = 3000")
+    f = tmp_path / "small.toml"
+    f.write_text(text)
+    study = kinrel.Study.load(str(f))
+    out = study.run(tmp_path / "py")
+    assert str(out) == str(tmp_path / "py")
+    r = cli("run", str(f), "-o", str(tmp_path / "cli"))
+    assert r.returncode == 0, r.stderr
+    got = json.loads((tmp_path / "py" / "results.json").read_text())
+    want = json.loads((tmp_path / "cli" / "results.json").read_text())
+    assert without_timings(got) == without_timings(want)
+    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == sorted(p.name for p in (tmp_path / "cli").iterdir())
+    # a folder kinrel did not make is refused, with the CLI's message
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep")
+    with pytest.raises(kinrel.KinrelError, match="was not made by kinrel"):
+        study.run(other)
+    with pytest.raises(kinrel.InputError, match="load the study with Study.load"):
+        kinrel.Study.from_toml(text).run(tmp_path / "x")

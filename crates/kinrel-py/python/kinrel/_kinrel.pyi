@@ -196,5 +196,7 @@ class Study:
         target_pf: Optional[float] = None,
     ) -> MapResult:
         """A metric over a workspace grid (kinrel map)."""
+    def run(self, out_dir: Optional[_Path] = None, force: bool = False) -> str:
+        """Everything the study asks for, written to out_dir as `kinrel run` writes it."""
     def error_model(self, position: Optional[_Vec] = None, q: Optional[_Vec] = None, exact: bool = True) -> ErrorModel:
         """The pose-error model at one pose."""
