@@ -194,12 +194,13 @@ impl ErrorModel {
                     // blocks of BLOCK rows: the converted inputs and the twists stay in cache
                     let mut x = vec![0.0; BLOCK * dim];
                     let mut dp = [Twist::zeros(); BLOCK];
-                    for (rows, o) in rows.chunks(BLOCK * dim.max(1)).zip(o.chunks_mut(BLOCK * 6)) {
+                    for (b0, o) in o.chunks_mut(BLOCK * 6).enumerate() {
                         let b = o.len() / 6;
                         if dim == 0 {
                             dp[..b].fill(self.model.pose_error(&[]));
                         } else {
-                            for (xr, r) in x.chunks_exact_mut(dim).zip(rows.chunks_exact(dim)) {
+                            let block = &rows[b0 * BLOCK * dim..(b0 * BLOCK + b) * dim];
+                            for (xr, r) in x.chunks_exact_mut(dim).zip(block.chunks_exact(dim)) {
                                 for ((v, &r), &angle) in xr.iter_mut().zip(r).zip(&self.angle_input) {
                                     *v = if angle { self.units.angle.to_rad(r) } else { r };
                                 }
@@ -333,7 +334,8 @@ impl Marginal {
         (self.to_file(lo), self.to_file(hi))
     }
 
-    /// The quantile function (inverse cdf) at probabilities `p` (a number or an array).
+    /// The quantile function (inverse cdf) at probabilities `p` (a number or an array; NaN
+    /// outside [0, 1], as numpy's and scipy's quantiles give).
     fn ppf<'py>(&self, p: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         Self::map(p, |u| if (0.0..=1.0).contains(&u) { self.to_file(self.dist.quantile(u)) } else { f64::NAN })
     }

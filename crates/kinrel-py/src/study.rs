@@ -133,18 +133,7 @@ impl Study {
     #[pyo3(signature = (text, path = None))]
     fn from_toml(text: &str, path: Option<PathBuf>) -> PyResult<Self> {
         let path = path.unwrap_or_else(|| PathBuf::from("<string>"));
-        let spec = kinrel::study::parse_spec(text, &path).or_py()?;
-        let study = kinrel::study::Study::from_spec(spec, &path)
-            .map_err(|e| match e {
-                kinrel::Error::Invalid { .. }
-                | kinrel::Error::Input { .. }
-                | kinrel::Error::JointCount { .. }
-                | kinrel::Error::OutsideLimits { .. } => {
-                    kinrel::Error::InFile { path: path.clone(), error: Box::new(e) }
-                }
-                other => other,
-            })
-            .or_py()?;
+        let study = kinrel::study::Study::from_toml(text, &path).or_py()?;
         Ok(Self { study })
     }
 

@@ -118,3 +118,13 @@ def test_evaluate_releases_the_gil():
         count += 1
     t.join()
     assert count > 1000, count
+
+
+def test_a_study_without_inputs_has_the_zero_model():
+    # Reference: with no uncertain input the perturbed pose is the nominal one: δp = 0 (to
+    # rounding, 1e-12 m and deg).
+    study = kinrel.Study.load("examples/ur5-urdf.toml")
+    model = study.error_model(q=[10, -60, 45, -30, 80, 20])
+    assert model.dim == 0 and model.input_names == []
+    dp = model.evaluate(np.zeros((3, 0)))
+    assert dp.shape == (3, 6) and np.abs(dp).max() < 1e-12

@@ -2,6 +2,7 @@
 derivative of forward kinematics; inverse kinematics reaches its target."""
 
 import numpy as np
+import pytest
 
 import kinrel
 from conftest import POINT_A
@@ -68,3 +69,16 @@ def test_fk_many_and_ik():
         assert np.linalg.norm(t[:3, 3] - target[:3, 3]) < 1e-6
         assert np.allclose(t[:3, :3], target[:3, :3], atol=1e-8)
     assert any(np.allclose(s["q"], POINT_A, atol=1e-6) for s in sols)
+
+
+def test_prismatic_row_with_limits():
+    # Reference: closed form of one prismatic DH row (standard: Rz(θ) Tz(d + q) Tx(a) Rx(α)):
+    # the tool at z = d + q, x = a.
+    r = kinrel.Robot.dh([{"a": 0.05, "d": 0.1, "alpha": 0, "kind": "prismatic", "limits": [0, 0.5]}])
+    t = r.fk([0.2])
+    assert np.allclose(t[:3, 3], [0.05, 0, 0.3], atol=1e-15)
+    assert np.allclose(r.jacobian([0.2]), [[0], [0], [0], [0], [0], [1]], atol=1e-15)
+    sols = r.ik([0.05, 0, 0.45])
+    assert len(sols) == 1 and abs(sols[0]["q"][0] - 0.35) < 1e-9
+    with pytest.raises(kinrel.UnreachableError):
+        r.ik([0.05, 0, 0.7])  # q = 0.6 is beyond the limit 0.5

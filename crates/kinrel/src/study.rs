@@ -276,8 +276,17 @@ impl Study {
     /// # Ok::<(), kinrel::Error>(())
     /// ```
     pub fn load(path: &Path) -> Result<Self> {
-        let text = read(path)?;
-        let spec = parse_spec(&text, path)?;
+        Self::from_toml(&read(path)?, path)
+    }
+
+    /// Parses and validates a study's TOML text as [`Study::load`] does the file's: `path`
+    /// names it in errors and results and resolves its relative file names (`include`,
+    /// `urdf`).
+    ///
+    /// # Errors
+    /// As [`Study::load`], but for reading the file.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
+        let spec = parse_spec(text, path)?;
         Self::from_spec(spec, path).map_err(|e| in_file(path, e))
     }
 

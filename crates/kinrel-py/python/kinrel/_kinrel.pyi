@@ -1,6 +1,7 @@
 """Type stubs of the native module kinrel._kinrel (see the docstrings of each object)."""
 
 from os import PathLike
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -144,7 +145,7 @@ class Study:
     def from_toml(text: str, path: Optional[_Path] = None) -> Study:
         """Parses and validates a study's TOML text."""
     @property
-    def file(self) -> str: ...
+    def file(self) -> Path: ...
     @property
     def robot(self) -> Robot: ...
     @property
@@ -196,7 +197,7 @@ class Study:
         target_pf: Optional[float] = None,
     ) -> MapResult:
         """A metric over a workspace grid (kinrel map)."""
-    def run(self, out_dir: Optional[_Path] = None, force: bool = False) -> str:
+    def run(self, out_dir: Optional[_Path] = None, force: bool = False) -> Path:
         """Everything the study asks for, written to out_dir as `kinrel run` writes it."""
     def error_model(self, position: Optional[_Vec] = None, q: Optional[_Vec] = None, exact: bool = True) -> ErrorModel:
         """The pose-error model at one pose."""
