@@ -4,6 +4,7 @@ against the linear model, the marginals against closed forms."""
 import math
 import re
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -99,25 +100,39 @@ def test_distributions_are_the_study_marginals():
     assert np.array_equal(s, ds[8].sample(200_000, seed=4))
 
 
-def test_evaluate_releases_the_gil():
-    # A threaded caller makes progress while evaluate runs: with the GIL held the main thread
-    # could not count at all until the call returned.
-    model = kinrel.Study.load("examples/sofm-6dof-normal.toml").error_model(q=POINT_A)
-    X = np.zeros((1_000_000, 12))
-    count = 0
-    started = threading.Event()
+def progress_gap(call):
+    """Runs `call` in a thread while the main thread ticks a loop; returns the longest stretch
+    of the call without a tick, as a fraction of the call's duration, and the duration."""
+    span = []
 
     def work():
-        started.set()
-        model.evaluate(X)
+        t0 = time.perf_counter()
+        call()
+        span.extend([t0, time.perf_counter()])
 
+    ticks = []
     t = threading.Thread(target=work)
     t.start()
-    started.wait()
     while t.is_alive():
-        count += 1
+        ticks.append(time.perf_counter())
     t.join()
-    assert count > 1000, count
+    t0, t1 = span
+    inside = [t0] + [x for x in ticks if t0 < x < t1] + [t1]
+    return max(b - a for a, b in zip(inside, inside[1:])) / (t1 - t0), t1 - t0
+
+
+def test_evaluate_releases_the_gil():
+    # A threaded caller makes progress while evaluate runs. With the GIL held through the call
+    # the main thread could run only before the call takes it (one switch interval, 5 ms):
+    # the longest stretch without a tick would be nearly the whole call (checked below on a
+    # call that holds it, sorting a list). Released, the main thread ticks all along.
+    model = kinrel.Study.load("examples/sofm-6dof-normal.toml").error_model(q=POINT_A)
+    X = np.zeros((2_000_000, 12))
+    gap, duration = progress_gap(lambda: model.evaluate(X))
+    assert gap < 0.5, (gap, duration)
+    values = np.random.default_rng(0).random(1_000_000).tolist()
+    held, d = progress_gap(lambda: sorted(values))
+    assert held > 0.5, (held, d)
 
 
 def test_a_study_without_inputs_has_the_zero_model():
