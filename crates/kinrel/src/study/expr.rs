@@ -4,8 +4,18 @@
 //! Grammar: numbers, `t`, `pi`, `e`, `+ - * / ^` (power, right-associative), unary minus,
 //! parentheses and the functions `sin cos tan asin acos atan sqrt exp ln abs`. Parsed once
 //! into a tree, evaluated many times.
+//!
+//! The parser and the evaluator recurse, so the input is bounded before either runs: at most
+//! [`MAX_EXPR_LEN`] characters and [`MAX_EXPR_DEPTH`] levels of nesting (parentheses, unary
+//! signs, powers, calls and terms of one sum or product each count one level).
 
 use crate::error::{Result, invalid};
+
+/// The longest expression, in bytes.
+pub const MAX_EXPR_LEN: usize = 4096;
+
+/// The deepest nesting of an expression's tree (see the module documentation).
+pub const MAX_EXPR_DEPTH: usize = 256;
 
 /// A parsed expression of `t`.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +93,17 @@ impl Func {
 impl Expr {
     /// Parses `src`; `field` names it in errors.
     pub fn parse(src: &str, field: &str) -> Result<Self> {
-        let mut p = Parser { s: src.as_bytes(), i: 0, field, src };
+        if src.len() > MAX_EXPR_LEN {
+            return Err(invalid(
+                field,
+                format!(
+                    "the expression has {} characters, more than the {MAX_EXPR_LEN} allowed: write a shorter \
+                     expression (e.g. `200*t` for a sum of 200 `t`)",
+                    src.len()
+                ),
+            ));
+        }
+        let mut p = Parser { s: src.as_bytes(), i: 0, field, src, depth: 0 };
         let e = p.sum()?;
         p.skip_ws();
         if p.i < p.s.len() {
@@ -118,6 +138,8 @@ struct Parser<'a> {
     i: usize,
     field: &'a str,
     src: &'a str,
+    /// The nesting depth of the node being parsed (bounded by [`MAX_EXPR_DEPTH`]).
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -133,6 +155,23 @@ impl Parser<'_> {
         )
     }
 
+    /// Enters one level of nesting; refuses past [`MAX_EXPR_DEPTH`] (the tree is evaluated and
+    /// dropped recursively, so its depth bounds the stack).
+    fn enter(&mut self) -> Result<()> {
+        self.depth += 1;
+        if self.depth > MAX_EXPR_DEPTH {
+            return Err(invalid(
+                self.field,
+                format!(
+                    "the expression nests more than {MAX_EXPR_DEPTH} levels deep (parentheses, signs, powers, \
+                     calls or terms of one sum) at character {}: write it with fewer levels",
+                    self.i + 1
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn skip_ws(&mut self) {
         while self.i < self.s.len() && self.s[self.i].is_ascii_whitespace() {
             self.i += 1;
@@ -145,44 +184,59 @@ impl Parser<'_> {
     }
 
     fn sum(&mut self) -> Result<Expr> {
+        let depth = self.depth;
         let mut a = self.product()?;
         while let Some(c @ (b'+' | b'-')) = self.peek() {
             self.i += 1;
+            // Each term deepens the left-nested tree by one level.
+            self.enter()?;
             let b = self.product()?;
             a = Expr::Bin(c as char, Box::new(a), Box::new(b));
         }
+        self.depth = depth;
         Ok(a)
     }
 
     fn product(&mut self) -> Result<Expr> {
+        let depth = self.depth;
         let mut a = self.unary()?;
         while let Some(c @ (b'*' | b'/')) = self.peek() {
             self.i += 1;
+            self.enter()?;
             let b = self.unary()?;
             a = Expr::Bin(c as char, Box::new(a), Box::new(b));
         }
+        self.depth = depth;
         Ok(a)
     }
 
     fn unary(&mut self) -> Result<Expr> {
-        match self.peek() {
+        let depth = self.depth;
+        let e = match self.peek() {
             Some(b'-') => {
                 self.i += 1;
-                Ok(Expr::Neg(Box::new(self.unary()?)))
+                self.enter()?;
+                Expr::Neg(Box::new(self.unary()?))
             }
             Some(b'+') => {
                 self.i += 1;
-                self.unary()
+                self.enter()?;
+                self.unary()?
             }
-            _ => self.power(),
-        }
+            _ => self.power()?,
+        };
+        self.depth = depth;
+        Ok(e)
     }
 
     fn power(&mut self) -> Result<Expr> {
         let base = self.atom()?;
         if self.peek() == Some(b'^') {
             self.i += 1;
+            let depth = self.depth;
+            self.enter()?;
             let exp = self.unary()?;
+            self.depth = depth;
             return Ok(Expr::Bin('^', Box::new(base), Box::new(exp)));
         }
         Ok(base)
@@ -192,11 +246,14 @@ impl Parser<'_> {
         match self.peek() {
             Some(b'(') => {
                 self.i += 1;
+                let depth = self.depth;
+                self.enter()?;
                 let e = self.sum()?;
                 if self.peek() != Some(b')') {
                     return Err(self.error("missing `)`"));
                 }
                 self.i += 1;
+                self.depth = depth;
                 Ok(e)
             }
             Some(c) if c.is_ascii_digit() || c == b'.' => {
@@ -239,7 +296,10 @@ impl Parser<'_> {
                         if self.peek() != Some(b'(') {
                             return Err(self.error(&format!("`{name}` needs an argument in parentheses")));
                         }
+                        let depth = self.depth;
+                        self.enter()?;
                         let arg = self.atom()?;
+                        self.depth = depth;
                         Ok(Expr::Call(f, Box::new(arg)))
                     }
                 }
@@ -285,5 +345,35 @@ mod tests {
             let e = Expr::parse(s, "path.curve.x").unwrap_err().to_string();
             assert!(e.contains(what) && e.contains("path.curve.x"), "{s}: {e}");
         }
+    }
+
+    #[test]
+    fn deep_and_long_input_is_refused_not_a_stack_overflow() {
+        // The reproducers of the crashes: 12,000 parentheses, 100,000 unary minuses, a sum of
+        // 200,000 terms. Each overflowed the stack before the bounds; each must name the limit.
+        let deep = format!("{}t{}", "(".repeat(12_000), ")".repeat(12_000));
+        let minus = format!("{}t", "-".repeat(100_000));
+        let sum = vec!["t"; 200_000].join("+");
+        for s in [&deep, &minus, &sum] {
+            let e = Expr::parse(s, "path.curve.x").unwrap_err().to_string();
+            assert!(e.contains("path.curve.x") && e.contains(&MAX_EXPR_LEN.to_string()), "{e}");
+        }
+        // Within the length bound, nesting past the depth bound is refused the same way.
+        for s in [
+            format!("{}t{}", "(".repeat(300), ")".repeat(300)),
+            format!("{}t", "-".repeat(300)),
+            vec!["t"; 300].join("+"),
+            vec!["t"; 300].join("*"),
+            vec!["t"; 300].join("^"),
+            format!("{}t{}", "sin(".repeat(300), ")".repeat(300)),
+        ] {
+            let e = Expr::parse(&s, "path.curve.x").unwrap_err().to_string();
+            assert!(e.contains(&format!("more than {MAX_EXPR_DEPTH} levels")), "{e}");
+        }
+        // Just within the bound it parses and evaluates: a sum of 250 t is 250·t exactly (every
+        // partial sum k·t is an integer multiple of t = 1, exact in binary).
+        assert_eq!(ev(&vec!["t"; 250].join("+"), 1.0), 250.0);
+        let nested = format!("{}t{}", "(".repeat(250), ")".repeat(250));
+        assert_eq!(ev(&nested, 2.5), 2.5);
     }
 }
