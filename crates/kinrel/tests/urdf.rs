@@ -369,3 +369,73 @@ fn revolute_joint_without_limits_is_refused() {
     let msg = urdf_message(chain_from_urdf_robot(&parsed, Path::new("inline.urdf"), "a", "b", METRE_RAD));
     assert!(msg.contains("joint `j`") && msg.contains("limit"), "{msg}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// URDF as people write it, and input that used to crash the XML layer
+
+/// A URDF written to a fresh file under the build's temporary folder.
+fn temp_urdf(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("urdf-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Reproducer of a stack overflow: elements nested 100,000 deep made the recursive XML reader
+/// abort the process. The flat pre-scan refuses it naming the limit, the element and its line.
+#[test]
+fn deeply_nested_urdf_is_refused_not_a_stack_overflow() {
+    let text = format!("<robot name=\"r\">\n{}{}</robot>", "<a>".repeat(100_000), "</a>".repeat(100_000));
+    let path = temp_urdf("deep.urdf", &text);
+    let msg = urdf_message(chain_from_urdf(&path, "base", "tip", METRE_RAD));
+    assert!(msg.contains("line 2: element <a> nests more than 100 levels deep"), "{msg}");
+}
+
+/// iCub and Romeo descriptions carry an empty `<texture/>` in a `<material>`: urdf-rs refused the
+/// file with "missing field `filename`". Visual-only elements are ignored. Reference: the same
+/// robot without any visual element (tests/data/tilted.urdf) gives the same chain, bit for bit.
+#[test]
+fn visual_only_elements_are_ignored() {
+    let plain = std::fs::read_to_string(data("tilted.urdf")).unwrap();
+    let decorated = plain
+        .replacen(
+            "<robot name=\"tilted\">",
+            "<robot name=\"tilted\">\n  <material name=\"skin\"><color rgba=\"1 1 1 1\"/><texture/></material>",
+            1,
+        )
+        .replacen(
+            "<link name=\"l1\"/>",
+            "<link name=\"l1\"><visual><geometry><mesh/></geometry><material name=\"x\"><texture/></material></visual>\
+             <collision><geometry><box/></geometry></collision></link>",
+            1,
+        );
+    // Without the blanking, urdf-rs itself refuses the decorated file.
+    assert!(urdf_rs::read_from_string(&decorated).is_err());
+    let path = temp_urdf("decorated.urdf", &decorated);
+    let a = chain_from_urdf(&data("tilted.urdf"), "base", "tool", METRE_RAD).unwrap();
+    let b = chain_from_urdf(&path, "base", "tool", METRE_RAD).unwrap();
+    assert_eq!(a.dof(), b.dof());
+    let q = [0.3, 0.02, -0.7, 1.1];
+    assert_eq!(a.pose(&q), b.pose(&q));
+}
+
+/// A link that is the child of two joints: the message says so (it said "does not descend from
+/// base"), naming both joints and their lines in the file.
+#[test]
+fn link_with_two_parents_is_named() {
+    let text = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n<link name=\"c\"/>\n\
+        <joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"c\"/></joint>\n\
+        <joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n</robot>";
+    let path = temp_urdf("two-parents.urdf", text);
+    let msg = urdf_message(chain_from_urdf(&path, "a", "c", METRE_RAD));
+    assert!(msg.contains("link `c` (line 4) has two parents: joints `j1` (line 5) and `j2` (line 6)"), "{msg}");
+}
+
+/// Errors about a joint give its line. Reference: `<joint name="no_axis"` is on line 14 of
+/// tests/data/bad-zero-axis.urdf.
+#[test]
+fn joint_errors_give_the_line() {
+    let msg = urdf_message(chain_from_urdf(&data("bad-zero-axis.urdf"), "base", "tip", METRE_RAD));
+    assert!(msg.contains("line 14: joint `no_axis` has a zero or non-finite axis"), "{msg}");
+}

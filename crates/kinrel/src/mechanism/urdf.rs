@@ -7,6 +7,11 @@
 //! (a half turn about x for an axis along −z), and `A⁻¹` starts the next fixed transform. The
 //! joint frame — where a clearance screw acts — is therefore the child frame turned by `A`: its
 //! z is the joint axis and its x (γ = 0 of the clearance model) is `A · e_x`.
+//!
+//! Before the XML parser (which recurses) sees a file, a flat scan bounds its element nesting to
+//! [`MAX_URDF_DEPTH`] and blanks the elements that do not matter for kinematics (`<visual>`,
+//! `<collision>`, `<material>`: people write them in many dialects, e.g. an empty `<texture/>`),
+//! keeping every newline so that the parser's line numbers stay those of the file.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -22,6 +27,160 @@ fn urdf_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Urdf { path: path.to_owned(), message: message.into() }
 }
 
+/// The deepest element nesting a URDF may have (a URDF nests 5 levels: robot, link, inertial,
+/// origin…; the bound keeps the recursive XML parser's stack bounded).
+pub const MAX_URDF_DEPTH: usize = 100;
+
+/// Elements that carry no kinematics; they are blanked before parsing.
+const VISUAL_ONLY: [&[u8]; 3] = [b"visual", b"collision", b"material"];
+
+/// Where the `<link>` and `<joint>` elements of a file start (1-based lines), by name.
+#[derive(Debug, Default)]
+struct Lines {
+    joints: HashMap<String, usize>,
+    links: HashMap<String, usize>,
+}
+
+impl Lines {
+    fn joint(&self, name: &str) -> String {
+        self.joints.get(name).map_or_else(String::new, |l| format!(" (line {l})"))
+    }
+
+    /// `line N: ` of joint `name`, to start a message with (empty if unknown).
+    fn at(&self, name: &str) -> String {
+        self.joints.get(name).map_or_else(String::new, |l| format!("line {l}: "))
+    }
+
+    fn link(&self, name: &str) -> String {
+        self.links.get(name).map_or_else(String::new, |l| format!(" (line {l})"))
+    }
+}
+
+/// The end of `needle` in `s` at or after `from` (or `s.len()` if it is not there).
+fn skip_past(s: &[u8], from: usize, needle: &[u8]) -> usize {
+    s[from.min(s.len())..].windows(needle.len()).position(|w| w == needle).map_or(s.len(), |k| from + k + needle.len())
+}
+
+/// The value of attribute `name` in the text of one start tag.
+fn attribute(tag: &[u8], name: &[u8]) -> Option<String> {
+    let mut i = 0;
+    while i + name.len() < tag.len() {
+        let before_ok = i == 0 || tag[i - 1].is_ascii_whitespace();
+        if before_ok && tag[i..].starts_with(name) {
+            let mut k = i + name.len();
+            while k < tag.len() && tag[k].is_ascii_whitespace() {
+                k += 1;
+            }
+            if k < tag.len() && tag[k] == b'=' {
+                k += 1;
+                while k < tag.len() && tag[k].is_ascii_whitespace() {
+                    k += 1;
+                }
+                if k < tag.len() && (tag[k] == b'"' || tag[k] == b'\'') {
+                    let q = tag[k];
+                    let end = tag[k + 1..].iter().position(|&c| c == q).map_or(tag.len(), |e| k + 1 + e);
+                    return Some(String::from_utf8_lossy(&tag[k + 1..end]).into_owned());
+                }
+            }
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The flat pre-scan: bounds the nesting, blanks the visual-only elements (newlines kept) and
+/// records the lines of links and joints. Malformed XML is left for the parser to report.
+fn prepare(path: &Path, text: &str) -> Result<(String, Lines)> {
+    let s = text.as_bytes();
+    let mut out = s.to_vec();
+    let mut lines = Lines::default();
+    let mut depth = 0usize;
+    // The depth at which a blanked element opened (everything below it is blanked too).
+    let mut blank_from: Option<usize> = None;
+    let mut line = 1usize;
+    let mut counted = 0usize;
+    let mut i = 0;
+    while i < s.len() {
+        if s[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        line += s[counted..start].iter().filter(|&&c| c == b'\n').count();
+        counted = start;
+        let end = if s[i..].starts_with(b"<!--") {
+            skip_past(s, i + 4, b"-->")
+        } else if s[i..].starts_with(b"<![CDATA[") {
+            skip_past(s, i + 9, b"]]>")
+        } else if s[i..].starts_with(b"<?") {
+            skip_past(s, i + 2, b"?>")
+        } else {
+            // A tag: up to the first `>` outside quotes.
+            let mut k = i + 1;
+            let mut quote = None;
+            while k < s.len() {
+                match (quote, s[k]) {
+                    (None, b'"' | b'\'') => quote = Some(s[k]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                k += 1;
+            }
+            let tag = &s[i + 1..k.min(s.len())];
+            let end = (k + 1).min(s.len());
+            if tag.first() == Some(&b'/') {
+                depth = depth.saturating_sub(1);
+                if blank_from.is_some_and(|d| depth <= d) {
+                    out[start..end].iter_mut().filter(|c| **c != b'\n').for_each(|c| *c = b' ');
+                    blank_from = None;
+                    i = end;
+                    continue;
+                }
+            } else if tag.first() != Some(&b'!') {
+                let name_len = tag.iter().position(|c| c.is_ascii_whitespace() || *c == b'/').unwrap_or(tag.len());
+                let name = &tag[..name_len];
+                let self_closing = tag.last() == Some(&b'/');
+                if blank_from.is_none() && VISUAL_ONLY.contains(&name) {
+                    blank_from = Some(depth);
+                    if self_closing {
+                        out[start..end].iter_mut().filter(|c| **c != b'\n').for_each(|c| *c = b' ');
+                        blank_from = None;
+                        i = end;
+                        continue;
+                    }
+                }
+                if depth == 1 && (name == b"joint" || name == b"link") {
+                    if let Some(n) = attribute(tag, b"name") {
+                        let map = if name == b"joint" { &mut lines.joints } else { &mut lines.links };
+                        map.entry(n).or_insert(line);
+                    }
+                }
+                if !self_closing {
+                    depth += 1;
+                    if depth > MAX_URDF_DEPTH {
+                        return Err(urdf_error(
+                            path,
+                            format!(
+                                "line {line}: element <{}> nests more than {MAX_URDF_DEPTH} levels deep; a URDF \
+                                 nests a few levels (robot, link, inertial, …): check the file is the robot description",
+                                String::from_utf8_lossy(name)
+                            ),
+                        ));
+                    }
+                }
+            }
+            end
+        };
+        if blank_from.is_some() {
+            out[start..end].iter_mut().filter(|c| **c != b'\n').for_each(|c| *c = b' ');
+        }
+        i = end;
+    }
+    // Only ASCII bytes were written over whole tags, so the text is still UTF-8.
+    Ok((String::from_utf8(out).unwrap_or_else(|_| text.to_owned()), lines))
+}
+
 /// The smallest rotation taking `e_z` onto the unit vector `axis`.
 fn align_z(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(&Vector3::z(), axis)
@@ -31,8 +190,9 @@ fn align_z(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
 /// Reads a URDF file and builds the chain from `base_link` to `tip_link`.
 pub fn chain_from_urdf(path: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_error(path, e.to_string()))?;
-    chain_from_urdf_robot(&robot, path, base_link, tip_link, units)
+    let (prepared, lines) = prepare(path, &text)?;
+    let robot = urdf_rs::read_from_string(&prepared).map_err(|e| urdf_error(path, e.to_string()))?;
+    chain_with_lines(&robot, path, base_link, tip_link, units, &lines)
 }
 
 /// Builds the chain from `base_link` to `tip_link` of a parsed URDF robot.
@@ -42,6 +202,18 @@ pub fn chain_from_urdf_robot(
     base_link: &str,
     tip_link: &str,
     units: Units,
+) -> Result<Chain> {
+    chain_with_lines(robot, path, base_link, tip_link, units, &Lines::default())
+}
+
+/// [`chain_from_urdf_robot`], naming the line of each joint an error is about.
+fn chain_with_lines(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    base_link: &str,
+    tip_link: &str,
+    units: Units,
+    lines: &Lines,
 ) -> Result<Chain> {
     let has_link = |name: &str| robot.links.iter().any(|l| l.name == name);
     for (what, name) in [("base_link", base_link), ("tip_link", tip_link)] {
@@ -53,7 +225,24 @@ pub fn chain_from_urdf_robot(
             ));
         }
     }
-    let by_child: HashMap<&str, &urdf_rs::Joint> = robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::with_capacity(robot.joints.len());
+    for j in &robot.joints {
+        if let Some(first) = by_child.insert(j.child.link.as_str(), j) {
+            return Err(urdf_error(
+                path,
+                format!(
+                    "link `{}`{} has two parents: joints `{}`{} and `{}`{} both name it as their child; a URDF is a \
+                     tree, so give each link one parent joint (a closed loop cannot be written in URDF)",
+                    j.child.link,
+                    lines.link(&j.child.link),
+                    first.name,
+                    lines.joint(&first.name),
+                    j.name,
+                    lines.joint(&j.name)
+                ),
+            ));
+        }
+    }
     // Walk up from the tip to the base.
     let mut path_joints = Vec::new();
     let mut link = tip_link;
@@ -77,7 +266,7 @@ pub fn chain_from_urdf_robot(
     for j in path_joints {
         let o = &j.origin;
         if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite()) {
-            return Err(urdf_error(path, format!("joint `{}` has a non-finite origin", j.name)));
+            return Err(urdf_error(path, format!("{}joint `{}` has a non-finite origin", lines.at(&j.name), j.name)));
         }
         let origin = Iso3::from_parts(
             Translation3::new(o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale),
@@ -94,7 +283,8 @@ pub fn chain_from_urdf_robot(
                 return Err(urdf_error(
                     path,
                     format!(
-                        "joint `{}` is of type {other:?}; kinrel takes revolute, continuous, prismatic and fixed joints",
+                        "{}joint `{}` is of type {other:?}; kinrel takes revolute, continuous, prismatic and fixed joints",
+                        lines.at(&j.name),
                         j.name
                     ),
                 ));
@@ -103,7 +293,7 @@ pub fn chain_from_urdf_robot(
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
         let norm = axis.norm();
         if !norm.is_finite() || norm < 1e-12 {
-            return Err(urdf_error(path, format!("joint `{}` has a zero or non-finite axis", j.name)));
+            return Err(urdf_error(path, format!("{}joint `{}` has a zero or non-finite axis", lines.at(&j.name), j.name)));
         }
         let align = align_z(&(axis / norm));
         let limits = if j.joint_type == urdf_rs::JointType::Continuous {
@@ -113,16 +303,18 @@ pub fn chain_from_urdf_robot(
             if lo.is_nan() || hi.is_nan() || lo > hi {
                 return Err(urdf_error(
                     path,
-                    format!("joint `{}` has limits [{lo}, {hi}]: write lower ≤ upper", j.name),
+                    format!("{}joint `{}` has limits [{lo}, {hi}]: write lower ≤ upper", lines.at(&j.name), j.name),
                 ));
             }
             if lo == hi {
                 return Err(urdf_error(
                     path,
                     format!(
-                        "joint `{}` is {:?} but its limits are [{lo}, {hi}] (no <limit lower=… upper=…> given?): \
+                        "{}joint `{}` is {:?} but its limits are [{lo}, {hi}] (no <limit lower=… upper=…> given?): \
                          give its limits, or make it `continuous` or `fixed`",
-                        j.name, j.joint_type
+                        lines.at(&j.name),
+                        j.name,
+                        j.joint_type
                     ),
                 ));
             }
