@@ -365,3 +365,21 @@ fn once_silent_bad_inputs_are_refused() {
     let map = "[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xz\"\nrange = [-0.2, 0.2]\nstep = 0.1\n";
     assert_invalid(&format!("{GOOD}\n{map}{map}"), "map[1].name", &["also the name of map[0]", "rename"]);
 }
+
+/// Reproducer of an allocation abort: `samples = 10¹⁵` was taken and tried to allocate 11.7 TB
+/// when the run started. Refused while the study is read, naming the number and the limit.
+#[test]
+fn too_many_samples_are_refused_up_front() {
+    let limit = kinrel::reliability::mcs::MAX_SAMPLES.to_string();
+    assert_invalid(
+        &format!("{GOOD}\n[methods]\nsamples = 1000000000000000\n"),
+        "methods.samples",
+        &["1000000000000000", &limit],
+    );
+}
+
+/// `alpha_levels = []` was accepted silently (the fuzzy method then had no level to solve).
+#[test]
+fn empty_alpha_levels_are_refused() {
+    assert_invalid(&format!("{GOOD}\n[methods]\nalpha_levels = []\n"), "methods.alpha_levels", &["empty"]);
+}

@@ -23,6 +23,18 @@ pub const CHUNK: usize = 4096;
 /// Chunks per wave: running estimates are updated and the stopping rule checked once a wave.
 pub const WAVE: usize = 64;
 
+/// The most samples one run takes (10¹¹, about an hour on a workstation at ~100 ns a sample a
+/// core; P_f down to ~10⁻⁹ at a CoV of 0.1): more is refused up front, naming the limit.
+pub const MAX_SAMPLES: u64 = 100_000_000_000;
+
+/// The most samples whose responses a run keeps (`keep_samples`): 2²⁸ responses are 2 GiB.
+pub const MAX_KEPT_SAMPLES: u64 = 1 << 28;
+
+/// Chunks run in one parallel pass without a stopping rule are taken in segments of this many
+/// (a whole number of waves), so the per-chunk counts held at once stay bounded (streamed):
+/// the order of the counts, hence every result bit, is the same as one pass over all chunks.
+pub(crate) const SEGMENT: u64 = 256 * WAVE as u64;
+
 /// The 97.5 % standard normal quantile, for 95 % intervals.
 pub const Z975: f64 = 1.959_963_984_540_054;
 
@@ -153,6 +165,20 @@ where
     if opts.samples == 0 {
         return Err(invalid("samples", "the number of Monte Carlo samples must be at least 1"));
     }
+    check_samples(opts.samples)?;
+    if opts.keep_samples && opts.samples > MAX_KEPT_SAMPLES {
+        return Err(invalid(
+            "samples",
+            format!(
+                "keeping the responses of {} samples needs {:.1} GiB, more than the {MAX_KEPT_SAMPLES} samples \
+                 ({} GiB) a run keeps: give fewer samples, or drop the option that keeps them \
+                 (--export-samples, a histogram, target_pf)",
+                opts.samples,
+                opts.samples as f64 * 8.0 / f64::from(1u32 << 30),
+                (MAX_KEPT_SAMPLES * 8) >> 30
+            ),
+        ));
+    }
     if let Some(c) = opts.target_cov
         && !(c > 0.0 && c.is_finite())
     {
@@ -199,14 +225,15 @@ where
     let pass = opts.target_cov.is_none();
     let finished = std::sync::atomic::AtomicU64::new(0);
     while next < chunks {
-        let end = if pass { chunks } else { (next + WAVE as u64).min(chunks) };
+        let end = (next + if pass { SEGMENT } else { WAVE as u64 }).min(chunks);
         let results: Vec<(u64, u64, u64, Vec<f64>)> = (next..end)
             .into_par_iter()
             .map(|k| {
                 let r = chunk(k);
                 if pass {
                     let f = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                    if f.is_multiple_of(WAVE as u64) && f < chunks {
+                    // (a segment's end is reported once, after its counts are in)
+                    if f.is_multiple_of(WAVE as u64) && !f.is_multiple_of(SEGMENT) && f < chunks {
                         ctx.progress((f * CHUNK as u64).min(total), total);
                     }
                 }
@@ -218,6 +245,16 @@ where
             failures += nf;
             non_finite += bad;
             if let Some(v) = values.as_mut() {
+                // An allocation failure is an error, never an abort of the process.
+                v.try_reserve(kept.len()).map_err(|_| {
+                    invalid(
+                        "samples",
+                        format!(
+                            "no memory to keep the responses of {total} samples ({:.1} GiB): give fewer samples",
+                            total as f64 * 8.0 / f64::from(1u32 << 30)
+                        ),
+                    )
+                })?;
                 v.extend_from_slice(&kept);
             }
             if pass && (w + 1).is_multiple_of(WAVE) && next + (w as u64) + 1 < end {
@@ -245,6 +282,21 @@ where
         });
     }
     Ok(McsResult { running, values, seconds: t0.elapsed().as_secs_f64(), ..McsResult::from_counts(failures, done) })
+}
+
+/// Refuses a sample count over [`MAX_SAMPLES`], naming both (every sampling method calls it
+/// before it draws).
+pub fn check_samples(samples: u64) -> Result<()> {
+    if samples > MAX_SAMPLES {
+        return Err(invalid(
+            "samples",
+            format!(
+                "{samples} Monte Carlo samples are more than the {MAX_SAMPLES} one run takes: give fewer samples, \
+                 or `target_cov` to stop once the estimate is precise enough"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The coefficient of variation of a crude Monte Carlo estimate.
@@ -386,6 +438,33 @@ mod tests {
         assert_eq!((a.failures, a.samples, &a.running), (b.failures, b.samples, &b.running));
         assert_eq!(a.running.len(), 5);
         assert_eq!(pass_calls, *calls.lock().unwrap());
+    }
+
+    // Reproducer of the allocation abort: 10¹⁵ samples collected one count per chunk
+    // (2.4·10¹¹ chunks, 11.7 TB) before running. Past the limit a run is refused up front,
+    // naming the numbers; kept responses past their limit too.
+    #[test]
+    fn too_many_samples_are_refused_naming_the_limit() {
+        let opts = McsOptions { samples: 1_000_000_000_000_000, ..McsOptions::default() };
+        assert!(1_000_000_000_000_000 > MAX_SAMPLES);
+        let e = run(&opts, 1.0, || (), |_, ()| 0.0, &RunContext::new()).unwrap_err().to_string();
+        assert!(e.contains("`samples`") && e.contains("1000000000000000") && e.contains(&MAX_SAMPLES.to_string()), "{e}");
+        let opts = McsOptions { samples: MAX_KEPT_SAMPLES + 1, keep_samples: true, ..McsOptions::default() };
+        let e = run(&opts, 1.0, || (), |_, ()| 0.0, &RunContext::new()).unwrap_err().to_string();
+        assert!(e.contains("`samples`") && e.contains("2.0 GiB") && e.contains(&MAX_KEPT_SAMPLES.to_string()), "{e}");
+    }
+
+    // One pass over more than one segment (so the counts are streamed segment by segment)
+    // against waves: the same counts and running estimates, bit for bit.
+    #[test]
+    fn segments_of_one_pass_equal_waves() {
+        let n = (SEGMENT + 3 * WAVE as u64) * CHUNK as u64 + 17;
+        let opts = McsOptions { samples: n, seed: 5, target_cov: None, keep_samples: false };
+        let f = |rng: &mut Stream, (): &mut ()| rng.random::<f64>();
+        let a = run(&opts, 0.999, || (), f, &RunContext::new()).unwrap();
+        let b = run(&McsOptions { target_cov: Some(1e-300), ..opts }, 0.999, || (), f, &RunContext::new()).unwrap();
+        assert_eq!((a.failures, a.samples, &a.running), (b.failures, b.samples, &b.running));
+        assert_eq!(a.running.len() as u64, n.div_ceil((WAVE * CHUNK) as u64));
     }
 
     #[test]

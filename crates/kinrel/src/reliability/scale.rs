@@ -185,6 +185,7 @@ pub fn mcs_scale<S: ScaleSampler>(
     if opts.samples == 0 {
         return Err(input("samples", "the number of Monte Carlo samples must be at least 1"));
     }
+    crate::reliability::mcs::check_samples(opts.samples)?;
     if !(target > 0.0 && target <= 0.5) {
         return Err(input("target_pf", format!("{target} must be a probability in (0, 0.5]")));
     }

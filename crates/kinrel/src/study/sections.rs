@@ -47,6 +47,7 @@ impl MethodsSpec {
     pub fn settings(&self) -> Result<Settings> {
         let mut s = Settings::default();
         if let Some(n) = self.samples {
+            crate::reliability::mcs::check_samples(n).map_err(|e| e.at_field("methods.samples", ""))?;
             s.mcs.samples = n;
         }
         if let Some(seed) = self.seed {
@@ -63,6 +64,13 @@ impl MethodsSpec {
             s.fuzzy.optimizer = o.parse().map_err(|e: Error| invalid("methods.optimizer", e.to_string()))?;
         }
         if let Some(l) = &self.alpha_levels {
+            if l.is_empty() {
+                return Err(invalid(
+                    "methods.alpha_levels",
+                    "the list is empty: give the α levels in [0, 1] to solve, e.g. [0, 0.5, 1], or leave \
+                     `alpha_levels` out for the defaults",
+                ));
+            }
             s.fuzzy.alpha_levels.clone_from(l);
         }
         if let Some(c) = &self.alpha_cut {

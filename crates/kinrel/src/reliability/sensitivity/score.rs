@@ -72,6 +72,7 @@ pub fn score_sensitivities(event: &Event, options: &McsOptions, ctx: &RunContext
     if options.samples == 0 {
         return Err(invalid("samples", "the number of Monte Carlo samples must be at least 1"));
     }
+    crate::reliability::mcs::check_samples(options.samples)?;
     let (d, marginals, params) = (event.dim(), event.marginals(), event.parameters());
     let tolerances: Vec<Tolerance> = marginals.iter().zip(params).map(|(m, p)| Tolerance::of(m, p.role)).collect();
     let validity: Vec<ScoreValidity> = tolerances.iter().zip(marginals).map(|(t, m)| t.score_validity(m)).collect();
@@ -109,15 +110,21 @@ pub fn score_sensitivities(event: &Event, options: &McsOptions, ctx: &RunContext
         }
         (failed.len() as u64, bad, sums)
     };
-    let results: Vec<ChunkSums> = (0..chunks).into_par_iter().map(chunk).collect();
-    ctx.check("score-function sensitivities")?;
+    // The chunks' sums are gathered segment by segment (bounded memory), added in chunk order.
     let (mut failures, mut bad, mut sums) = (0u64, 0u64, vec![0.0; 2 * d]);
-    for (nf, b, s) in results {
-        failures += nf;
-        bad += b;
-        for (a, v) in sums.iter_mut().zip(&s) {
-            *a += v;
+    let mut next = 0;
+    while next < chunks {
+        let end = (next + crate::reliability::mcs::SEGMENT).min(chunks);
+        let results: Vec<ChunkSums> = (next..end).into_par_iter().map(chunk).collect();
+        ctx.check("score-function sensitivities")?;
+        for (nf, b, s) in results {
+            failures += nf;
+            bad += b;
+            for (a, v) in sums.iter_mut().zip(&s) {
+                *a += v;
+            }
         }
+        next = end;
     }
     if bad > 0 {
         return Err(Error::NotApplicable {

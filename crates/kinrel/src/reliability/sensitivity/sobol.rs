@@ -244,6 +244,7 @@ where
     }
     let m = sets.len();
     let everything: Vec<bool> = sets.iter().map(|s| s.len() == d).collect();
+    crate::reliability::mcs::check_samples(options.samples)?;
     let total = options.samples;
     let chunks = total.div_ceil(CHUNK as u64);
     let batch = batch_size(total);
