@@ -383,3 +383,15 @@ fn too_many_samples_are_refused_up_front() {
 fn empty_alpha_levels_are_refused() {
     assert_invalid(&format!("{GOOD}\n[methods]\nalpha_levels = []\n"), "methods.alpha_levels", &["empty"]);
 }
+
+/// A link length of 1e308 was accepted: the pose error overflowed to NaN and the results printed
+/// `null` with exit code 0. Lengths past `MAX_LENGTH` (1e100) are refused at the row that has one.
+#[test]
+fn overflowing_link_length_is_refused() {
+    assert_invalid(
+        &good_with("a = 0.15, d = 0.01", "a = 1e308, d = 0.01"),
+        "robot.joints[2].a",
+        &["1e308", "larger than 1e100", "overflow"],
+    );
+    assert_invalid(&good_with("a = 0, d = 0.10", "a = 0, d = -2e100"), "robot.tool.d", &["larger than 1e100"]);
+}

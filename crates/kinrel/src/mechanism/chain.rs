@@ -13,6 +13,10 @@ use crate::se3::{Iso3, Twist, rot_z, trans_z};
 pub use crate::units::Dimension;
 use crate::units::Units;
 
+/// The largest magnitude of a link length or offset, in any unit: beyond it the poses and the
+/// error models (which multiply and square lengths) overflow to non-finite numbers.
+pub const MAX_LENGTH: f64 = 1e100;
+
 /// The kind of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

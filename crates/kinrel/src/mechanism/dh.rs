@@ -189,6 +189,16 @@ impl DhBuilder {
                 if !v.is_finite() {
                     return Err(input(format!("{label} {name}"), format!("{v} is not a finite number")));
                 }
+                if matches!(name, "a" | "d") && v.abs() > super::chain::MAX_LENGTH {
+                    return Err(input(
+                        format!("{label} {name}"),
+                        format!(
+                            "{v:e} is larger than {:e}: poses and their errors (which multiply lengths) would overflow \
+                             to non-finite numbers; check the length and the length unit",
+                            super::chain::MAX_LENGTH
+                        ),
+                    ));
+                }
             }
             Ok(DhRow { alpha: angle.to_rad(r.alpha), a: r.a, d: r.d, theta: angle.to_rad(r.theta) })
         };

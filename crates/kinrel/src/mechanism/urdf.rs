@@ -265,8 +265,16 @@ fn chain_with_lines(
     let mut joints = Vec::new();
     for j in path_joints {
         let o = &j.origin;
-        if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite()) {
-            return Err(urdf_error(path, format!("{}joint `{}` has a non-finite origin", lines.at(&j.name), j.name)));
+        if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite())
+            || o.xyz.iter().any(|v| !(v * scale).is_finite() || (v * scale).abs() > super::chain::MAX_LENGTH)
+        {
+            return Err(urdf_error(path, format!(
+                    "{}joint `{}` has a non-finite origin, or an offset larger than {:e} in the length unit \
+                     (poses and their errors would overflow)",
+                    lines.at(&j.name),
+                    j.name,
+                    super::chain::MAX_LENGTH
+                )));
         }
         let origin = Iso3::from_parts(
             Translation3::new(o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale),
