@@ -4,7 +4,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{data, kinrel, ok, png_size, tmp};
+use common::{data, kinrel, kinrel_env, ok, png_size, tmp};
 
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =
@@ -117,4 +117,65 @@ fn rerun_replaces_and_foreign_folders_need_force() {
     // No temporary folder is left beside the results.
     assert_eq!(names(&d), ["mine", "out"]);
     std::fs::remove_dir_all(&d).ok();
+}
+
+/// The names in `dir` that are leftovers of a run of `out` (`.out.partial-…`, `.out.old-…`).
+fn leftover_names(dir: &Path) -> Vec<String> {
+    names(dir).into_iter().filter(|n| n.starts_with(".out.")).collect()
+}
+
+/// Whether `dir` is a complete run folder: its marker, results.json that parses, index.md.
+fn complete(dir: &Path) -> bool {
+    dir.join(".kinrel-run").exists()
+        && dir.join("index.md").exists()
+        && std::fs::read_to_string(dir.join("results.json"))
+            .is_ok_and(|t| serde_json::from_str::<serde_json::Value>(&t).is_ok())
+}
+
+// The swap of the run folder killed at exact points (the hidden hook `KINREL_ABORT_AT` aborts
+// the process there), on the atomic-exchange path and on the two-rename path. Reference: the
+// contract of crates/kinrel-cli/src/commands/outdir.rs — after any kill a complete folder is on
+// disk (at `out`, or for a kill between the two renames under `.out.old-…`), and the next run
+// succeeds, restores or replaces it and leaves no `.out.partial-…`/`.out.old-…` behind. Before
+// the fix the kill between the renames left no `out`, and a kill during the removal left
+// `.out.partial-<pid>.old` so that every later run failed with "Directory not empty".
+#[test]
+fn killed_swaps_leave_a_complete_folder_and_the_next_run_recovers() {
+    let s = data("run-3r.toml");
+    let s = s.to_str().unwrap();
+    for exchange in [true, false] {
+        for step in ["before-swap", "after-first-rename", "after-swap", "during-remove"] {
+            let d = tmp(&format!("kill-{step}-{exchange}"));
+            let out = d.join("out");
+            let o = out.to_str().unwrap();
+            ok(&["run", s, "-o", o]);
+            let mut env = vec![("KINREL_ABORT_AT", step)];
+            if !exchange {
+                env.push(("KINREL_NO_EXCHANGE", "1"));
+            }
+            let killed = kinrel_env(&["run", s, "-o", o], &env);
+            let hook_reached = exchange && step == "after-first-rename";
+            assert_eq!(killed.status.success(), hook_reached, "{step} {exchange}: the hook aborts the run");
+            if complete(&out) {
+                assert!(step != "after-first-rename" || exchange, "{step}: the target was moved aside");
+            } else {
+                // Only between the two renames is `out` missing; the previous results are whole.
+                assert!(step == "after-first-rename" && !exchange, "{step} {exchange}: no complete folder");
+                let old: Vec<String> = leftover_names(&d).into_iter().filter(|n| n.starts_with(".out.old-")).collect();
+                assert_eq!(old.len(), 1, "{:?}", names(&d));
+                assert!(complete(&d.join(&old[0])));
+            }
+            ok(&["run", s, "-o", o]);
+            assert!(complete(&out), "{step} {exchange}");
+            assert_eq!(leftover_names(&d), Vec::<String>::new(), "{step} {exchange}");
+        }
+    }
+    // A leftover of the earlier naming (one name for every run's old folder) is removed too.
+    let d = tmp("kill-legacy");
+    let out = d.join("out");
+    std::fs::create_dir_all(d.join(".out.partial-4000000.old")).unwrap();
+    std::fs::write(d.join(".out.partial-4000000.old/results.json"), "{").unwrap();
+    ok(&["run", s, "-o", out.to_str().unwrap()]);
+    assert!(complete(&out));
+    assert_eq!(leftover_names(&d), Vec::<String>::new());
 }
