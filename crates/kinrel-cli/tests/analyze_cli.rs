@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{data, example, json, json_env, kinrel};
+use common::{data, example, json, json_env, kinrel, kinrel_env};
 
 /// Runs `args`, expects a non-zero exit, no panic, no result on stdout, and every needle in stderr.
 fn fails_with(args: &[&str], needles: &[&str]) {
@@ -175,6 +175,27 @@ fn exported_samples_are_in_file_units() {
     assert!((above as f64 / 20_000.0 - pf).abs() < 1e-15, "{above} vs pf {pf}");
     let m2 = e.iter().map(|v| v * v).sum::<f64>() / 20_000.0;
     assert!((m2 - 0.25).abs() < 3.0 * 0.25 * (2.0f64 / 20_000.0).sqrt(), "mean ε² = {m2} deg²");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+// A kill while --export-samples writes left a truncated file in place. Reference: the previous
+// file, byte for byte — the kill (the hidden hook aborts half-way through the writing) must leave
+// it whole; the next, uninterrupted export replaces it with all 20000 lines.
+#[test]
+fn killed_export_leaves_the_previous_file_whole() {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../kinrel/tests/data/rel-1r-rotation.toml");
+    let dir = std::env::temp_dir().join(format!("kinrel-analyze-cli-export-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("samples.txt");
+    std::fs::write(&file, "previous\n").unwrap();
+    let args = ["analyze", f.to_str().unwrap(), "--q", "10", "--method", "mcs", "--samples", "20000", "--seed", "4"];
+    let mut a = args.to_vec();
+    a.extend(["--export-samples", file.to_str().unwrap(), "--json"]);
+    let killed = kinrel_env(&a, &[("KINREL_ABORT_AT", "export-samples")]);
+    assert!(!killed.status.success());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "previous\n");
+    json(&a);
+    assert_eq!(std::fs::read_to_string(&file).unwrap().lines().count(), 20_000);
     std::fs::remove_dir_all(&dir).ok();
 }
 

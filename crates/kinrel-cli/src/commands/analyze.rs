@@ -222,14 +222,32 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Writes the samples beside `file` under a temporary name, then renames it into place: a kill
+/// leaves the previous file whole, never a truncated one. (The hidden test hook
+/// `KINREL_ABORT_AT=export-samples` aborts the process half-way through the writing.)
 fn write_samples(file: &std::path::Path, values: &[f64]) -> anyhow::Result<()> {
-    let f = std::fs::File::create(file).with_context(|| format!("cannot write {}", file.display()))?;
-    let mut w = std::io::BufWriter::new(f);
-    for &v in values {
-        writeln!(w, "{v}")?;
+    let dir = file.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = file.file_name().map_or_else(|| "samples".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let abort = std::env::var_os("KINREL_ABORT_AT").is_some_and(|v| v == "export-samples");
+    let write = || -> anyhow::Result<()> {
+        let f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(f);
+        for (i, &v) in values.iter().enumerate() {
+            writeln!(w, "{v}")?;
+            if abort && i == values.len() / 2 {
+                w.flush()?;
+                std::process::abort();
+            }
+        }
+        w.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()?;
+        std::fs::rename(&tmp, file).with_context(|| format!("cannot write {}", file.display()))
+    };
+    let r = write();
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    w.flush()?;
-    Ok(())
+    r
 }
 
 /// The study's `[path]`, or the error that it has none.
