@@ -104,8 +104,9 @@ fn recover(target: &Path) -> anyhow::Result<()> {
         );
     }
     for (path, _, _) in found {
-        std::fs::remove_dir_all(&path)
-            .with_context(|| format!("cannot remove {}, left by an interrupted run: remove it by hand", path.display()))?;
+        std::fs::remove_dir_all(&path).with_context(|| {
+            format!("cannot remove {}, left by an interrupted run: remove it by hand", path.display())
+        })?;
     }
     Ok(())
 }
@@ -114,10 +115,10 @@ fn recover(target: &Path) -> anyhow::Result<()> {
 /// cannot.
 #[cfg(target_os = "linux")]
 fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use rustix::fs::{CWD, RenameFlags, renameat_with};
     if std::env::var_os("KINREL_NO_EXCHANGE").is_some() {
         return Ok(false);
     }
-    use rustix::fs::{CWD, RenameFlags, renameat_with};
     match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
         Ok(()) => Ok(true),
         Err(e) if e == rustix::io::Errno::INVAL || e == rustix::io::Errno::NOSYS => Ok(false),
@@ -202,9 +203,8 @@ impl OutDir {
             }
             std::fs::remove_dir_all(&self.tmp).with_context(|| format!("cannot remove {}", self.tmp.display()))?;
         } else {
-            std::fs::rename(&self.tmp, &self.target).with_context(|| {
-                format!("cannot move the results to {}", self.target.display())
-            })?;
+            std::fs::rename(&self.tmp, &self.target)
+                .with_context(|| format!("cannot move the results to {}", self.target.display()))?;
         }
         Ok(self.target.clone())
     }

@@ -106,7 +106,7 @@ fn prepare(path: &Path, text: &str) -> Result<(String, Lines)> {
             continue;
         }
         let start = i;
-        line += s[counted..start].iter().filter(|&&c| c == b'\n').count();
+        line += s[counted..start].iter().fold(0, |n, &c| n + usize::from(c == b'\n'));
         counted = start;
         let end = if s[i..].starts_with(b"<!--") {
             skip_past(s, i + 4, b"-->")
@@ -150,11 +150,12 @@ fn prepare(path: &Path, text: &str) -> Result<(String, Lines)> {
                         continue;
                     }
                 }
-                if depth == 1 && (name == b"joint" || name == b"link") {
-                    if let Some(n) = attribute(tag, b"name") {
-                        let map = if name == b"joint" { &mut lines.joints } else { &mut lines.links };
-                        map.entry(n).or_insert(line);
-                    }
+                if depth == 1
+                    && (name == b"joint" || name == b"link")
+                    && let Some(n) = attribute(tag, b"name")
+                {
+                    let map = if name == b"joint" { &mut lines.joints } else { &mut lines.links };
+                    map.entry(n).or_insert(line);
                 }
                 if !self_closing {
                     depth += 1;
@@ -268,13 +269,16 @@ fn chain_with_lines(
         if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite())
             || o.xyz.iter().any(|v| !(v * scale).is_finite() || (v * scale).abs() > super::chain::MAX_LENGTH)
         {
-            return Err(urdf_error(path, format!(
+            return Err(urdf_error(
+                path,
+                format!(
                     "{}joint `{}` has a non-finite origin, or an offset larger than {:e} in the length unit \
                      (poses and their errors would overflow)",
                     lines.at(&j.name),
                     j.name,
                     super::chain::MAX_LENGTH
-                )));
+                ),
+            ));
         }
         let origin = Iso3::from_parts(
             Translation3::new(o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale),
@@ -301,7 +305,10 @@ fn chain_with_lines(
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
         let norm = axis.norm();
         if !norm.is_finite() || norm < 1e-12 {
-            return Err(urdf_error(path, format!("{}joint `{}` has a zero or non-finite axis", lines.at(&j.name), j.name)));
+            return Err(urdf_error(
+                path,
+                format!("{}joint `{}` has a zero or non-finite axis", lines.at(&j.name), j.name),
+            ));
         }
         let align = align_z(&(axis / norm));
         let limits = if j.joint_type == urdf_rs::JointType::Continuous {

@@ -446,9 +446,12 @@ mod tests {
     #[test]
     fn too_many_samples_are_refused_naming_the_limit() {
         let opts = McsOptions { samples: 1_000_000_000_000_000, ..McsOptions::default() };
-        assert!(1_000_000_000_000_000 > MAX_SAMPLES);
+        const { assert!(1_000_000_000_000_000 > MAX_SAMPLES) };
         let e = run(&opts, 1.0, || (), |_, ()| 0.0, &RunContext::new()).unwrap_err().to_string();
-        assert!(e.contains("`samples`") && e.contains("1000000000000000") && e.contains(&MAX_SAMPLES.to_string()), "{e}");
+        assert!(
+            e.contains("`samples`") && e.contains("1000000000000000") && e.contains(&MAX_SAMPLES.to_string()),
+            "{e}"
+        );
         let opts = McsOptions { samples: MAX_KEPT_SAMPLES + 1, keep_samples: true, ..McsOptions::default() };
         let e = run(&opts, 1.0, || (), |_, ()| 0.0, &RunContext::new()).unwrap_err().to_string();
         assert!(e.contains("`samples`") && e.contains("2.0 GiB") && e.contains(&MAX_KEPT_SAMPLES.to_string()), "{e}");
