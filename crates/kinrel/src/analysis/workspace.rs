@@ -17,6 +17,10 @@ use crate::reliability::context::RunContext;
 /// The largest grid evaluated without `force`.
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
+/// The most nodes one evaluation holds (a node's result takes about 100 bytes, so this is about
+/// 2 GB), even with `force`: a larger grid is computed in shards.
+pub const MAX_EVALUATED_NODES: usize = 20_000_000;
+
 /// A plane of the base frame, or the whole 3-D box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -142,9 +146,9 @@ impl Grid {
         Ok(grid)
     }
 
-    /// Number of nodes.
+    /// Number of nodes (saturating at `usize::MAX`).
     pub fn len(&self) -> usize {
-        self.nodes.iter().map(Vec::len).product()
+        self.nodes.iter().map(Vec::len).fold(1, usize::saturating_mul)
     }
 
     /// Whether the grid has no node.
@@ -264,12 +268,26 @@ pub fn evaluate<F>(grid: &Grid, shard: Shard, f: F, progress: &(dyn Fn(usize, us
 where
     F: Fn(usize, &Vector3<f64>) -> Result<Option<Vec<f64>>> + Sync,
 {
-    let ks: Vec<usize> = (0..grid.len()).filter(|&k| shard.contains(k)).collect();
-    let total = ks.len();
+    // The shard's nodes are k = index − 1 + j·count, j = 0, 1, …: counted, not listed.
+    let (first, step) = (shard.index() - 1, shard.count());
+    let total = grid.len().saturating_sub(first).div_ceil(step);
+    if total > MAX_EVALUATED_NODES {
+        let parts = grid.len().div_ceil(MAX_EVALUATED_NODES).max(step + 1);
+        return Err(invalid(
+            "step",
+            format!(
+                "the grid has {} nodes and this part {total}, more than the {MAX_EVALUATED_NODES} one run holds \
+                 (about 100 bytes each): use a larger step or a smaller range, or split it with --shard i/{parts} \
+                 and join the parts with `kinrel merge`",
+                grid.len()
+            ),
+        ));
+    }
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let out: Vec<Option<GridValue>> = ks
-        .par_iter()
-        .map(|&k| {
+    let out: Vec<Option<GridValue>> = (0..total)
+        .into_par_iter()
+        .map(|j| {
+            let k = first + j * step;
             let p = grid.position(k);
             let r = f(k, &p)?;
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -445,6 +463,29 @@ mod tests {
         assert_eq!(g.len(), 20);
         assert_eq!(g.coordinates(1), vec![0.1, -0.2]);
         assert_eq!(g.position(5), Vector3::new(0.1, 0.5, -0.1));
+    }
+
+    // Reproducer of an allocation abort: `map --step 1e-6 --force` over [-0.27, 0.27]² listed
+    // its 2.9e11 nodes (540001² of them) before computing one. The evaluation is refused naming
+    // the counts and the shard that fits, without calling the metric once.
+    #[test]
+    fn grids_too_large_to_hold_are_refused_before_computing() {
+        let g = Grid::new(Plane::Xz, 0.0, &[-0.27, 0.27], 1e-6, true).unwrap();
+        assert_eq!(g.len(), 540_001 * 540_001);
+        let called = std::sync::atomic::AtomicBool::new(false);
+        let f = |_: usize, _: &Vector3<f64>| {
+            called.store(true, std::sync::atomic::Ordering::Relaxed);
+            Ok(None)
+        };
+        let e = evaluate(&g, Shard::WHOLE, f, &|_, _| {}).unwrap_err().to_string();
+        assert!(e.contains("291601080001 nodes") && e.contains("--shard i/14581"), "{e}");
+        assert!(!called.load(std::sync::atomic::Ordering::Relaxed));
+        // A part small enough is evaluated node by node, in node order: shard 2 of 3 of a 4 × 5
+        // grid holds nodes 1, 4, 7, …, 19 (k ≡ 1 mod 3).
+        let small = Grid::new(Plane::Xz, 0.5, &[0.0, 0.3, -0.2, 0.2], 0.1, false).unwrap();
+        let got = evaluate(&small, Shard::new(2, 3).unwrap(), |k, _| Ok(Some(vec![k as f64])), &|_, _| {}).unwrap();
+        let ks: Vec<usize> = got.iter().map(|v| v.k).collect();
+        assert_eq!(ks, vec![1, 4, 7, 10, 13, 16, 19]);
     }
 
     #[test]
