@@ -231,3 +231,19 @@ fn bad_options_are_errors() {
     }
     assert!(form(&Fn(0, |_: &[f64], _: &mut [f64]| 1.0), &FormOptions::default()).is_err());
 }
+
+/// Starts and iterations past FORM's limits are refused before the search (a billion starts ran
+/// for hours); a search that finds no design point says which options help. Reference: G = 1 has
+/// no failure domain, so no start can converge to G = 0.
+#[test]
+fn form_bounds_and_the_no_convergence_message() {
+    let g = Fn(2, |_: &[f64], grad: &mut [f64]| {
+        grad.fill(0.0);
+        1.0
+    });
+    let opts = FormOptions { starts: 1_000_000_000, ..FormOptions::default() };
+    let e = form(&g, &opts).unwrap_err().to_string();
+    assert!(e.contains("`form.starts`") && e.contains("1000000000") && e.contains("--form-starts"), "{e}");
+    let e = form(&g, &FormOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("none of the 7 starts converged") && e.contains("--form-starts") && e.contains("mcs"), "{e}");
+}

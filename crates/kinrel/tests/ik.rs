@@ -236,3 +236,20 @@ fn bad_inputs_are_errors() {
     assert!(ik::orientation_from_matrix([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]).is_err());
     assert!(ik::orientation_from_matrix([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).is_ok());
 }
+
+/// `ik --starts 1000000000` ran for hours without a word. Past `MAX_STARTS` the search is
+/// refused before it starts, naming the field, the count and the limit; at the limit's order a
+/// search is not refused (one start, reference: the UR5 at its home pose reaches its own FK).
+#[test]
+fn too_many_starts_or_iterations_are_refused() {
+    let c = chain("ur5.toml");
+    let target = IkTarget::at(c.position(&[0.0; 6]).coords.into());
+    let opts = IkOptions { starts: 1_000_000_000, ..IkOptions::default() };
+    let e = ik::solve(&c, &target, &opts).unwrap_err().to_string();
+    assert!(e.contains("`starts`") && e.contains("1000000000") && e.contains(&ik::MAX_STARTS.to_string()), "{e}");
+    let opts = IkOptions { max_iterations: ik::MAX_ITERATIONS + 1, ..IkOptions::default() };
+    let e = ik::solve(&c, &target, &opts).unwrap_err().to_string();
+    assert!(e.contains("`max_iterations`") && e.contains(&ik::MAX_ITERATIONS.to_string()), "{e}");
+    let opts = IkOptions { starts: 1, ..IkOptions::default() };
+    assert!(ik::solve(&c, &target, &opts).is_ok());
+}

@@ -395,3 +395,18 @@ fn overflowing_link_length_is_refused() {
     );
     assert_invalid(&good_with("a = 0, d = 0.10", "a = 0, d = -2e100"), "robot.tool.d", &["larger than 1e100"]);
 }
+
+/// A 500-joint DH chain went through `fk` and then ran the fuzzy method for hours (2500 clearance
+/// variables). Chains past `MAX_JOINTS` are refused up front, naming the count and the limit.
+#[test]
+fn chains_past_the_joint_limit_are_refused() {
+    let row = "  { kind = \"revolute\", alpha = 0, a = 0.01, d = 0 },\n";
+    let text = format!(
+        "[robot]\nname = \"long\"\ndh = \"standard\"\nlength_unit = \"m\"\nangle_unit = \"deg\"\njoints = [\n{}]\n",
+        row.repeat(500)
+    );
+    assert_invalid(&text, "robot.joints", &["500 joints", &kinrel::mechanism::chain::MAX_JOINTS.to_string()]);
+    // At the limit it is a robot.
+    let text = text.replace(&row.repeat(500), &row.repeat(kinrel::mechanism::chain::MAX_JOINTS));
+    assert_eq!(study(&text).unwrap().scenario.chain().dof(), kinrel::mechanism::chain::MAX_JOINTS);
+}

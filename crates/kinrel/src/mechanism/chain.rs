@@ -17,6 +17,11 @@ use crate::units::Units;
 /// error models (which multiply and square lengths) overflow to non-finite numbers.
 pub const MAX_LENGTH: f64 = 1e100;
 
+/// The most joint variables a chain may have. The analyses are sized for manipulators (a
+/// humanoid's longest chain has about 20): a chain of hundreds of joints makes the fuzzy search
+/// run for hours over thousands of clearance variables. Longer chains are refused, naming it.
+pub const MAX_JOINTS: usize = 64;
+
 /// The kind of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

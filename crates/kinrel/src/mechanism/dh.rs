@@ -183,6 +183,17 @@ impl DhBuilder {
         if self.joints.is_empty() {
             return Err(input("joints", "the robot has no joints: give at least one DH row with a joint variable"));
         }
+        if self.joints.len() > super::chain::MAX_JOINTS {
+            return Err(input(
+                "joints",
+                format!(
+                    "the robot has {} joints, more than the {} kinrel analyses: model the arm of interest (fixed \
+                     rows can be folded into the tool or the base)",
+                    self.joints.len(),
+                    super::chain::MAX_JOINTS
+                ),
+            ));
+        }
         let angle = self.units.angle;
         let row = |label: &str, r: &DhRow| -> Result<DhRow> {
             for (name, v) in [("alpha", r.alpha), ("a", r.a), ("d", r.d), ("theta", r.theta)] {

@@ -47,6 +47,13 @@ use crate::se3::{Iso3, log_rotation};
 pub const DEFAULT_STARTS: usize = 16;
 /// Default maximum number of damped iterations per start.
 pub const DEFAULT_MAX_ITERATIONS: usize = 100;
+/// The most starts one search takes (each runs up to `max_iterations` damped least-squares
+/// steps: 10⁵ starts are seconds to minutes): more is refused up front, naming the limit.
+pub const MAX_STARTS: usize = 100_000;
+
+/// The most iterations a start takes.
+pub const MAX_ITERATIONS: usize = 100_000;
+
 /// Default seed of the pseudo-random starts.
 pub const DEFAULT_SEED: u64 = 0x6b69_6e72_656c; // "kinrel"
 /// Converged: position residual ≤ this × [`Chain::reach`] (length unit).
@@ -444,8 +451,20 @@ fn validate(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<()> {
     if opts.starts == 0 {
         return Err(invalid("starts", "the inverse kinematics needs at least one start"));
     }
+    if opts.starts > MAX_STARTS {
+        return Err(invalid(
+            "starts",
+            format!("{} starts are more than the {MAX_STARTS} one search takes: give fewer starts", opts.starts),
+        ));
+    }
     if opts.max_iterations == 0 {
         return Err(invalid("max_iterations", "the inverse kinematics needs at least one iteration per start"));
+    }
+    if opts.max_iterations > MAX_ITERATIONS {
+        return Err(invalid(
+            "max_iterations",
+            format!("{} iterations are more than the {MAX_ITERATIONS} a start takes: give fewer", opts.max_iterations),
+        ));
     }
     if let Some(from) = &opts.from {
         chain.check_q(from)?;

@@ -349,6 +349,17 @@ fn chain_with_lines(
     if joints.is_empty() {
         return Err(urdf_error(path, format!("no movable joint between `{base_link}` and `{tip_link}`")));
     }
+    if joints.len() > super::chain::MAX_JOINTS {
+        return Err(urdf_error(
+            path,
+            format!(
+                "{} movable joints between `{base_link}` and `{tip_link}`, more than the {} kinrel analyses: pick \
+                 a base and a tip closer together",
+                joints.len(),
+                super::chain::MAX_JOINTS
+            ),
+        ));
+    }
     Ok(Chain {
         name: robot.name.clone(),
         units,

@@ -19,6 +19,12 @@ use rand_chacha::ChaCha8Rng;
 use super::gchisq::integrate;
 use crate::error::{Error, Result, invalid};
 
+/// The most starts one FORM search takes (refused past it, naming the limit).
+pub const MAX_STARTS: usize = 10_000;
+
+/// The most iHLRF iterations one start takes.
+pub const MAX_ITERATIONS: usize = 100_000;
+
 /// A limit state in standard normal space.
 pub trait LimitStateU: Sync {
     /// The number of standard normal inputs.
@@ -225,6 +231,16 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
     if opts.starts == 0 {
         return Err(invalid("form.starts", "at least one start is needed (the default is 7)"));
     }
+    if opts.starts > MAX_STARTS || opts.max_iterations > MAX_ITERATIONS {
+        return Err(invalid(
+            "form.starts",
+            format!(
+                "{} starts of {} iterations: FORM takes at most {MAX_STARTS} starts (--form-starts) of at most \
+                 {MAX_ITERATIONS} iterations; give fewer",
+                opts.starts, opts.max_iterations
+            ),
+        ));
+    }
     if !(opts.start_radius.is_finite() && opts.start_radius > 0.0) {
         return Err(invalid("form.start_radius", "must be a positive number of standard deviations (default 1)"));
     }
@@ -283,8 +299,9 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
             "form",
             format!(
                 "none of the {} starts converged to a design point within {} iterations (tolerance {:e}): \
-                 raise `max_iterations`, loosen `tolerance`, add starts or change `start_radius`; check that the \
-                 limit state reaches G = 0 and has a finite, non-zero gradient there",
+                 add starts (--form-starts, e.g. 50), or in code raise `FormOptions::max_iterations`, loosen \
+                 `tolerance` or change `start_radius`; check that the limit state reaches G = 0 and has a \
+                 finite, non-zero gradient there — else use mcs, which needs no design point",
                 opts.starts, opts.max_iterations, opts.tolerance
             ),
         ));

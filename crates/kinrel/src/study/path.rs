@@ -151,6 +151,16 @@ pub fn validate_path(spec: &PathSpec, chain: &Chain, home: &[f64]) -> Result<Pat
             if p.is_empty() {
                 return Err(invalid("path.points", "the path has no points"));
             }
+            if p.len() > MAX_PATH_POINTS {
+                return Err(invalid(
+                    "path.points",
+                    format!(
+                        "the path has {} points, more than the {MAX_PATH_POINTS} a path may have: give fewer points \
+                         (or split the path into several studies)",
+                        p.len()
+                    ),
+                ));
+            }
             let mut out = Vec::with_capacity(p.len());
             for (i, PointSpec(v)) in p.iter().enumerate() {
                 if v.iter().any(|c| !c.is_finite()) {
@@ -243,5 +253,13 @@ mod tests {
         assert!(mk("{ from = 0, to = \"t\", step = 1 }").contains("finite"));
         let spec: PathSpec = toml::from_str("points = []").unwrap();
         assert!(validate_path(&spec, &chain, &[0.0; 3]).unwrap_err().to_string().contains("no points"));
+        // The cap applied only to curves: an explicit path of 1,000,000 points was taken (and
+        // ran for hours without a word). Refused naming the count and the limit.
+        let spec = PathSpec {
+            points: Some(vec![PointSpec([0.2, 0.0, 0.0]); 1_000_000]),
+            ..toml::from_str("points = [[0, 0, 0]]").unwrap()
+        };
+        let e = validate_path(&spec, &chain, &[0.0; 3]).unwrap_err().to_string();
+        assert!(e.contains("`path.points`") && e.contains("1000000 points") && e.contains("100000"), "{e}");
     }
 }
