@@ -192,7 +192,7 @@ fn shards_merge_into_the_unsharded_csv() {
     let p1 = d.join("part1.csv");
     let p = p1.to_str().unwrap();
     let out = d.join("dup.csv");
-    fails_with(&["merge", p, p, "-o", out.to_str().unwrap()], &["appears in two parts"]);
+    fails_with(&["merge", p, p, "-o", out.to_str().unwrap()], &["both part 1/3", "each shard once"]);
     let other = d.join("other.csv");
     std::fs::write(&other, "x,z,pf\n0.1,0.1,0\n").unwrap();
     fails_with(&["merge", p, other.to_str().unwrap(), "-o", out.to_str().unwrap()], &["header", "share"]);
@@ -202,6 +202,50 @@ fn shards_merge_into_the_unsharded_csv() {
         sharded_and_whole(sp, &d, &["--metric", "pf", "--range", RANGE, "--step", &step, "--samples", "500"]);
     assert!(whole.lines().count() > 2);
     assert_eq!(whole, merged);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+// Merges that were accepted silently: 2 of 3 parts (a part missing), parts of two different
+// grids, and a row shorter than the header (a truncated part). Reference: the shards of one
+// 11 × 11 grid written by `kinrel map --shard i/3`; each bad merge is refused naming the part
+// and writes nothing.
+#[test]
+fn incomplete_mixed_or_truncated_merges_are_refused() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("badmerge");
+    let part = |i: usize, step: &str, name: &str| -> String {
+        let p = d.join(name);
+        let shard = format!("{i}/3");
+        ok(&[
+            "map",
+            sp,
+            "--plane",
+            "xz",
+            "--metric",
+            "error",
+            "--range",
+            "-0.25,0.25",
+            "--step",
+            step,
+            "--shard",
+            &shard,
+            "--csv",
+            p.to_str().unwrap(),
+        ]);
+        p.to_str().unwrap().to_owned()
+    };
+    let (p1, p2, p3) = (part(1, "0.05", "p1.csv"), part(2, "0.05", "p2.csv"), part(3, "0.05", "p3.csv"));
+    let q2 = part(2, "0.1", "q2.csv");
+    let out = d.join("m.csv");
+    let o = out.to_str().unwrap();
+    fails_with(&["merge", &p1, &p3, "-o", o], &["part 2/3 is missing", "2 of 3 parts"]);
+    fails_with(&["merge", &p1, &q2, &p3, "-o", o], &["q2.csv", "step=0.1", "step=0.05", "one grid"]);
+    let text = std::fs::read_to_string(&p2).unwrap();
+    let cut = text.trim_end().rsplit_once(',').unwrap().0.to_owned() + "\n";
+    std::fs::write(&p2, cut).unwrap();
+    fails_with(&["merge", &p1, &p2, &p3, "-o", o], &["p2.csv line", "3 values", "4 columns", "truncated"]);
+    assert!(!out.exists());
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -337,4 +381,26 @@ fn fig6_error_map_keeps_its_nodes_and_values() {
 /// Relative closeness 1e-12.
 fn close_to(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * b.abs()
+}
+
+// `map -o m.jpg --csv m.csv` and `-o` of a figure for an `xyz` box failed after the CSV was
+// written. Every output is checked first: the command fails naming the output and writes
+// nothing.
+#[test]
+fn outputs_are_checked_before_computing() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let d = tmp("outputs");
+    let csv = d.join("m.csv");
+    let (c, jpg, png) = (csv.to_str().unwrap(), d.join("m.jpg"), d.join("m.png"));
+    let base = ["map", sp, "--metric", "error", "--range", RANGE, "--step", "0.05", "--csv", c];
+    let mut a = base.to_vec();
+    a.extend(["--plane", "xz", "-o", jpg.to_str().unwrap()]);
+    fails_with(&a, &["m.jpg", "-o"]);
+    assert!(!csv.exists());
+    let mut a = base.to_vec();
+    a.extend(["--plane", "xyz", "-o", png.to_str().unwrap()]);
+    fails_with(&a, &["m.png", "3-D xyz box", "--csv"]);
+    assert!(!csv.exists() && !png.exists());
+    std::fs::remove_dir_all(&d).ok();
 }

@@ -179,3 +179,24 @@ fn killed_swaps_leave_a_complete_folder_and_the_next_run_recovers() {
     assert!(complete(&out));
     assert_eq!(leftover_names(&d), Vec::<String>::new());
 }
+
+// A `[[map]]` that misses the workspace was found only after every analysis ran. Reference: the
+// 3R arm of run-3r.toml reaches at most about 0.27 m (the sum of its offsets); an xz plane at
+// y = 5 m over x, z ∈ [0.1, 0.25] has its nearest node √(5² + 0.1² + 0.1²) = 5.0020 m from the
+// base. Refused before any analysis, naming the map, and no folder is
+// written.
+#[test]
+fn a_map_that_misses_the_workspace_is_refused_first() {
+    let d = tmp("miss");
+    let study = d.join("miss.toml");
+    let text = std::fs::read_to_string(data("run-3r.toml")).unwrap().replace("offset = 0", "offset = 5");
+    std::fs::write(&study, text).unwrap();
+    let out = d.join("out");
+    let r = kinrel(&["run", study.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("[[map]] `tiny` misses the workspace") && err.contains("5.0020 m"), "{err}");
+    // Nothing ran: the analyses print their results before the maps.
+    assert!(String::from_utf8_lossy(&r.stdout).is_empty());
+    assert!(!out.exists());
+}

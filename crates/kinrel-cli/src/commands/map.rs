@@ -21,6 +21,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Checks that `file` can be written (its folder exists or can be made, and is a folder) before
+/// any work is done.
+pub fn check_writable(file: &Path) -> anyhow::Result<()> {
+    if file.is_dir() {
+        bail!("{} is a folder: give a file name", file.display());
+    }
+    let dir = file.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}, the folder of {}", dir.display(), file.display()))?;
+    Ok(())
+}
+
 /// Parses `--metric a,b`.
 pub fn parse_metrics(s: &str) -> anyhow::Result<Vec<Metric>> {
     crate::commands::analyze::parse_names(s)
@@ -158,6 +170,20 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
     if shard != Shard::WHOLE && a.output.is_some() {
         bail!("a shard holds part of the map: write it with --csv and draw the merged CSV's figure with `kinrel run`");
     }
+    // Every output is checked before any node is computed (the CSV was written, then -o failed).
+    if let Some(out) = &a.output {
+        kinrel_plot::Format::from_path(out).with_context(|| format!("-o {}", out.display()))?;
+        if grid.nodes.len() != 2 {
+            bail!(
+                "-o {}: figures are drawn for planes (xy, xz, yz), not a 3-D {} box: write the box with --csv",
+                out.display(),
+                a.plane
+            );
+        }
+    }
+    for file in a.csv.iter().chain(&a.output) {
+        check_writable(file)?;
+    }
     let s = settings(&study, &a.methods)?;
     let map = compute(&study, grid, metrics, shard, &s, a.methods.quiet)?;
     if map.values.is_empty() && !a.allow_empty {
@@ -170,7 +196,22 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(csv) = &a.csv {
-        write_atomic(csv, csv_text(plane, &map.metrics, &map.values).as_bytes())?;
+        let mut text = csv_text(plane, &map.metrics, &map.values);
+        if shard != Shard::WHOLE {
+            // What `kinrel merge` checks: every part of one grid, each once.
+            let range: Vec<String> = a.range.0.iter().map(ToString::to_string).collect();
+            let grid = format!(
+                "plane={} offset={} range={} step={} nodes={} metrics={}",
+                a.plane,
+                a.offset,
+                range.join(","),
+                a.step,
+                map.grid.len(),
+                a.metric
+            );
+            text.insert_str(0, &format!("{PART_TAG}{}/{} of {grid}\n", shard.index(), shard.count()));
+        }
+        write_atomic(csv, text.as_bytes())?;
         eprintln!("wrote {} ({} of {} nodes reachable)", csv.display(), map.values.len(), map.grid.len());
     }
     if let Some(out) = &a.output {
@@ -181,14 +222,71 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs `kinrel merge`: the parts must share one header; rows are sorted into grid order (last
-/// axis slowest) and must not repeat.
+/// The first line of a shard's CSV starts with this, then `i/N of <grid>`.
+pub const PART_TAG: &str = "# kinrel map part ";
+
+/// The parts' tags name one grid and every part `1/N … N/N` once (parts written without tags,
+/// by an earlier version, are taken as they are, but not mixed with tagged ones).
+fn check_parts(tags: &[(usize, usize, String, &std::path::Path)], parts: usize) -> anyhow::Result<()> {
+    let Some((_, n, grid, first)) = tags.first() else { return Ok(()) };
+    if tags.len() != parts {
+        bail!(
+            "some parts have no `{PART_TAG}i/N` first line and some do: merge the parts of one `kinrel map --shard` run"
+        );
+    }
+    for (i, m, g, p) in tags {
+        if g != grid || m != n {
+            bail!(
+                "{} is part {i}/{m} of `{g}`, {} part of {n} of `{grid}`: merge the parts of one grid",
+                p.display(),
+                first.display()
+            );
+        }
+    }
+    let mut seen = vec![None; *n];
+    for (i, _, _, p) in tags {
+        if let Some(q) = seen[i - 1].replace(*p) {
+            bail!("{} and {} are both part {i}/{n}: merge each shard once", q.display(), p.display());
+        }
+    }
+    let missing: Vec<String> =
+        seen.iter().enumerate().filter(|(_, s)| s.is_none()).map(|(i, _)| format!("{}/{n}", i + 1)).collect();
+    if !missing.is_empty() {
+        let (s, verb) = if missing.len() == 1 { ("", "is") } else { ("s", "are") };
+        bail!(
+            "part{s} {} {verb} missing ({} of {n} parts given): merge every part of the map, writing the missing \
+             one{s} with `kinrel map --shard`",
+            missing.join(", "),
+            tags.len()
+        );
+    }
+    Ok(())
+}
+
+/// Runs `kinrel merge`: the parts must share one header and (for parts written by this version)
+/// one grid, and be every part `1/N … N/N` once; every row has the header's columns; rows are
+/// sorted into grid order (last axis slowest) and must not repeat.
 pub fn merge(a: &MergeArgs) -> anyhow::Result<()> {
     let mut header: Option<String> = None;
     let mut rows: Vec<(Vec<f64>, String)> = Vec::new();
+    // (index, count, grid) of each part that says which it is.
+    let mut tags: Vec<(usize, usize, String, &std::path::Path)> = Vec::new();
     for part in &a.parts {
         let text = std::fs::read_to_string(part).with_context(|| format!("cannot read {}", part.display()))?;
-        let mut lines = text.lines();
+        let mut lines = text.lines().peekable();
+        let mut line_no = 1;
+        if let Some(tag) = lines.peek().and_then(|l| l.strip_prefix(PART_TAG)) {
+            let parsed = tag.split_once(" of ").and_then(|(ij, grid)| {
+                let (i, n) = ij.split_once('/')?;
+                Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?, grid.to_owned()))
+            });
+            let Some((i, n, grid)) = parsed.filter(|(i, n, _)| (1..=*n).contains(i)) else {
+                bail!("{} line 1: `{tag}` is not `i/N of <grid>`: the part was changed by hand", part.display());
+            };
+            tags.push((i, n, grid, part));
+            lines.next();
+            line_no = 2;
+        }
         let h = lines.next().with_context(|| format!("{} is empty: not a map CSV", part.display()))?;
         match &header {
             None => header = Some(h.to_owned()),
@@ -204,19 +302,30 @@ pub fn merge(a: &MergeArgs) -> anyhow::Result<()> {
         if axes == 0 {
             bail!("{} does not start with coordinate columns (x, y, z): not a map CSV", part.display());
         }
+        let columns = h.split(',').count();
         for (i, line) in lines.enumerate() {
             if line.is_empty() {
                 continue;
+            }
+            let n = line_no + 1 + i;
+            let fields = line.split(',').count();
+            if fields != columns {
+                bail!(
+                    "{} line {n}: {fields} values, the header `{h}` has {columns} columns: the part is truncated \
+                     or was changed; write it again with `kinrel map --shard`",
+                    part.display()
+                );
             }
             let coords: Vec<f64> = line
                 .split(',')
                 .take(axes)
                 .map(str::parse)
                 .collect::<Result<_, _>>()
-                .with_context(|| format!("{} line {}: malformed coordinates", part.display(), i + 2))?;
+                .with_context(|| format!("{} line {n}: malformed coordinates", part.display()))?;
             rows.push((coords.into_iter().rev().collect(), line.to_owned()));
         }
     }
+    check_parts(&tags, a.parts.len())?;
     rows.sort_by(|a, b| {
         a.0.iter().zip(&b.0).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
     });

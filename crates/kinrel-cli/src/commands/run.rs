@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use kinrel::analysis::output::{AnalysisReport, DexterityReport, PathReport, PoseReport};
 use kinrel::analysis::reliability::{self, Method, Settings};
 use kinrel::analysis::sensitivity::{SensitivityReport, sensitivity_at};
@@ -249,6 +249,19 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         pose: PoseReport::new(chain, &study.scenario.robot().home),
         dexterity: DexterityReport::new(chain, &study.scenario.robot().home),
     };
+    // A map that misses the workspace is refused before any analysis runs.
+    if study.scenario.parallel_manipulator().is_none() {
+        for m in &study.maps {
+            if let Some((d, r)) = m.grid.misses_reach(chain) {
+                bail!(
+                    "[[map]] `{}` misses the workspace: its nearest node is {d:.4} {u} from the base and the robot \
+                     reaches at most {r:.4} {u}; check its `range`, `offset` and `plane`",
+                    m.name,
+                    u = chain.units.length.symbol()
+                );
+            }
+        }
+    }
     let mut figs = Vec::new();
     let mut analyses = Vec::new();
     for (i, an) in study.analyses.iter().enumerate() {

@@ -156,6 +156,28 @@ impl Grid {
         self.len() == 0
     }
 
+    /// The distance from `point` to the nearest point of the grid's rectangle (box).
+    pub fn distance_to(&self, point: &Vector3<f64>) -> f64 {
+        let mut d2 = 0.0;
+        if let Some(n) = self.plane.normal() {
+            d2 += (point[n] - self.offset).powi(2);
+        }
+        for (&a, axis) in self.plane.axes().iter().zip(&self.nodes) {
+            let (lo, hi) = (axis.first().copied().unwrap_or(0.0), axis.last().copied().unwrap_or(0.0));
+            d2 += (point[a] - point[a].clamp(lo, hi)).powi(2);
+        }
+        d2.sqrt()
+    }
+
+    /// For a serial `chain`: `Some((distance, reach))` when the whole grid lies farther from the
+    /// base than the chain's reach bound ([`crate::mechanism::Chain::reach`]), so that no node can be reachable;
+    /// the check costs nothing, so a map that misses the workspace is refused before any work.
+    pub fn misses_reach(&self, chain: &crate::mechanism::Chain) -> Option<(f64, f64)> {
+        let d = self.distance_to(&chain.base.translation.vector);
+        let r = chain.reach();
+        (d > r * (1.0 + 1e-9)).then_some((d, r))
+    }
+
     /// The grid coordinates of node `k` (one per spanned axis).
     pub fn coordinates(&self, k: usize) -> Vec<f64> {
         let mut rest = k;
