@@ -55,3 +55,25 @@ pub fn fmt_num(x: f64) -> String {
         format!("{x:.6e}")
     }
 }
+
+/// A method's name as printed: with the sampling of fuzzy inputs where a probabilistic method
+/// sampled them (`mcs (triangular sampling)`), so that the two MCS lines of a fuzzy study differ.
+pub fn method_label(r: &kinrel::analysis::report::MethodResult) -> String {
+    match r.sample_fuzzy_as {
+        Some(s) => format!("{} ({} sampling)", r.method, s.name()),
+        None => r.method.clone(),
+    }
+}
+
+/// A probability of failure as printed: the estimate, and for a Monte Carlo run without one
+/// failure the upper end of its 95 % (Wilson) interval, which is what the run shows:
+/// `0 (p_f < 2.6e-5 at 95 %, no failure in 150000 samples)`.
+pub fn pf_text(r: &kinrel::analysis::report::MethodResult) -> Option<String> {
+    let pf = r.pf?;
+    Some(match (r.failures, r.pf_ci95, r.samples) {
+        (Some(0), Some([_, hi]), Some(n)) => {
+            format!("{} (p_f < {} at 95 %, no failure in {n} samples)", fmt_num(pf), fmt_num(hi))
+        }
+        _ => fmt_num(pf),
+    })
+}

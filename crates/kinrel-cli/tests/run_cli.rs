@@ -200,3 +200,29 @@ fn a_map_that_misses_the_workspace_is_refused_first() {
     assert!(String::from_utf8_lossy(&r.stdout).is_empty());
     assert!(!out.exists());
 }
+
+// `mcs pf = 0` was printed twice for a fuzzy study, saying neither which sampling each line is
+// nor what a zero means. Reference: with no failure in n = 2000 samples the Wilson 95 % interval
+// is [0, z²/(n + z²)] (z = 1.959964), 1.9170e-3; both lines name their sampling, on stdout and in
+// index.md.
+#[test]
+fn mcs_lines_of_a_fuzzy_study_name_the_sampling_and_the_bound() {
+    let d = tmp("mcs-text");
+    let out = d.join("out");
+    let r = ok(&["run", data("run-3r.toml").to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&r.stdout).into_owned();
+    let index = std::fs::read_to_string(out.join("index.md")).unwrap();
+    let z = 1.959_963_984_540_054f64;
+    let hi = z * z / (2000.0 + z * z);
+    for sampling in ["triangular", "uniform"] {
+        for text in [&stdout, &index] {
+            let line = text
+                .lines()
+                .find(|l| l.contains(&format!("mcs ({sampling} sampling)")))
+                .unwrap_or_else(|| panic!("no {sampling} line in {text}"));
+            let bound: f64 = line.split("p_f < ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+            assert!((bound - hi).abs() < 1e-3 * hi, "{line}: {bound} vs {hi}");
+            assert!(line.contains("at 95 %, no failure in 2000 samples"), "{line}");
+        }
+    }
+}

@@ -125,11 +125,13 @@ pub fn at_of(study: &Study, w: &Where) -> anyhow::Result<Target> {
 
 /// Prints one method's result as a table row block.
 pub fn print_result(r: &MethodResult, unit: &str) {
-    let mut line = format!("  {:<12}", r.method);
-    if let Some(pf) = r.pf {
-        line += &format!(" pf = {}", fmt_num(pf));
+    let mut line = format!("  {:<12}", crate::output::method_label(r));
+    if let Some(pf) = crate::output::pf_text(r) {
+        line += &format!(" pf = {pf}");
     }
-    if let Some([lo, hi]) = r.pf_ci95 {
+    if let Some([lo, hi]) = r.pf_ci95
+        && r.failures != Some(0)
+    {
         line += &format!(" [{}, {}]", fmt_num(lo), fmt_num(hi));
     }
     if let Some(b) = r.beta {

@@ -424,10 +424,9 @@ fn index(r: &Results, figs: &[Figure], extras: &[Extra]) -> String {
                 let f = |v: Option<f64>| v.map_or_else(String::new, fmt_num);
                 let _ = writeln!(
                     s,
-                    "| {}{} | {} | {} | {} | {} | {} | {} |",
-                    res.method,
-                    res.sample_fuzzy_as.map_or_else(String::new, |s| format!(" ({})", s.name())),
-                    f(res.pf),
+                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    crate::output::method_label(res),
+                    crate::output::pf_text(res).unwrap_or_default(),
                     f(res.alpha_f),
                     f(res.alpha_f_linear),
                     f(res.e_alpha0),
@@ -514,10 +513,11 @@ fn print_summary(results: &Results, sens: Option<&SensitivityFile>) {
             );
         }
         for r in an.results.iter().flatten() {
-            let mut line = format!("  {:<12}", r.method);
-            for (name, v) in
-                [("pf", r.pf), ("alpha_f", r.alpha_f), ("alpha_f_linear", r.alpha_f_linear), ("e_alpha0", r.e_alpha0)]
-            {
+            let mut line = format!("  {:<12}", crate::output::method_label(r));
+            if let Some(pf) = crate::output::pf_text(r) {
+                line += &format!(" pf = {pf}");
+            }
+            for (name, v) in [("alpha_f", r.alpha_f), ("alpha_f_linear", r.alpha_f_linear), ("e_alpha0", r.e_alpha0)] {
                 if let Some(v) = v {
                     line += &format!(" {name} = {}", fmt_num(v));
                 }
