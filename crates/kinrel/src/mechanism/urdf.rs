@@ -191,7 +191,12 @@ fn align_z(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
 /// Reads a URDF file and builds the chain from `base_link` to `tip_link`.
 pub fn chain_from_urdf(path: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
-    let (prepared, lines) = prepare(path, &text)?;
+    chain_from_urdf_text(&text, path, base_link, tip_link, units)
+}
+
+/// [`chain_from_urdf`] of the text of a URDF file; `path` names it in errors.
+pub fn chain_from_urdf_text(text: &str, path: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
+    let (prepared, lines) = prepare(path, text)?;
     let robot = urdf_rs::read_from_string(&prepared).map_err(|e| urdf_error(path, e.to_string()))?;
     chain_with_lines(&robot, path, base_link, tip_link, units, &lines)
 }
