@@ -5,6 +5,8 @@
 
 mod args;
 mod commands;
+#[cfg(test)]
+mod fuzz;
 mod output;
 
 use std::process::ExitCode;
