@@ -159,7 +159,7 @@ pub struct MergeArgs {
 #[derive(Debug, Args, Default)]
 pub struct MethodArgs {
     /// Monte Carlo samples (exactly this many unless --target-cov is given; default 100000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub samples: Option<u64>,
     /// Stop Monte Carlo once the coefficient of variation of Pf is at most this.
     #[arg(long, allow_hyphen_values = true)]

@@ -89,10 +89,12 @@ pub struct RobotSpec {
     /// `standard` or `modified`; required with `joints`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dh: Option<DhConvention>,
-    /// `m` or `mm`.
-    pub length_unit: LengthUnit,
-    /// `deg` or `rad`.
-    pub angle_unit: AngleUnit,
+    /// `m` or `mm` (required with DH `joints`; a URDF robot defaults to the URDF's metres).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_unit: Option<LengthUnit>,
+    /// `deg` or `rad` (required with DH `joints`; a URDF robot defaults to the URDF's radians).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_unit: Option<AngleUnit>,
     /// The DH rows with a joint variable.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joints: Option<Vec<JointSpec>>,
@@ -440,7 +442,25 @@ pub fn transform_from_spec(field: &str, t: &TransformSpec, angle: AngleUnit) -> 
 
 /// Validates a `[robot]` section into a [`Robot`]; `dir` resolves a relative `urdf` path.
 pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
-    let units = Units { length: spec.length_unit, angle: spec.angle_unit };
+    let units = match (spec.length_unit, spec.angle_unit) {
+        (Some(length), Some(angle)) => Units { length, angle },
+        // A URDF is in metres and radians (its specification), so a URDF robot needs no units.
+        (length, angle) if spec.urdf.is_some() => {
+            Units { length: length.unwrap_or(LengthUnit::Metre), angle: angle.unwrap_or(AngleUnit::Radian) }
+        }
+        (None, _) => {
+            return Err(invalid(
+                "robot.length_unit",
+                "say which unit the DH lengths are in: length_unit = \"m\" or \"mm\"",
+            ));
+        }
+        (_, None) => {
+            return Err(invalid(
+                "robot.angle_unit",
+                "say which unit the DH angles are in: angle_unit = \"deg\" or \"rad\"",
+            ));
+        }
+    };
     let name = spec.name.clone().unwrap_or_else(|| "robot".to_owned());
     let base = match &spec.base {
         Some(b) => transform_from_spec("robot.base", b, units.angle)?,
@@ -486,15 +506,9 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
                     "`dh` and `tool` describe DH rows; a URDF robot takes `base_link` and `tip_link`",
                 ));
             }
-            let base_link = spec
-                .base_link
-                .as_deref()
-                .ok_or_else(|| invalid("robot.base_link", "name the URDF link the chain starts from"))?;
-            let tip_link = spec
-                .tip_link
-                .as_deref()
-                .ok_or_else(|| invalid("robot.tip_link", "name the URDF link the chain ends at"))?;
-            let mut chain = chain_from_urdf(&dir.join(file), base_link, tip_link, units)?;
+            // Without `base_link`/`tip_link`: the tree's root and its single leaf.
+            let mut chain =
+                chain_from_urdf(&dir.join(file), spec.base_link.as_deref(), spec.tip_link.as_deref(), units)?;
             chain.name = name;
             chain.base = base * chain.base;
             chain
@@ -509,13 +523,13 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
 
 /// A study's `urdf = "file"` robot: the chain between `base_link` and `tip_link`.
 #[cfg(feature = "urdf")]
-fn chain_from_urdf(file: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
-    crate::mechanism::urdf::chain_from_urdf(file, base_link, tip_link, units)
+fn chain_from_urdf(file: &Path, base_link: Option<&str>, tip_link: Option<&str>, units: Units) -> Result<Chain> {
+    crate::mechanism::urdf::chain_from_urdf_defaults(file, base_link, tip_link, units)
 }
 
 /// Without the `urdf` feature a study's `urdf = "file"` robot cannot be read; the error says so.
 #[cfg(not(feature = "urdf"))]
-fn chain_from_urdf(file: &Path, _base_link: &str, _tip_link: &str, _units: Units) -> Result<Chain> {
+fn chain_from_urdf(file: &Path, _base_link: Option<&str>, _tip_link: Option<&str>, _units: Units) -> Result<Chain> {
     Err(Error::Urdf {
         path: file.to_owned(),
         message: "this build of kinrel has no URDF support: enable the `urdf` feature".to_owned(),

@@ -140,7 +140,8 @@ fn unknown_units() {
 
 #[test]
 fn missing_required_keys() {
-    assert_parse_error(&good_with("length_unit = \"m\"\n", ""), &["missing field `length_unit`"]);
+    assert_invalid(&good_with("length_unit = \"m\"\n", ""), "robot.length_unit", &["\"mm\""]);
+    assert_invalid(&good_with("angle_unit = \"deg\"\n", ""), "robot.angle_unit", &["\"rad\""]);
     assert_parse_error(
         &good_with("{ kind = \"revolute\", alpha = -90, a = 0, d = 0 }", "{ kind = \"revolute\", alpha = -90, a = 0 }"),
         &["missing field `d`"],
@@ -248,7 +249,9 @@ fn joints_and_urdf_together_are_refused() {
 fn dh_keys_with_urdf_and_urdf_keys_with_dh_are_refused() {
     let urdf = "[robot]\nlength_unit = \"m\"\nangle_unit = \"rad\"\nurdf = \"tilted.urdf\"\nbase_link = \"base\"\n";
     assert_invalid(&format!("{urdf}tip_link = \"tool\"\ndh = \"standard\"\n"), "robot.urdf", &["dh", "tool"]);
-    assert_invalid(urdf, "robot.tip_link", &["name the URDF link"]);
+    // Without `tip_link`, a tree with several leaves (tool and camera) names them.
+    let e = error(urdf).to_string();
+    assert!(e.contains("`tip_link` is not given") && e.contains("\"camera\"") && e.contains("\"tool\""), "{e}");
     assert_invalid(
         &good_with("name = \"good\"", "name = \"good\"\nbase_link = \"base\""),
         "robot.base_link",

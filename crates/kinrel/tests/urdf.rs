@@ -439,3 +439,31 @@ fn joint_errors_give_the_line() {
     let msg = urdf_message(chain_from_urdf(&data("bad-zero-axis.urdf"), "base", "tip", METRE_RAD));
     assert!(msg.contains("line 14: joint `no_axis` has a zero or non-finite axis"), "{msg}");
 }
+
+/// A URDF robot as people write it: no `length_unit`/`angle_unit` (the URDF's metres and
+/// radians), no `base_link` (the tree's root). Reference: the same robot with every key given,
+/// bit for bit at a configuration.
+#[test]
+fn urdf_robot_defaults_to_metres_radians_and_the_root() {
+    let p = data("virtual.toml");
+    let full = "[robot]\nlength_unit = \"m\"\nangle_unit = \"rad\"\nurdf = \"tilted.urdf\"\nbase_link = \"base\"\n\
+                tip_link = \"tool\"\n";
+    let short = "[robot]\nurdf = \"tilted.urdf\"\ntip_link = \"tool\"\n";
+    let a = Study::from_spec(parse_spec(full, &p).unwrap(), &p).unwrap();
+    let b = Study::from_spec(parse_spec(short, &p).unwrap(), &p).unwrap();
+    assert_eq!(b.scenario.chain().units, METRE_RAD);
+    let q = [0.3, 0.02, -0.7, 1.1];
+    assert_eq!(a.scenario.chain().pose(&q), b.scenario.chain().pose(&q));
+    // A tree with one leaf needs no tip_link either: the 2-joint file below ends at `tip`.
+    let text = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><link name=\"tip\"/>\n\
+        <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>\
+        <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n\
+        <joint name=\"j2\" type=\"revolute\"><parent link=\"b\"/><child link=\"tip\"/><origin xyz=\"0.5 0 0\"/>\
+        <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+    let path = temp_urdf("one-leaf.urdf", text);
+    let c = kinrel::mechanism::urdf::chain_from_urdf_defaults(&path, None, None, METRE_RAD).unwrap();
+    assert_eq!(c.dof(), 2);
+    // Closed form: the tip is 0.5 m along x of joint 1's frame, turned by q1 about z.
+    let t = c.pose(&[0.4, 0.0]).translation.vector;
+    assert!((t - Vector3::new(0.5 * 0.4f64.cos(), 0.5 * 0.4f64.sin(), 0.0)).norm() < 1e-15, "{t}");
+}

@@ -196,9 +196,54 @@ pub fn chain_from_urdf(path: &Path, base_link: &str, tip_link: &str, units: Unit
 
 /// [`chain_from_urdf`] of the text of a URDF file; `path` names it in errors.
 pub fn chain_from_urdf_text(text: &str, path: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
+    chain_between(text, path, Some(base_link), Some(tip_link), units)
+}
+
+/// Reads a URDF file and builds the chain from `base_link` to `tip_link`, where a link not given
+/// defaults to the tree's root (the one link that is no joint's child) and its single leaf (the
+/// one link that is no joint's parent); a tree with several leaves needs `tip_link`.
+pub fn chain_from_urdf_defaults(
+    path: &Path,
+    base_link: Option<&str>,
+    tip_link: Option<&str>,
+    units: Units,
+) -> Result<Chain> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    chain_between(&text, path, base_link, tip_link, units)
+}
+
+fn chain_between(
+    text: &str,
+    path: &Path,
+    base_link: Option<&str>,
+    tip_link: Option<&str>,
+    units: Units,
+) -> Result<Chain> {
     let (prepared, lines) = prepare(path, text)?;
     let robot = urdf_rs::read_from_string(&prepared).map_err(|e| urdf_error(path, e.to_string()))?;
-    chain_with_lines(&robot, path, base_link, tip_link, units, &lines)
+    let pick = |what: &str, given: Option<&str>, candidates: Vec<&str>| -> Result<String> {
+        if let Some(name) = given {
+            return Ok(name.to_owned());
+        }
+        match candidates.as_slice() {
+            [one] => Ok((*one).to_owned()),
+            _ => Err(urdf_error(
+                path,
+                format!(
+                    "`{what}` is not given and the tree has {} candidates {candidates:?}: name the link with \
+                     `{what} = \"…\"`",
+                    candidates.len()
+                ),
+            )),
+        }
+    };
+    let is_child = |l: &str| robot.joints.iter().any(|j| j.child.link == l);
+    let is_parent = |l: &str| robot.joints.iter().any(|j| j.parent.link == l);
+    let roots = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !is_child(l)).collect();
+    let leaves = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !is_parent(l)).collect();
+    let base = pick("base_link", base_link, roots)?;
+    let tip = pick("tip_link", tip_link, leaves)?;
+    chain_with_lines(&robot, path, &base, &tip, units, &lines)
 }
 
 /// Builds the chain from `base_link` to `tip_link` of a parsed URDF robot.

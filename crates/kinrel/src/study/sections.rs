@@ -71,6 +71,12 @@ impl MethodsSpec {
                      `alpha_levels` out for the defaults",
                 ));
             }
+            if let Some((i, a)) = l.iter().enumerate().find(|(_, a)| !(0.0..=1.0).contains(*a)) {
+                return Err(invalid(
+                    format!("methods.alpha_levels[{i}]"),
+                    format!("{a} is not an α level: give levels in [0, 1], e.g. [0, 0.5, 1]"),
+                ));
+            }
             s.fuzzy.alpha_levels.clone_from(l);
         }
         if let Some(c) = &self.alpha_cut {
