@@ -351,6 +351,9 @@ pub struct FkArgs {
     /// Joint values in the file's units, comma-separated (e.g. `--q -2.8,-29,-14.3`).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
     pub q: List,
+    /// Refuse joint values outside the joint limits (without it they are computed, with a warning).
+    #[arg(long)]
+    pub strict: bool,
     #[command(flatten)]
     pub common: Common,
 }

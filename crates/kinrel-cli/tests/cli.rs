@@ -102,3 +102,25 @@ fn bad_input_is_refused() {
     fails_with(&["run", bad.to_str().unwrap()], &["TOML parse error"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+// `fk` computed joint values outside the limits without a word, where `error` and `analyze`
+// refuse them; and the echoed q came back converted there and back (30° as 29.999999999999996).
+// Reference: the limits of examples/fuzzy-3r.toml (joint 3 in [-90, 90] deg) and the values as
+// typed, bit for bit (the JSON numbers parse to exactly 30, -20.1 and 95).
+#[test]
+fn fk_warns_outside_the_limits_and_echoes_q_exactly() {
+    let s = example("fuzzy-3r.toml");
+    let sp = s.to_str().unwrap();
+    let out = kinrel(&["fk", sp, "--q", "30,-20.1,95", "--json"]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: --q: joint 3 value 95") && err.contains("--strict"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(numbers(&v["q"]), vec![30.0, -20.1, 95.0]);
+    fails_with(&["fk", sp, "--q", "30,-20.1,95", "--strict"], &["--q", "joint 3 value 95", "[-90, 90]"]);
+    // Within the limits no warning; and `analyze`'s echo of q is exact too.
+    let out = kinrel(&["fk", sp, "--q", "30,-20.1,45"]);
+    assert!(out.status.success() && out.stderr.is_empty());
+    let v = json(&["analyze", sp, "--q", "30,-20.1,45", "--method", "fuzzy", "--json"]);
+    assert_eq!(numbers(&v["q"]), vec![30.0, -20.1, 45.0]);
+}

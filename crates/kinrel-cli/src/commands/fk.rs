@@ -22,7 +22,15 @@ pub fn run(a: &FkArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.robot)?;
     let chain = study.scenario.chain();
     let q = chain.q_from_file(&a.q.0).context("--q")?;
-    let report = PoseReport::new(chain, &q);
+    if let Err(e) = chain.check_limits(&q) {
+        if a.strict {
+            return Err(e).context("--q (--strict)");
+        }
+        eprintln!("warning: --q: {e}; computed anyway (--strict refuses it)");
+    }
+    let mut report = PoseReport::new(chain, &q);
+    // The values as given, not converted there and back.
+    report.q.clone_from(&a.q.0);
     if a.common.json {
         print_json(&report)
     } else {

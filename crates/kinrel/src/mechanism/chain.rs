@@ -213,9 +213,24 @@ impl Chain {
         Ok(q.iter().enumerate().map(|(i, &v)| self.value_from_file(i, v)).collect())
     }
 
-    /// Converts a whole configuration from internal units to file units.
+    /// Converts a whole configuration from internal units to file units, for echoing it: each
+    /// value is the shortest decimal (at most 15 significant digits) whose conversion back is
+    /// exactly the internal value, so that 30° read from a file comes back as 30, not as
+    /// 29.999999999999996; a value no such decimal gives is converted as is.
     pub fn q_to_file(&self, q: &[f64]) -> Vec<f64> {
-        q.iter().enumerate().map(|(i, &v)| self.value_to_file(i, v)).collect()
+        q.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let d = self.value_to_file(i, v);
+                if d == 0.0 || !d.is_finite() {
+                    return d;
+                }
+                (1..=15)
+                    .filter_map(|digits| format!("{d:.*e}", digits - 1).parse::<f64>().ok())
+                    .find(|&r| self.value_from_file(i, r) == v)
+                    .unwrap_or(d)
+            })
+            .collect()
     }
 
     /// Forward kinematics: the end-effector pose in the world frame. A pure function of `q`.
