@@ -467,3 +467,19 @@ fn urdf_robot_defaults_to_metres_radians_and_the_root() {
     let t = c.pose(&[0.4, 0.0]).translation.vector;
     assert!((t - Vector3::new(0.5 * 0.4f64.cos(), 0.5 * 0.4f64.sin(), 0.0)).norm() < 1e-15, "{t}");
 }
+
+/// A mimic joint on the path was silently taken as an independent joint (one more variable, a
+/// different robot). Until coupled joints are modelled it is refused, naming both joints and the
+/// line; off the path it does not matter.
+#[test]
+fn mimic_joint_on_the_path_is_refused_not_taken_as_independent() {
+    let text = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n\
+        <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>\
+        <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n\
+        <joint name=\"j2\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/><axis xyz=\"0 0 1\"/>\
+        <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/><mimic joint=\"j1\" multiplier=\"2\"/></joint></robot>";
+    let path = temp_urdf("mimic.urdf", text);
+    let msg = urdf_message(chain_from_urdf(&path, "a", "c", METRE_RAD));
+    assert!(msg.contains("line 3: joint `j2` mimics joint `j1`"), "{msg}");
+    assert_eq!(chain_from_urdf(&path, "a", "b", METRE_RAD).unwrap().dof(), 1);
+}

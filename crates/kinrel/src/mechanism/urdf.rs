@@ -352,6 +352,20 @@ fn chain_with_lines(
                 ));
             }
         };
+        if let Some(m) = &j.mimic {
+            // Coupled joints are not modelled: refused rather than silently taken as independent.
+            return Err(urdf_error(
+                path,
+                format!(
+                    "{}joint `{}` mimics joint `{}` (<mimic>): kinrel does not model coupled joints, and taking it \
+                     as an independent joint would be wrong; pick a tip_link before it, or make it `fixed` at \
+                     its value",
+                    lines.at(&j.name),
+                    j.name,
+                    m.joint
+                ),
+            ));
+        }
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
         let norm = axis.norm();
         if !norm.is_finite() || norm < 1e-12 {

@@ -190,7 +190,13 @@ pub fn gchisq_sf(weights: &[f64], noncentralities: &[f64], offset: f64, x: f64) 
     if p.is_finite() {
         Ok(p.clamp(0.0, 1.0))
     } else {
-        Err(invalid("gchisq", "the inversion integral did not give a finite number: rescale the inputs"))
+        Err(invalid(
+            "gchisq",
+            "FOSM's probability P(‖d‖ > e_max) of a Gaussian error d (a generalized chi-square, Imhof's \
+             inversion integral) did not come out a finite number: the covariance of d spans too many orders of \
+             magnitude (many inputs, or inputs of very different sizes). Use mcs, which needs no integral, or \
+             fosm-scalar; check that every input's size is in the file's units",
+        ))
     }
 }
 

@@ -44,7 +44,11 @@ pub struct QuadraticMoments {
 impl QuadraticMoments {
     fn from_central(mean: f64, mu2: f64, mu3: f64, mu4: f64) -> Result<Self> {
         if !(mean.is_finite() && mu2.is_finite() && mu3.is_finite() && mu4.is_finite()) {
-            return Err(invalid("quadratic form", "the moments overflowed: rescale the inputs or the limit state"));
+            return Err(invalid(
+                "quadratic form",
+                "the moments of the quadratic limit state overflowed to non-finite numbers (inputs or \
+                 lengths too large for their units): check the inputs' sizes and units, or use mcs",
+            ));
         }
         if mu2 <= 0.0 {
             return Err(invalid(
