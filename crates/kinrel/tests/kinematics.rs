@@ -160,7 +160,7 @@ fn to_rad(unit: AngleUnit, v: f64) -> f64 {
 /// Forward kinematics of a DH robot file, straight from the parsed rows: base · Π rows(q) · tool,
 /// with the base applied as URDF does: Trans(xyz) · Rz(yaw) · Ry(pitch) · Rx(roll).
 fn hand_fk(spec: &RobotSpec, q_file: &[f64]) -> Matrix4<f64> {
-    let u = spec.angle_unit;
+    let u = spec.angle_unit.expect("a DH robot gives its angle unit");
     let convention = spec.dh.unwrap();
     let mut t = match &spec.base {
         Some(b) => {
@@ -260,8 +260,8 @@ fn dh_chains_match_hand_products_of_textbook_matrices() {
                 .map(|j| {
                     let u = if k == 0 { 0.0 } else { ((k * 7 + j * 13) as f64 * 0.618_033_988_75).fract() * 2.0 - 1.0 };
                     match spec.joints.as_ref().unwrap()[j].kind {
-                        JointKind::Revolute => u * if spec.angle_unit == AngleUnit::Degree { 180.0 } else { PI },
-                        JointKind::Prismatic => u * 0.3 * spec.length_unit.per_metre(),
+                        JointKind::Revolute => u * if spec.angle_unit == Some(AngleUnit::Degree) { 180.0 } else { PI },
+                        JointKind::Prismatic => u * 0.3 * spec.length_unit.expect("a DH robot gives its length unit").per_metre(),
                     }
                 })
                 .collect();
@@ -319,8 +319,8 @@ fn random_spec(
     let spec = RobotSpec {
         name: Some("random chain".to_owned()),
         dh: Some(convention),
-        length_unit,
-        angle_unit,
+        length_unit: Some(length_unit),
+        angle_unit: Some(angle_unit),
         joints: Some(joints),
         tool: Some(DhRowSpec { alpha: tool[0] * ang, a: tool[1] * len, d: tool[2] * len, theta: tool[3] * ang }),
         base: Some(TransformSpec {
