@@ -261,7 +261,9 @@ fn dh_chains_match_hand_products_of_textbook_matrices() {
                     let u = if k == 0 { 0.0 } else { ((k * 7 + j * 13) as f64 * 0.618_033_988_75).fract() * 2.0 - 1.0 };
                     match spec.joints.as_ref().unwrap()[j].kind {
                         JointKind::Revolute => u * if spec.angle_unit == Some(AngleUnit::Degree) { 180.0 } else { PI },
-                        JointKind::Prismatic => u * 0.3 * spec.length_unit.expect("a DH robot gives its length unit").per_metre(),
+                        JointKind::Prismatic => {
+                            u * 0.3 * spec.length_unit.expect("a DH robot gives its length unit").per_metre()
+                        }
                     }
                 })
                 .collect();
