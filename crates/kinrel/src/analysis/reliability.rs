@@ -392,6 +392,16 @@ pub fn analyze_pose(
         let Some(model) = models[slot].as_ref() else { continue }; // set just above
         let (mut r, s) = run_method(m, scenario, model, limit, settings, ctx)?;
         r.model = Some(kind);
+        if let Some(field) = r.non_finite() {
+            // A non-finite result is an error, never a `null` in a report.
+            return Err(crate::error::Error::NotApplicable {
+                method: r.method.clone(),
+                message: format!(
+                    "its `{field}` came out non-finite: the pose or its errors overflow (lengths too large \
+                     for their unit?) or the method broke down here; check the inputs, or use mcs"
+                ),
+            });
+        }
         if s.is_some() {
             samples = s;
         }

@@ -124,6 +124,28 @@ pub struct MethodResult {
 }
 
 impl MethodResult {
+    /// The first result that is not a number where one is promised (NaN anywhere; ±∞ in a
+    /// probability, a possibility or an error), by its JSON name; `None` when all are numbers.
+    /// An unbounded `cov` (no failure) and a reliability index of ±∞ are results, not failures.
+    pub fn non_finite(&self) -> Option<&'static str> {
+        let nan = |v: Option<f64>| v.is_some_and(f64::is_nan);
+        let bad = |v: Option<f64>| v.is_some_and(|x| !x.is_finite());
+        let pair = |v: Option<[f64; 2]>| v.is_some_and(|[a, b]| !(a.is_finite() && b.is_finite()));
+        [
+            ("pf", bad(self.pf)),
+            ("pf_ci95", pair(self.pf_ci95)),
+            ("cov", nan(self.cov)),
+            ("beta", nan(self.beta)),
+            ("pf_series", bad(self.pf_series)),
+            ("e_at_pf", bad(self.e_at_pf)),
+            ("e_alpha0", bad(self.e_alpha0)),
+            ("alpha_f", bad(self.alpha_f)),
+            ("alpha_f_linear", nan(self.alpha_f_linear)),
+        ]
+        .into_iter()
+        .find_map(|(name, b)| b.then_some(name))
+    }
+
     /// The report of a Monte Carlo run that evaluated the model `evaluations` times.
     pub fn from_mcs(r: &McsResult, evaluations: u64) -> Self {
         Self {
@@ -283,5 +305,25 @@ impl From<&SofmResult> for MethodResult {
             seconds: r.seconds,
             ..Self::default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Reference: the definition of `non_finite` — a NaN or overflowed result is named by its JSON
+    // key; the unbounded CoV of a run without failure is a result (Wilson's interval is finite).
+    #[test]
+    fn non_finite_results_are_named() {
+        let mcs = MethodResult::from_mcs(&McsResult::from_counts(0, 1000), 1000);
+        assert_eq!(mcs.cov, Some(f64::INFINITY));
+        assert_eq!(mcs.non_finite(), None);
+        let nan = MethodResult { pf: Some(f64::NAN), ..mcs.clone() };
+        assert_eq!(nan.non_finite(), Some("pf"));
+        let e = MethodResult { e_alpha0: Some(f64::INFINITY), ..MethodResult::default() };
+        assert_eq!(e.non_finite(), Some("e_alpha0"));
+        let b = MethodResult { beta: Some(f64::NAN), ..MethodResult::default() };
+        assert_eq!(b.non_finite(), Some("beta"));
     }
 }
