@@ -159,7 +159,7 @@ pub struct MergeArgs {
 #[derive(Debug, Args, Default)]
 pub struct MethodArgs {
     /// Monte Carlo samples (exactly this many unless --target-cov is given; default 100000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub samples: Option<u64>,
     /// Stop Monte Carlo once the coefficient of variation of Pf is at most this.
     #[arg(long, allow_hyphen_values = true)]
@@ -360,6 +360,9 @@ pub struct FkArgs {
     /// Joint values in the file's units, comma-separated (e.g. `--q -2.8,-29,-14.3`).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
     pub q: List,
+    /// Refuse joint values outside the joint limits (without it they are computed, with a warning).
+    #[arg(long)]
+    pub strict: bool,
     #[command(flatten)]
     pub common: Common,
 }

@@ -8,6 +8,8 @@
 
 mod args;
 mod commands;
+#[cfg(test)]
+mod fuzz;
 mod output;
 
 use std::ffi::OsString;

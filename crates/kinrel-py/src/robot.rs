@@ -92,8 +92,8 @@ fn spec(name: Option<String>, length_unit: &str, angle_unit: &str, home: Option<
     Ok(RobotSpec {
         name,
         dh: None,
-        length_unit: parse_unit::<LengthUnit>(length_unit, "length unit", "m or mm")?,
-        angle_unit: parse_unit::<AngleUnit>(angle_unit, "angle unit", "rad or deg")?,
+        length_unit: Some(parse_unit::<LengthUnit>(length_unit, "length unit", "m or mm")?),
+        angle_unit: Some(parse_unit::<AngleUnit>(angle_unit, "angle unit", "rad or deg")?),
         joints: None,
         tool: None,
         base: None,

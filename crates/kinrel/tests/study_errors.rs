@@ -140,7 +140,8 @@ fn unknown_units() {
 
 #[test]
 fn missing_required_keys() {
-    assert_parse_error(&good_with("length_unit = \"m\"\n", ""), &["missing field `length_unit`"]);
+    assert_invalid(&good_with("length_unit = \"m\"\n", ""), "robot.length_unit", &["\"mm\""]);
+    assert_invalid(&good_with("angle_unit = \"deg\"\n", ""), "robot.angle_unit", &["\"rad\""]);
     assert_parse_error(
         &good_with("{ kind = \"revolute\", alpha = -90, a = 0, d = 0 }", "{ kind = \"revolute\", alpha = -90, a = 0 }"),
         &["missing field `d`"],
@@ -248,7 +249,9 @@ fn joints_and_urdf_together_are_refused() {
 fn dh_keys_with_urdf_and_urdf_keys_with_dh_are_refused() {
     let urdf = "[robot]\nlength_unit = \"m\"\nangle_unit = \"rad\"\nurdf = \"tilted.urdf\"\nbase_link = \"base\"\n";
     assert_invalid(&format!("{urdf}tip_link = \"tool\"\ndh = \"standard\"\n"), "robot.urdf", &["dh", "tool"]);
-    assert_invalid(urdf, "robot.tip_link", &["name the URDF link"]);
+    // Without `tip_link`, a tree with several leaves (tool and camera) names them.
+    let e = error(urdf).to_string();
+    assert!(e.contains("`tip_link` is not given") && e.contains("\"camera\"") && e.contains("\"tool\""), "{e}");
     assert_invalid(
         &good_with("name = \"good\"", "name = \"good\"\nbase_link = \"base\""),
         "robot.base_link",
@@ -364,4 +367,49 @@ fn once_silent_bad_inputs_are_refused() {
     assert_invalid(&format!("{GOOD}\n[methods]\nmethods = []\n"), "methods.methods", &["at least one method"]);
     let map = "[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xz\"\nrange = [-0.2, 0.2]\nstep = 0.1\n";
     assert_invalid(&format!("{GOOD}\n{map}{map}"), "map[1].name", &["also the name of map[0]", "rename"]);
+}
+
+/// Reproducer of an allocation abort: `samples = 10¹⁵` was taken and tried to allocate 11.7 TB
+/// when the run started. Refused while the study is read, naming the number and the limit.
+#[test]
+fn too_many_samples_are_refused_up_front() {
+    let limit = kinrel::reliability::mcs::MAX_SAMPLES.to_string();
+    assert_invalid(
+        &format!("{GOOD}\n[methods]\nsamples = 1000000000000000\n"),
+        "methods.samples",
+        &["1000000000000000", &limit],
+    );
+}
+
+/// `alpha_levels = []` was accepted silently (the fuzzy method then had no level to solve).
+#[test]
+fn empty_alpha_levels_are_refused() {
+    assert_invalid(&format!("{GOOD}\n[methods]\nalpha_levels = []\n"), "methods.alpha_levels", &["empty"]);
+}
+
+/// A link length of 1e308 was accepted: the pose error overflowed to NaN and the results printed
+/// `null` with exit code 0. Lengths past `MAX_LENGTH` (1e100) are refused at the row that has one.
+#[test]
+fn overflowing_link_length_is_refused() {
+    assert_invalid(
+        &good_with("a = 0.15, d = 0.01", "a = 1e308, d = 0.01"),
+        "robot.joints[2].a",
+        &["1e308", "larger than 1e100", "overflow"],
+    );
+    assert_invalid(&good_with("a = 0, d = 0.10", "a = 0, d = -2e100"), "robot.tool.d", &["larger than 1e100"]);
+}
+
+/// A 500-joint DH chain went through `fk` and then ran the fuzzy method for hours (2500 clearance
+/// variables). Chains past `MAX_JOINTS` are refused up front, naming the count and the limit.
+#[test]
+fn chains_past_the_joint_limit_are_refused() {
+    let row = "  { kind = \"revolute\", alpha = 0, a = 0.01, d = 0 },\n";
+    let text = format!(
+        "[robot]\nname = \"long\"\ndh = \"standard\"\nlength_unit = \"m\"\nangle_unit = \"deg\"\njoints = [\n{}]\n",
+        row.repeat(500)
+    );
+    assert_invalid(&text, "robot.joints", &["500 joints", &kinrel::mechanism::chain::MAX_JOINTS.to_string()]);
+    // At the limit it is a robot.
+    let text = text.replace(&row.repeat(500), &row.repeat(kinrel::mechanism::chain::MAX_JOINTS));
+    assert_eq!(study(&text).unwrap().scenario.chain().dof(), kinrel::mechanism::chain::MAX_JOINTS);
 }

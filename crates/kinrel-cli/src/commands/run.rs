@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use kinrel::analysis::output::{AnalysisReport, DexterityReport, PathReport, PoseReport};
 use kinrel::analysis::reliability::{self, Method, Settings};
 use kinrel::analysis::sensitivity::{SensitivityReport, sensitivity_at};
@@ -257,6 +257,19 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         pose: PoseReport::new(chain, &study.scenario.robot().home),
         dexterity: DexterityReport::new(chain, &study.scenario.robot().home),
     };
+    // A map that misses the workspace is refused before any analysis runs.
+    if study.scenario.parallel_manipulator().is_none() {
+        for m in &study.maps {
+            if let Some((d, r)) = m.grid.misses_reach(chain) {
+                bail!(
+                    "[[map]] `{}` misses the workspace: its nearest node is {d:.4} {u} from the base and the robot \
+                     reaches at most {r:.4} {u}; check its `range`, `offset` and `plane`",
+                    m.name,
+                    u = chain.units.length.symbol()
+                );
+            }
+        }
+    }
     let mut figs = Vec::new();
     let mut analyses = Vec::new();
     for (i, an) in study.analyses.iter().enumerate() {
@@ -419,10 +432,9 @@ fn index(r: &Results, figs: &[Figure], extras: &[Extra]) -> String {
                 let f = |v: Option<f64>| v.map_or_else(String::new, fmt_num);
                 let _ = writeln!(
                     s,
-                    "| {}{} | {} | {} | {} | {} | {} | {} |",
-                    res.method,
-                    res.sample_fuzzy_as.map_or_else(String::new, |s| format!(" ({})", s.name())),
-                    f(res.pf),
+                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    crate::output::method_label(res),
+                    crate::output::pf_text(res).unwrap_or_default(),
                     f(res.alpha_f),
                     f(res.alpha_f_linear),
                     f(res.e_alpha0),
@@ -509,10 +521,11 @@ fn print_summary(results: &Results, sens: Option<&SensitivityFile>) {
             );
         }
         for r in an.results.iter().flatten() {
-            let mut line = format!("  {:<12}", r.method);
-            for (name, v) in
-                [("pf", r.pf), ("alpha_f", r.alpha_f), ("alpha_f_linear", r.alpha_f_linear), ("e_alpha0", r.e_alpha0)]
-            {
+            let mut line = format!("  {:<12}", crate::output::method_label(r));
+            if let Some(pf) = crate::output::pf_text(r) {
+                line += &format!(" pf = {pf}");
+            }
+            for (name, v) in [("alpha_f", r.alpha_f), ("alpha_f_linear", r.alpha_f_linear), ("e_alpha0", r.e_alpha0)] {
                 if let Some(v) = v {
                     line += &format!(" {name} = {}", fmt_num(v));
                 }

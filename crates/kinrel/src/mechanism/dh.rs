@@ -183,11 +183,32 @@ impl DhBuilder {
         if self.joints.is_empty() {
             return Err(input("joints", "the robot has no joints: give at least one DH row with a joint variable"));
         }
+        if self.joints.len() > super::chain::MAX_JOINTS {
+            return Err(input(
+                "joints",
+                format!(
+                    "the robot has {} joints, more than the {} kinrel analyses: model the arm of interest (fixed \
+                     rows can be folded into the tool or the base)",
+                    self.joints.len(),
+                    super::chain::MAX_JOINTS
+                ),
+            ));
+        }
         let angle = self.units.angle;
         let row = |label: &str, r: &DhRow| -> Result<DhRow> {
             for (name, v) in [("alpha", r.alpha), ("a", r.a), ("d", r.d), ("theta", r.theta)] {
                 if !v.is_finite() {
                     return Err(input(format!("{label} {name}"), format!("{v} is not a finite number")));
+                }
+                if matches!(name, "a" | "d") && v.abs() > super::chain::MAX_LENGTH {
+                    return Err(input(
+                        format!("{label} {name}"),
+                        format!(
+                            "{v:e} is larger than {:e}: poses and their errors (which multiply lengths) would overflow \
+                             to non-finite numbers; check the length and the length unit",
+                            super::chain::MAX_LENGTH
+                        ),
+                    ));
                 }
             }
             Ok(DhRow { alpha: angle.to_rad(r.alpha), a: r.a, d: r.d, theta: angle.to_rad(r.theta) })
