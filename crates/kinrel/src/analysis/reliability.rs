@@ -651,10 +651,7 @@ fn path_subset(
     let dim = crate::reliability::importance::ResponseU::dim(&g);
     let r = crate::reliability::result::SubsetResult {
         estimate,
-        sampler: match opts.sampler {
-            crate::reliability::subset::Sampler::Mma => "modified Metropolis (component-wise)",
-            crate::reliability::subset::Sampler::Pcn => "preconditioned Crank–Nicolson",
-        },
+        sampler: opts.sampler.description(),
         seconds: t0.elapsed().as_secs_f64(),
     };
     let mut m = MethodResult::from(&r);

@@ -700,11 +700,7 @@ impl ReliabilityMethod for Subset {
         ctx.check(self.name())?;
         let t0 = Instant::now();
         let estimate = subset::subset(&EventU { p: event }, event.limit.e_max, &self.options, ctx)?;
-        let sampler = match self.options.sampler {
-            subset::Sampler::Mma => "modified Metropolis (component-wise)",
-            subset::Sampler::Pcn => "preconditioned Crank–Nicolson",
-        };
-        Ok(SubsetResult { estimate, sampler, seconds: t0.elapsed().as_secs_f64() })
+        Ok(SubsetResult { estimate, sampler: self.options.sampler.description(), seconds: t0.elapsed().as_secs_f64() })
     }
 }
 

@@ -49,6 +49,16 @@ pub enum Sampler {
     Pcn,
 }
 
+impl Sampler {
+    /// The sampler in words, as in results.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Mma => "modified Metropolis (component-wise)",
+            Self::Pcn => "preconditioned Crank–Nicolson",
+        }
+    }
+}
+
 impl std::str::FromStr for Sampler {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
