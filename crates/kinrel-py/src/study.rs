@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use kinrel::analysis::output::{PathReport, PoseAnalysisReport};
-use kinrel::analysis::reliability::{self, Method, Settings};
+use kinrel::analysis::reliability::{self, Method, Overrides, Settings};
 use kinrel::analysis::scenario::Target;
 use kinrel::analysis::workspace::{self, Grid, Metric, Plane, Shard};
 use kinrel::propagation::ModelKind;
@@ -39,30 +39,16 @@ pub(crate) fn settings(
     target_cov: Option<f64>,
     target_pf: Option<f64>,
 ) -> PyResult<Settings> {
-    let mut s = study.settings.clone();
-    if let Some(n) = samples {
-        s.mcs.samples = n;
-    }
-    if target_cov.is_some() {
-        s.mcs.target_cov = target_cov;
-    }
-    if let Some(seed) = seed {
-        s.mcs.seed = seed;
-        s.fuzzy.seed = seed;
-        s.form.seed = seed;
-    }
-    s.e_max = e_max.map(|e| study.e_max_from_file(e)).transpose().or_py()?;
-    if let Some(m) = model {
-        s.model = Some(model_kind(m)?);
-    }
-    if let Some(f) = sample_fuzzy_as {
-        s.sample_fuzzy_as = f.parse().or_py()?;
-    }
-    s.target_pf = target_pf;
-    if let Some(p) = s.target_pf {
-        kinrel::reliability::result::check_target(p).or_py()?;
-    }
-    Ok(s)
+    let overrides = Overrides {
+        samples,
+        target_cov,
+        seed,
+        e_max: e_max.map(|e| study.e_max_from_file(e)).transpose().or_py()?,
+        model: model.map(model_kind).transpose()?,
+        sample_fuzzy_as: sample_fuzzy_as.map(str::parse).transpose().or_py()?,
+        target_pf,
+    };
+    study.settings.overridden(&overrides).or_py()
 }
 
 /// `"linear"` or `"exact"`.

@@ -5,7 +5,7 @@ use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, bail};
 use kinrel::analysis::output::{PathReport, PoseAnalysisReport};
-use kinrel::analysis::reliability::{self, Method, Settings};
+use kinrel::analysis::reliability::{self, Method, Overrides, Settings};
 use kinrel::analysis::report::MethodResult;
 use kinrel::analysis::scenario::Target;
 use kinrel::propagation::ErrorKind;
@@ -38,32 +38,25 @@ pub fn parse_methods(s: &str) -> anyhow::Result<Vec<Method>> {
 
 /// The methods' settings: the study's `[methods]`, then the command line.
 pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
-    let mut s = study.settings.clone();
-    if let Some(n) = a.samples {
-        s.mcs.samples = n;
-    }
-    if let Some(c) = a.target_cov {
-        s.mcs.target_cov = Some(c);
-        s.is.target_cov = c;
-    }
+    let overrides = Overrides {
+        samples: a.samples,
+        target_cov: a.target_cov,
+        seed: a.seed,
+        e_max: a.e_max.map(|e| study.e_max_from_file(e)).transpose()?,
+        model: a.model.map(Into::into),
+        sample_fuzzy_as: a.sample_fuzzy_as.as_deref().map(str::parse).transpose()?,
+        target_pf: a.target_pf.or(a.reliability.map(|r| 1.0 - r)),
+    };
+    let mut s = study
+        .settings
+        .overridden(&overrides)
+        .map_err(|e| if a.reliability.is_some() { e.at_field("reliability", " (R = 1 − P in (0.5, 1))") } else { e })?;
     s.verify |= a.verify;
     if let Some(n) = a.subset_samples {
         s.subset.samples_per_level = n;
     }
     if let Some(m) = &a.subset_sampler {
         s.subset.sampler = m.parse()?;
-    }
-    if let Some(seed) = a.seed {
-        s.mcs.seed = seed;
-        s.fuzzy.seed = seed;
-        s.form.seed = seed;
-    }
-    s.e_max = a.e_max.map(|e| study.e_max_from_file(e)).transpose()?;
-    if let Some(m) = a.model {
-        s.model = Some(m.into());
-    }
-    if let Some(f) = &a.sample_fuzzy_as {
-        s.sample_fuzzy_as = f.parse()?;
     }
     if let Some(o) = &a.optimizer {
         s.fuzzy.optimizer = o.parse()?;
@@ -76,12 +69,6 @@ pub fn settings(study: &Study, a: &MethodArgs) -> anyhow::Result<Settings> {
     }
     if let Some(n) = a.form_starts {
         s.form.starts = n;
-    }
-    s.target_pf = a.target_pf.or(a.reliability.map(|r| 1.0 - r));
-    if let Some(p) = s.target_pf {
-        kinrel::reliability::result::check_target(p).map_err(|e| {
-            if a.reliability.is_some() { e.at_field("reliability", " (R = 1 − P in (0.5, 1))") } else { e }
-        })?;
     }
     Ok(s)
 }

@@ -175,6 +175,58 @@ impl Default for Settings {
     }
 }
 
+/// The settings a caller overrides on a study's `[methods]`: the options the command line and the
+/// Python module share, applied by [`Settings::overridden`] the same way for both.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overrides {
+    /// Monte Carlo samples.
+    pub samples: Option<u64>,
+    /// The target CoV of Monte Carlo and importance sampling.
+    pub target_cov: Option<f64>,
+    /// The seed of Monte Carlo, the fuzzy optimizer and FORM's starts alike.
+    pub seed: Option<u64>,
+    /// The limit, internal units.
+    pub e_max: Option<f64>,
+    /// The error model.
+    pub model: Option<ModelKind>,
+    /// How probabilistic methods sample fuzzy inputs.
+    pub sample_fuzzy_as: Option<SampleFuzzyAs>,
+    /// The target probability of failure of the quantile questions.
+    pub target_pf: Option<f64>,
+}
+
+impl Settings {
+    /// These settings with `o` applied: each override given replaces its setting(s); `e_max`
+    /// and `target_pf` are the caller's (absent: none).
+    ///
+    /// # Errors
+    /// A target probability of failure outside (0, 0.5).
+    pub fn overridden(&self, o: &Overrides) -> Result<Self> {
+        let mut s = self.clone();
+        if let Some(n) = o.samples {
+            s.mcs.samples = n;
+        }
+        if let Some(c) = o.target_cov {
+            s.mcs.target_cov = Some(c);
+            s.is.target_cov = c;
+        }
+        if let Some(seed) = o.seed {
+            s.mcs.seed = seed;
+            s.fuzzy.seed = seed;
+            s.form.seed = seed;
+        }
+        s.e_max = o.e_max;
+        if let Some(m) = o.model {
+            s.model = Some(m);
+        }
+        if let Some(f) = o.sample_fuzzy_as {
+            s.sample_fuzzy_as = f;
+        }
+        s.target_pf = o.target_pf.map(crate::reliability::result::check_target).transpose()?;
+        Ok(s)
+    }
+}
+
 /// The resolved pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
