@@ -587,69 +587,62 @@ impl ReliabilityMethod for Is {
         let n = event.dim();
         let mut wrap = f64::INFINITY;
         let mut thresholds = Vec::new();
-        let (density, design_points, known, pre) = if self.adaptive {
+        // `is`: the design points the mixture is centred on (empty for `is-ce`).
+        let mut points: Vec<(f64, Vec<f64>)> = Vec::new();
+        let (density, mut evaluations) = if self.adaptive {
             let ce = importance::cross_entropy(&g, event.limit.e_max, &self.ce, self.options.seed, ctx)?;
             thresholds = ce.thresholds;
-            (ce.density, 0, Vec::new(), ce.evaluations)
+            (ce.density, ce.evaluations)
         } else {
             let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
             let f = form::form(&st, &self.form)?;
-            let found = f.design_points.clone();
-            let points: Vec<(f64, Vec<f64>)> = found.iter().map(|d| (d.beta, d.u.clone())).collect();
             // Where the limit state wraps round the origin (βκ near −1: a sphere, a cylinder with
             // equal principal errors), the failure mass is spread far from the design points and
             // a mixture on them misses it without its weights showing it.
-            wrap = found
-                .iter()
-                .map(|d| {
-                    let (grad, hess) = u_hessian(event, &d.u);
-                    sorm::curvatures(&grad, &hess).iter().fold(f64::INFINITY, |m, k| m.min(d.beta * k))
-                })
-                .fold(f64::INFINITY, f64::min);
-            let pre = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + (4 * n * points.len()) as u64;
-            (importance::design_point_mixture(&points)?, points.len(), points, pre)
+            for d in &f.design_points {
+                let (grad, hess) = u_hessian(event, &d.u);
+                wrap = sorm::curvatures(&grad, &hess).iter().fold(wrap, |m, k| m.min(d.beta * k));
+                points.push((d.beta, d.u.clone()));
+            }
+            let cost = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + (4 * n * points.len()) as u64;
+            (importance::design_point_mixture(&points)?, cost)
         };
         let with_defence =
             |d: importance::Mixture| if self.defensive > 0.0 { d.defensive(self.defensive) } else { Ok(d) };
         let mut estimate = importance::estimate(&g, event.limit.e_max, &with_defence(density)?, &self.options, ctx)?;
-        let mut evaluations = pre + estimate.samples;
-        let mut design_points = design_points;
-        let mut discovered: Vec<f64> = Vec::new();
+        evaluations += estimate.samples;
+        let found_by_form = points.len();
         // Discovery (`is`): a failed sample that carries more than DISCOVERY_SHARE of the estimate
         // lies where the mixture is thin — most often a design point FORM's starts missed. The
         // search from it adds that point and the estimate is made again, up to three times.
         if !self.adaptive {
             let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
-            let mut points = known;
             for _ in 0..3 {
                 if estimate.heaviest_share <= DISCOVERY_SHARE || estimate.heaviest.is_empty() {
                     break;
                 }
                 let (found, cost) = form::design_point_from(&st, &self.form, &estimate.heaviest);
                 evaluations += cost as u64;
-                let heavy = estimate.heaviest.clone();
                 let centre = match found {
                     Some(d) if !points.iter().any(|(_, u)| distance(u, &d.u) <= 1e-3 * d.beta.abs().max(1.0)) => d.u,
                     // The search slides back to a known point: the region is a ridge of the failure
                     // domain with no design point of its own; a component goes on the sample.
-                    _ => heavy,
+                    _ => estimate.heaviest.clone(),
                 };
-                let beta = centre.iter().map(|v| v * v).sum::<f64>().sqrt();
-                points.push((beta, centre));
-                design_points += 1;
-                discovered.push(beta);
+                points.push((centre.iter().map(|v| v * v).sum::<f64>().sqrt(), centre));
                 let mixture = with_defence(importance::design_point_mixture(&points)?)?;
                 estimate = importance::estimate(&g, event.limit.e_max, &mixture, &self.options, ctx)?;
                 evaluations += estimate.samples;
             }
         }
+        let discovered = &points[found_by_form..];
         let mut notes: Vec<String> = estimate.warning().into_iter().collect();
         if !discovered.is_empty() {
             notes.push(format!(
                 "{} component(s) were added to the mixture where heavily weighted failed samples showed mass FORM's \
                  design points miss (at ‖u‖ = {}); the estimate is from the last mixture",
                 discovered.len(),
-                discovered.iter().map(|b| format!("{b:.3}")).collect::<Vec<_>>().join(", ")
+                discovered.iter().map(|(b, _)| format!("{b:.3}")).collect::<Vec<_>>().join(", ")
             ));
         }
         if wrap < WRAP_LIMIT {
@@ -663,7 +656,7 @@ impl ReliabilityMethod for Is {
             adaptive: self.adaptive,
             evaluations,
             estimate,
-            design_points,
+            design_points: points.len(),
             thresholds,
             notes,
             seconds: t0.elapsed().as_secs_f64(),
