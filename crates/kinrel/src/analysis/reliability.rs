@@ -393,9 +393,6 @@ pub fn run_method(
         Method::Fuzzy => unreachable!("handled above"),
     };
     let mut r = r;
-    if method == Method::Sofm || method == Method::SofmPaper {
-        sofm_tail_note(&mut r);
-    }
     if settings.verify
         && method.is_approximate()
         && let Some(pf) = r.checked_pf()
@@ -407,22 +404,6 @@ pub fn run_method(
         });
     }
     Ok((r, None))
-}
-
-/// SOFM's tail check: four moments do not pin a tail down, so where the maximum-entropy and the
-/// Johnson densities on the same moments give failure probabilities more than a factor 10 apart,
-/// the fitted tail is not supported by the moments and the result says so.
-fn sofm_tail_note(r: &mut MethodResult) {
-    if let (Some(pf), Some(pj)) = (r.pf, r.pf_johnson) {
-        let (lo, hi) = if pf < pj { (pf, pj) } else { (pj, pf) };
-        if hi > 0.0 && (lo <= 0.0 || hi / lo > 10.0) {
-            r.notes.push(format!(
-                "the tail is not supported by the four moments: the max-entropy density gives Pf = {pf:.3e} and the \
-                 Johnson density on the same moments {pj:.3e}; do not use SOFM at this limit — use is, is-ce, \
-                 subset or mcs"
-            ));
-        }
-    }
 }
 
 /// The error of a probabilistic method on a scenario without uncertain inputs.

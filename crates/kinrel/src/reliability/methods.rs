@@ -487,6 +487,19 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
                 (d.cdf(0.0), None, name, d)
             }
         };
+    // Four moments do not pin a tail down: where the maximum-entropy and the Johnson densities on
+    // the same moments give failure probabilities more than a factor 10 apart, the fitted tail is
+    // not supported by the moments, and the result says so.
+    if let Some(pj) = pf_johnson {
+        let (lo, hi) = if pf < pj { (pf, pj) } else { (pj, pf) };
+        if hi > 0.0 && (lo <= 0.0 || hi / lo > 10.0) {
+            notes.push(format!(
+                "the tail is not supported by the four moments: the max-entropy density gives Pf = {pf:.3e} and the \
+                 Johnson density on the same moments {pj:.3e}; do not use SOFM at this limit — use is, is-ce, \
+                 subset or mcs"
+            ));
+        }
+    }
     // The density of the error e implied by the fitted density of Z (for histograms):
     // Z₂ = e_max² − e² gives f_e(e) = 2e·f_Z(e_max² − e²); Z = e_max − e gives f_e(e) = f_Z(e_max − e).
     let e_top = if paper {
