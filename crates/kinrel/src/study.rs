@@ -315,6 +315,16 @@ impl Study {
                 ));
             }
         };
+        let closure = match &spec.parallel {
+            Some(p) if p.is_closure()? => Some(p),
+            _ => None,
+        };
+        if let Some(p) = closure {
+            return Self::from_closed(&spec, p, &robot_spec, &robot_dir, path).map_err(|e| match included {
+                Some(p) => in_file(&p, e),
+                None => e,
+            });
+        }
         // a value error of an included robot is in the included file: say so
         let robot = validate_robot(&robot_spec, &robot_dir).map_err(|e| match included {
             Some(p) => in_file(&p, e),
@@ -412,6 +422,121 @@ impl Study {
         })
     }
 
+    /// Validates a closed-chain study (`[parallel]` of the closure model).
+    fn from_closed(
+        spec: &StudySpec,
+        par: &parallel::ParallelSpec,
+        robot_spec: &RobotSpec,
+        robot_dir: &Path,
+        path: &Path,
+    ) -> Result<Self> {
+        let name = robot_spec.name.clone().unwrap_or_else(|| "robot".to_owned());
+        let limbs = match (&robot_spec.urdf, &par.platform) {
+            (Some(file), Some(tips)) => {
+                if robot_spec.tip_link.is_some() {
+                    return Err(invalid(
+                        "robot.tip_link",
+                        "a closed chain ends at the platform's tips, `parallel.platform`: leave `tip_link` out",
+                    ));
+                }
+                if robot_spec.dh.is_some() || robot_spec.tool.is_some() || robot_spec.joints.is_some() {
+                    return Err(invalid("robot.urdf", "a URDF robot takes no DH `dh`, `joints` or `tool`"));
+                }
+                if !par.limbs.is_empty() {
+                    return Err(invalid(
+                        "parallel.limbs",
+                        "a URDF closed chain's limbs are its branches to `platform`: leave `limbs` out",
+                    ));
+                }
+                let units = robot_units(robot_spec)?;
+                let base = match &robot_spec.base {
+                    Some(b) => transform_from_spec("robot.base", b, units.angle)?,
+                    None => Iso3::identity(),
+                };
+                let mut limbs = Vec::with_capacity(tips.len());
+                for tip in tips {
+                    let mut c = chain_from_urdf(&robot_dir.join(file), robot_spec.base_link.as_deref(), Some(tip), units)?;
+                    c.name.clone_from(&name);
+                    c.base = base * c.base;
+                    limbs.push((tip.clone(), c));
+                }
+                limbs
+            }
+            (None, Some(_)) => {
+                return Err(invalid(
+                    "parallel.platform",
+                    "`platform` names the tip links of a URDF tree: give `[robot] urdf = \"…\"`, or DH `limbs` placed by \
+                     their frames",
+                ));
+            }
+            (_, None) => {
+                let robot = validate_robot(robot_spec, robot_dir)?;
+                parallel::dh_limbs(par, &robot.chain)?
+            }
+        };
+        let home = if par.platform.is_some() { robot_spec.home.as_deref() } else { None };
+        let mech = parallel::validate_closed(par, &name, limbs, home)?;
+        let table = mech.joint_table();
+        let mut joint_error = spec.joint_error.clone();
+        if let Some(v) = par.actuator_error {
+            if joint_error.is_some() {
+                return Err(invalid(
+                    "parallel.actuator_error",
+                    "give the actuator errors either here or in [joint_error], not both",
+                ));
+            }
+            let mut je = inputs::JointErrorSpec::default();
+            for &g in &mech.actuated {
+                je.joint.insert((g + 1).to_string(), v);
+            }
+            joint_error = Some(je);
+        }
+        let inputs = inputs::validate_inputs(&table, spec.clearance.as_ref(), joint_error.as_ref(), spec.link_error.as_ref())?;
+        let mut analyses = Vec::new();
+        for (i, a) in spec.analysis.iter().enumerate() {
+            let field = format!("analysis[{i}]");
+            let target = match (&a.position, &a.q) {
+                (Some(p), None) => {
+                    for (k, &v) in p.iter().enumerate() {
+                        finite(&format!("{field}.position[{k}]"), v)?;
+                    }
+                    Target::Position(Vector3::new(p[0], p[1], p[2]))
+                }
+                _ => return Err(invalid(&field, "a closed-chain study is analysed at a platform `position`")),
+            };
+            analyses.push(Analysis { name: a.name.clone().unwrap_or_else(|| format!("analysis {}", i + 1)), target });
+        }
+        let limit = spec.limit.as_ref().map(|l| inputs::validate_limit(l, mech.units)).transpose()?;
+        let mut scenario = Scenario::closed(mech, inputs)?;
+        if let Some(l) = limit {
+            scenario = scenario.with_limit(l);
+        }
+        if spec.path.is_some() {
+            return Err(invalid("path", "paths of closed chains are not supported yet: give the platform positions as [[analysis]] entries"));
+        }
+        if spec.iso9283.is_some() {
+            return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));
+        }
+        let maps = spec.map.iter().enumerate().map(|(i, m)| m.validate(i)).collect::<Result<Vec<_>>>()?;
+        let methods_spec = spec.methods.clone().unwrap_or_default();
+        let settings = methods_spec.settings()?;
+        let methods = methods_spec.method_list()?;
+        let has_limit = scenario.limit().is_some();
+        let sensitivity = spec.sensitivity.as_ref().map(|s| s.validate(has_limit)).transpose()?;
+        Ok(Self {
+            path: path.to_owned(),
+            scenario,
+            analyses,
+            tool_path: None,
+            methods,
+            settings,
+            maps,
+            iso9283: None,
+            sensitivity,
+            spec: spec.clone(),
+        })
+    }
+
     /// The `[[analysis]]` poses with their names.
     pub fn named_analyses(&self) -> Vec<(String, Target)> {
         self.analyses.iter().map(|a| (a.name.clone(), a.target.clone())).collect()
@@ -449,9 +574,9 @@ pub fn transform_from_spec(field: &str, t: &TransformSpec, angle: AngleUnit) -> 
     Ok(Iso3::from_parts(Translation3::new(t.xyz[0], t.xyz[1], t.xyz[2]), r))
 }
 
-/// Validates a `[robot]` section into a [`Robot`]; `dir` resolves a relative `urdf` path.
-pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
-    let units = match (spec.length_unit, spec.angle_unit) {
+/// The units of a `[robot]` section (a URDF robot defaults to the URDF's metres and radians).
+fn robot_units(spec: &RobotSpec) -> Result<Units> {
+    Ok(match (spec.length_unit, spec.angle_unit) {
         (Some(length), Some(angle)) => Units { length, angle },
         // A URDF is in metres and radians (its specification), so a URDF robot needs no units.
         (length, angle) if spec.urdf.is_some() => {
@@ -469,7 +594,12 @@ pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
                 "say which unit the DH angles are in: angle_unit = \"deg\" or \"rad\"",
             ));
         }
-    };
+    })
+}
+
+/// Validates a `[robot]` section into a [`Robot`]; `dir` resolves a relative `urdf` path.
+pub fn validate_robot(spec: &RobotSpec, dir: &Path) -> Result<Robot> {
+    let units = robot_units(spec)?;
     let name = spec.name.clone().unwrap_or_else(|| "robot".to_owned());
     let base = match &spec.base {
         Some(b) => transform_from_spec("robot.base", b, units.angle)?,

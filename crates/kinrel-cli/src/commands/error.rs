@@ -102,7 +102,22 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
     let response = study.scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
     let chain = study.scenario.chain();
     let units = chain.units;
-    let out = if let Some(par) = study.scenario.parallel_manipulator() {
+    let out = if let Some(mech) = study.scenario.closed_chain() {
+        let Some(p) = &a.at.position else {
+            bail!("a closed-chain study is evaluated at a platform --position x,y,z, not at --q")
+        };
+        if p.0.len() != 3 {
+            bail!("--position takes three numbers x,y,z, found {}", p.0.len());
+        }
+        let target = kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy: None };
+        let theta = mech.inverse(&target, None)?;
+        let inputs = study.scenario.inputs();
+        let r = kinrel::analysis::pose::closed_error(mech, inputs, &theta, model, response)?;
+        let pos = mech.platform_pose(&theta).translation.vector;
+        let mut out = finish(model, &r, units, &inputs.parameters, [pos.x, pos.y, pos.z]);
+        out.q = Some(chain.q_to_file(&theta));
+        out
+    } else if let Some(par) = study.scenario.parallel_manipulator() {
         let Some(p) = &a.at.position else {
             bail!("a parallel study is evaluated at a platform --position x,y,z, not at --q")
         };

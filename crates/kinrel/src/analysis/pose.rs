@@ -126,6 +126,40 @@ pub fn serial_error(
     Ok(report(model, dp, response, &inputs.parameters, |k| jac.column(k).into_owned()))
 }
 
+/// The pose error of a closed-chain mechanism at its assembled configuration `theta` with the
+/// nominal inputs (the loop-closure models of [`crate::propagation::closure`]); contributions from
+/// the linear closure map.
+///
+/// # Errors
+/// A configuration or inputs not of the mechanism, a singular closure, or (exact) a mechanism
+/// that cannot be assembled with the nominal inputs.
+pub fn closed_error(
+    mech: &crate::mechanism::closed::ClosedChain,
+    inputs: &Inputs,
+    theta: &[f64],
+    model: ModelKind,
+    response: ErrorKind,
+) -> Result<PoseErrorReport> {
+    let x = inputs.nominal();
+    let (linear, _) = crate::propagation::closure::linear_model(mech, inputs, theta)?;
+    let dp = match model {
+        ModelKind::Linear => linear.pose_error(&x),
+        ModelKind::Exact => {
+            let exact = crate::propagation::closure::ClosureExact::new(mech, inputs, theta)?;
+            let dp = exact.pose_error(&x);
+            if exact.assembly_failures() > 0 {
+                return Err(crate::error::Error::NotConverged {
+                    what: "the perturbed loop closure".into(),
+                    message: "the mechanism cannot be assembled with the nominal inputs: check their sizes".into(),
+                });
+            }
+            dp
+        }
+    };
+    let jac = linear.jacobian_x(&x);
+    Ok(report(model, dp, response, &inputs.parameters, |k| jac.column(k).into_owned()))
+}
+
 /// Assembles a report: the errors of `dp` and the contributions from the derivative columns.
 fn report(
     model: ModelKind,

@@ -245,6 +245,15 @@ pub struct Pose {
 pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
     let robot = scenario.robot();
     let chain = &robot.chain;
+    if let Some(mech) = scenario.closed_chain() {
+        let Target::Position(p) = at else {
+            return Err(invalid("q", "a closed-chain study is evaluated at a platform position, not at joint values"));
+        };
+        let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy: None };
+        let theta = mech.inverse(&target, None)?;
+        let position = mech.platform_pose(&theta).translation.vector;
+        return Ok(Pose { position, q: Some(theta), ik_residual: None, limbs: None });
+    }
     if let Some(par) = scenario.parallel_manipulator() {
         let Target::Position(p) = at else {
             return Err(invalid("q", "a parallel study is evaluated at a platform position, not at joint values"));
@@ -298,6 +307,14 @@ pub fn path_poses(scenario: &Scenario, path: &Path) -> Result<Vec<Pose>> {
 pub fn model_at(scenario: &Scenario, pose: &Pose, kind: ModelKind) -> Result<PointModel> {
     if let Some(par) = scenario.parallel_manipulator() {
         return Ok(PointModel::Parallel(par.model(&pose.position, kind)?));
+    }
+    if let Some(mech) = scenario.closed_chain() {
+        let theta = pose.q.as_ref().ok_or_else(|| invalid("q", "a closed-chain pose needs its configuration"))?;
+        let inputs = scenario.inputs();
+        return Ok(match kind {
+            ModelKind::Linear => PointModel::Linear(crate::propagation::closure::linear_model(mech, inputs, theta)?.0),
+            ModelKind::Exact => PointModel::Closure(crate::propagation::closure::ClosureExact::new(mech, inputs, theta)?),
+        });
     }
     let q = pose.q.as_ref().ok_or_else(|| invalid("q", "a serial pose needs its configuration"))?;
     let (chain, inputs) = (scenario.chain(), scenario.inputs());

@@ -63,6 +63,17 @@ pub enum Mechanism {
         /// Its uncertain inputs.
         inputs: Inputs,
     },
+    /// A closed-chain mechanism analysed by its loop closure, with its uncertain inputs (on the
+    /// mechanism's joints and its limbs' origins).
+    Closed {
+        /// The mechanism's joints as a robot (names, kinds, limits, units; no geometry: the limbs
+        /// hold it), with the mechanism's home configuration.
+        table: Robot,
+        /// The mechanism.
+        mechanism: Box<crate::mechanism::closed::ClosedChain>,
+        /// Its uncertain inputs.
+        inputs: Inputs,
+    },
     /// An identical-limb parallel manipulator (it holds its own inputs); `limb` is the limb
     /// robot.
     Parallel {
@@ -115,6 +126,32 @@ impl Scenario {
         Ok(Self::new(Mechanism::Parallel { limb, parallel: Box::new(parallel) }))
     }
 
+    /// A closed-chain mechanism with its inputs (joints by the mechanism's joint table,
+    /// [`crate::mechanism::closed::ClosedChain::joint_table`]).
+    ///
+    /// # Errors
+    /// Inputs that act on joints or origins the mechanism does not have, or joint errors on
+    /// passive joints.
+    pub fn closed(mechanism: crate::mechanism::closed::ClosedChain, inputs: Inputs) -> Result<Self> {
+        let table = mechanism.joint_table();
+        inputs.check_for(&table)?;
+        crate::propagation::closure::check_inputs(&mechanism, &inputs)?;
+        let home = mechanism.home.clone();
+        Ok(Self::new(Mechanism::Closed {
+            table: Robot { chain: table, home },
+            mechanism: Box::new(mechanism),
+            inputs,
+        }))
+    }
+
+    /// The closed-chain mechanism, if the scenario is one.
+    pub fn closed_chain(&self) -> Option<&crate::mechanism::closed::ClosedChain> {
+        match &self.mechanism {
+            Mechanism::Closed { mechanism, .. } => Some(mechanism),
+            _ => None,
+        }
+    }
+
     fn new(mechanism: Mechanism) -> Self {
         Self { mechanism, limit: None, marginals: Default::default() }
     }
@@ -135,6 +172,7 @@ impl Scenario {
     pub fn robot(&self) -> &Robot {
         match &self.mechanism {
             Mechanism::Serial { robot, .. } => robot,
+            Mechanism::Closed { table, .. } => table,
             Mechanism::Parallel { limb, .. } => limb,
         }
     }
@@ -148,7 +186,7 @@ impl Scenario {
     pub fn inputs(&self) -> &Inputs {
         static EMPTY: OnceLock<Inputs> = OnceLock::new();
         match &self.mechanism {
-            Mechanism::Serial { inputs, .. } => inputs,
+            Mechanism::Serial { inputs, .. } | Mechanism::Closed { inputs, .. } => inputs,
             Mechanism::Parallel { .. } => EMPTY.get_or_init(Inputs::default),
         }
     }
@@ -157,14 +195,14 @@ impl Scenario {
     pub fn parallel_manipulator(&self) -> Option<&Parallel> {
         match &self.mechanism {
             Mechanism::Parallel { parallel, .. } => Some(parallel.as_ref()),
-            Mechanism::Serial { .. } => None,
+            Mechanism::Serial { .. } | Mechanism::Closed { .. } => None,
         }
     }
 
     /// The uncertain parameters, in `x` order.
     pub fn parameters(&self) -> &[InputParameter] {
         match &self.mechanism {
-            Mechanism::Serial { inputs, .. } => &inputs.parameters,
+            Mechanism::Serial { inputs, .. } | Mechanism::Closed { inputs, .. } => &inputs.parameters,
             Mechanism::Parallel { parallel, .. } => &parallel.parameters,
         }
     }

@@ -2,6 +2,7 @@
 //! kinematics.
 
 pub mod chain;
+pub mod closed;
 pub mod dh;
 pub mod ik;
 #[cfg(feature = "urdf")]

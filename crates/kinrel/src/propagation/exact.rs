@@ -646,6 +646,14 @@ impl ExactModel {
         self.forward::<true, true>(x).to_iso()
     }
 
+    /// The perturbed end-effector pose for `x` as a rotation matrix and a translation (no
+    /// conversion to a quaternion: the closure solver's inner loop).
+    #[inline]
+    pub fn perturbed_matrix(&self, x: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
+        let t = self.forward::<true, true>(x);
+        (t.r, t.t)
+    }
+
     /// The nominal end-effector pose.
     pub fn nominal_pose(&self) -> &Iso3 {
         &self.fixed.nominal

@@ -197,6 +197,8 @@ pub struct SiteTerm {
     pub twist: Twist,
     /// Its value.
     pub slot: Slot,
+    /// What it is (a joint error or a link deviation), for moving it to another chain.
+    pub role: Role,
 }
 
 /// The validated uncertain inputs of a serial chain.
@@ -328,7 +330,7 @@ impl Inputs {
         let dimension = j.kind.dimension();
         let slot =
             self.slot(format!("{prefix}joint {} error", joint + 1), value, dimension, Role::JointError { joint });
-        self.terms.push(SiteTerm { site: Site::AfterMotion(joint), twist: j.unit_twist(), slot });
+        self.terms.push(SiteTerm { site: Site::AfterMotion(joint), twist: j.unit_twist(), slot, role: Role::JointError { joint } });
     }
 
     /// Adds a deviation of DH parameter `parameter` (index into the chain's link parameters),
@@ -339,7 +341,7 @@ impl Inputs {
     pub fn add_link_error_unchecked(&mut self, prefix: &str, chain: &Chain, parameter: usize, value: Uncertain) {
         let p = &chain.link_parameters[parameter];
         let slot = self.slot(format!("{prefix}link {}", p.name), value, p.dimension, Role::LinkError { parameter });
-        self.terms.push(SiteTerm { site: p.site, twist: p.twist, slot });
+        self.terms.push(SiteTerm { site: p.site, twist: p.twist, slot, role: Role::LinkError { parameter } });
     }
 }
 

@@ -36,21 +36,25 @@ pub struct ClearanceMap {
 
 /// A clearance's map folded for evaluation: with `A_F = [[R, 0], [K, R]]`, `K = −[p_e − p_F]× R`,
 /// the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` adds `δr = R u`, `δt = K u + R w` with
-/// `u = [β_xy c, β_xy s, β_z]`, `w = [b_xy c, b_xy s, b_z]`: 27 products instead of 36.
+/// `u = [β_xy c, β_xy s, β_z]`, `w = [b_xy c, b_xy s, b_z]`: 27 products instead of 36. A map of
+/// another form (the loop-closure maps of a closed chain, `C_i · A_F`) keeps its two right-hand
+/// blocks too: `δr = R u + B w`, `δt = K u + D w`.
 #[derive(Debug, Clone, Copy)]
 struct FoldedClearance {
     r: Matrix3<f64>,
     k: Matrix3<f64>,
+    /// `(B, D)` where the map is not of the serial form.
+    right: Option<(Matrix3<f64>, Matrix3<f64>)>,
     slots: [Slot; 5],
 }
 
 impl FoldedClearance {
     fn new(c: &ClearanceMap) -> Self {
-        Self {
-            r: c.map.fixed_view::<3, 3>(0, 0).into_owned(),
-            k: c.map.fixed_view::<3, 3>(3, 0).into_owned(),
-            slots: c.clearance.slots,
-        }
+        let r = c.map.fixed_view::<3, 3>(0, 0).into_owned();
+        let b = c.map.fixed_view::<3, 3>(0, 3).into_owned();
+        let d = c.map.fixed_view::<3, 3>(3, 3).into_owned();
+        let right = (b != Matrix3::zeros() || d != r).then_some((b, d));
+        Self { r, k: c.map.fixed_view::<3, 3>(3, 0).into_owned(), right, slots: c.clearance.slots }
     }
 
     /// Adds this clearance's `A_F δe(λ)` (fuzzy paper Eqs. 1 and 6–9) to `dr`, `dt`, given
@@ -61,8 +65,16 @@ impl FoldedClearance {
         let (bz, bxy, txy, tz) = (v[0].get(x), v[1].get(x), v[3].get(x), v[4].get(x));
         let u = Vector3::new(bxy * c, bxy * s, bz);
         let w = Vector3::new(txy * c, txy * s, tz);
-        *dr += self.r * u;
-        *dt += self.k * u + self.r * w;
+        match &self.right {
+            None => {
+                *dr += self.r * u;
+                *dt += self.k * u + self.r * w;
+            }
+            Some((b, d)) => {
+                *dr += self.r * u + b * w;
+                *dt += self.k * u + d * w;
+            }
+        }
     }
 }
 
@@ -113,6 +125,14 @@ impl LinearModel {
         }
         let folded = clearances.iter().map(FoldedClearance::new).collect();
         Self { dim: inputs.dim(), constant, columns, clearances, folded }
+    }
+
+    /// A model from its parts: `δp = constant + Σ columns · x_i + Σ maps · screw_j(x)` over `dim`
+    /// parameters (the loop-closure model of a closed chain is of this form, see
+    /// [`super::closure`]).
+    pub fn from_parts(dim: usize, constant: Twist, columns: Vec<(usize, Twist)>, clearances: Vec<ClearanceMap>) -> Self {
+        let folded = clearances.iter().map(FoldedClearance::new).collect();
+        Self { dim, constant, columns, clearances, folded }
     }
 
     /// The constant part of δp: every crisp input's contribution.

@@ -4,11 +4,13 @@
 //!   precomputed at one configuration; the fast path.
 //! - [`exact::ExactModel`]: the same inputs applied to the forward kinematics (clearance screws
 //!   as `exp(δe^)` in the joint frames); the reference.
+//! - [`closure`]: closed-chain mechanisms by their loop closure, linear and exact.
 //! - [`parallel::ParallelModel`]: identical-limb parallel manipulators (fuzzy paper Eqs. 10–11).
 //!
 //! Every model maps the parameter vector `x` to `δp = [δp_r; δp_t]` in the base frame, at the
 //! end-effector origin.
 
+pub mod closure;
 pub mod exact;
 pub mod inputs;
 pub mod linear;

@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
+use super::closure::ClosureExact;
 use super::exact::ExactModel;
 use super::linear::LinearModel;
 use super::parallel::ParallelModel;
@@ -17,6 +18,9 @@ pub enum PointModel {
     Exact(ExactModel),
     /// A parallel manipulator (either model; Eq. 11's combination).
     Parallel(ParallelModel),
+    /// The exact model of a closed-chain mechanism (its perturbed loop closure solved per
+    /// sample); its linear model is a [`PointModel::Linear`].
+    Closure(ClosureExact),
 }
 
 impl PoseErrorModel for PointModel {
@@ -25,6 +29,7 @@ impl PoseErrorModel for PointModel {
             Self::Linear(m) => m.dim(),
             Self::Exact(m) => m.dim(),
             Self::Parallel(m) => m.dim(),
+            Self::Closure(m) => m.dim(),
         }
     }
 
@@ -34,6 +39,7 @@ impl PoseErrorModel for PointModel {
             Self::Linear(m) => m.pose_error(x),
             Self::Exact(m) => m.pose_error(x),
             Self::Parallel(m) => m.pose_error(x),
+            Self::Closure(m) => m.pose_error(x),
         }
     }
 
@@ -42,6 +48,7 @@ impl PoseErrorModel for PointModel {
             Self::Linear(m) => m.pose_error_batch(xs, out),
             Self::Exact(m) => m.pose_error_batch(xs, out),
             Self::Parallel(m) => m.pose_error_batch(xs, out),
+            Self::Closure(m) => m.pose_error_batch(xs, out),
         }
     }
 
@@ -53,6 +60,7 @@ impl PoseErrorModel for PointModel {
             Self::Linear(m) => m.input_jacobian(x, scales),
             Self::Exact(m) => m.input_jacobian(x, scales),
             Self::Parallel(m) => m.input_jacobian(x, scales),
+            Self::Closure(m) => m.input_jacobian(x, scales),
         }
     }
 
@@ -80,6 +88,7 @@ impl PointModel {
             Self::Linear(_) => ModelKind::Linear,
             Self::Exact(_) => ModelKind::Exact,
             Self::Parallel(m) => m.kind(),
+            Self::Closure(_) => ModelKind::Exact,
         }
     }
 }

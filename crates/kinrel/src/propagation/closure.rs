@@ -1,0 +1,389 @@
+//! Pose-error models of a closed-chain mechanism ([`ClosedChain`]) by its loop closure.
+//!
+//! **Linear.** With the actuated joints held, limb `i`'s tip — rigidly joined to the platform —
+//! moves with the platform twist `δX` (base frame, at the platform origin):
+//! `δX = J_i,pass δθ_i + E_i(x)`, where `J_i,pass` holds the limb's passive joint twists and
+//! `E_i` the twist its errors give its tip with every joint held (clearance screws in each
+//! joint's frame right after its motion, actuator errors, origin tolerances: the serial model of
+//! [`super::linear`], fuzzy paper Eqs. 6–9, moved to the platform origin). Stacked over the limbs
+//! this is `A [δX; δθ_pass] = [E_1; …; E_L]` with `A = [I₆, −J_i,pass]` by rows; an exactly
+//! constrained mechanism makes `A` square, and `δX = Σ_i C_i E_i(x)` with `C_i` the first six rows
+//! of `A⁻¹`, block `i`. The result is a [`LinearModel`] (a constant, a column per joint or link
+//! error and a 6×6 map per clearance), so every method of serial chains applies — the certified
+//! fuzzy maximum included (a sum of per-joint linear images of the clearance sets).
+//!
+//! **Exact.** Every limb's forward kinematics with the errors inserted exactly
+//! ([`ExactModel`]: `exp(ξ)` after each joint, actuated values `q + Δq`) and the passive joints
+//! corrected by `δθ`: the closure `T_i′ = T₁′ O_i` (`i ≥ 2`) is solved for `δθ` by Newton's
+//! method with the closure Jacobian at the nominal pose (a chord iteration: the perturbation is
+//! small), refreshed when progress stalls, to a scaled residual of 1e-13; then
+//! `δX = [log(R′Rᵀ); p′ − p]` of the platform. A perturbed mechanism that cannot be assembled is
+//! counted ([`ClosureExact::assembly_failures`]) and given an infinite error (a failure).
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use nalgebra::{DMatrix, DVector, Dyn, LU, Matrix3, Matrix6, Vector3};
+
+use super::PoseErrorModel;
+use super::exact::ExactModel;
+use super::inputs::{Inputs, JointClearance, Role, SiteTerm, Slot};
+use super::linear::{ClearanceMap, LinearModel};
+use crate::error::{Error, Result, input};
+use crate::mechanism::chain::{Chain, Site};
+use crate::mechanism::closed::{ClosedChain, move_twist};
+use crate::se3::{Twist, log_so3, skew};
+
+/// The scaled closure residual the exact model solves to (lengths in the mechanism's size).
+pub const EXACT_RESIDUAL: f64 = 1e-13;
+
+/// The condition number of the closure (lengths in the mechanism's size) beyond which a pose is
+/// taken as singular.
+pub const MAX_CONDITION: f64 = 1e10;
+
+/// Checks that the inputs suit the mechanism: errors only on actuated joints (a passive joint's
+/// value is whatever the closure makes it).
+///
+/// # Errors
+/// A joint error on a passive joint.
+pub fn check_inputs(mech: &ClosedChain, inputs: &Inputs) -> Result<()> {
+    for t in &inputs.terms {
+        if let Role::JointError { joint } = t.role
+            && mech.passive.contains(&joint)
+        {
+            let name = &mech.joints[joint].name;
+            return Err(input(
+                format!("joint {name} error"),
+                format!(
+                    "joint `{name}` is passive: its value is whatever the closure makes it, so an error added to it has \
+                     no effect; give joint errors on the actuated joints {:?} and clearances on any joint",
+                    mech.actuated.iter().map(|&g| mech.joints[g].name.as_str()).collect::<Vec<_>>()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The mechanism's inputs as limb `i`'s chain sees them: the clearances and joint errors of its
+/// joints and the link deviations of its origins, with the mechanism's parameter indices (the
+/// limb's `Inputs` have no parameter list of their own: `x` is the mechanism's).
+fn limb_inputs(mech: &ClosedChain, table: &Chain, inputs: &Inputs, i: usize) -> Inputs {
+    let limb = &mech.limbs[i];
+    let local = |g: usize| limb.joints.iter().position(|&h| h == g);
+    let mut out = Inputs::default();
+    for c in &inputs.clearances {
+        if let Some(a) = local(c.joint) {
+            out.clearances.push(JointClearance { joint: a, slots: c.slots });
+        }
+    }
+    for t in &inputs.terms {
+        match t.role {
+            Role::JointError { joint } => {
+                if let Some(a) = local(joint) {
+                    let twist = limb.chain.joints[a].unit_twist();
+                    out.terms.push(SiteTerm { site: Site::AfterMotion(a), twist, slot: t.slot, role: t.role });
+                }
+            }
+            Role::LinkError { parameter } => {
+                let name = &table.link_parameters[parameter].name;
+                if let Some(p) = limb.chain.link_parameters.iter().find(|p| &p.name == name) {
+                    out.terms.push(SiteTerm { site: p.site, twist: p.twist, slot: t.slot, role: t.role });
+                }
+            }
+            Role::Clearance { .. } => {}
+        }
+    }
+    out
+}
+
+/// `[ω; v]` at `p_i` → at `p_P`: `[[I, 0], [−[p_P − p_i]×, I]]`.
+fn transfer(d: &Vector3<f64>) -> Matrix6<f64> {
+    let mut m = Matrix6::identity();
+    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(d)));
+    m
+}
+
+/// The closure matrix `A` at `theta` (rows: limb blocks; columns: `δX`, then the passive joints in
+/// [`ClosedChain::passive`] order), every twist at the platform origin.
+fn closure_matrix(mech: &ClosedChain, theta: &[f64]) -> DMatrix<f64> {
+    let l = mech.limbs.len();
+    let np = mech.passive.len();
+    let mut a = DMatrix::zeros(6 * l, 6 + np);
+    let pp = mech.platform_pose(theta).translation.vector;
+    for (i, limb) in mech.limbs.iter().enumerate() {
+        let q = mech.limb_q(i, theta);
+        let jac = limb.chain.jacobian(&q);
+        let d = pp - limb.chain.pose(&q).translation.vector;
+        for k in 0..6 {
+            a[(6 * i + k, k)] = 1.0;
+        }
+        for (c, &g) in limb.joints.iter().enumerate() {
+            if let Some(col) = mech.passive.iter().position(|&h| h == g) {
+                let t = move_twist(&jac.column(c).into_owned(), &d);
+                for k in 0..6 {
+                    a[(6 * i + k, 6 + col)] -= t[k];
+                }
+            }
+        }
+    }
+    a
+}
+
+/// The closure's condition number with lengths in the mechanism's size (rows of lengths divided
+/// by it, columns of lengths multiplied by it).
+fn scaled_condition(mech: &ClosedChain, a: &DMatrix<f64>) -> f64 {
+    let mut m = a.clone();
+    let s = mech.size;
+    for b in 0..mech.limbs.len() {
+        for r in 3..6 {
+            m.row_mut(6 * b + r).scale_mut(1.0 / s);
+        }
+    }
+    for c in 3..6 {
+        m.column_mut(c).scale_mut(s);
+    }
+    for (c, &g) in mech.passive.iter().enumerate() {
+        if mech.joints[g].kind == crate::mechanism::JointKind::Prismatic {
+            m.column_mut(6 + c).scale_mut(s);
+        }
+    }
+    let sv = m.singular_values();
+    let (max, min) = (sv.max(), sv.min());
+    if min > 0.0 { max / min } else { f64::INFINITY }
+}
+
+/// The blocks `C_i` (6×6 each) of the first six rows of `A⁻¹`, and the closure's condition.
+///
+/// # Errors
+/// [`Error::Singular`] when the closure is singular at `theta` (condition beyond
+/// [`MAX_CONDITION`]).
+pub fn closure_blocks(mech: &ClosedChain, theta: &[f64]) -> Result<(Vec<Matrix6<f64>>, f64)> {
+    let a = closure_matrix(mech, theta);
+    let cond = scaled_condition(mech, &a);
+    if !(cond <= MAX_CONDITION) {
+        return Err(Error::Singular {
+            message: format!(
+                "the closure of `{}` is singular here (condition {cond:.3e} with lengths in the mechanism's size): \
+                 its passive joints cannot hold the platform against its errors; pick a pose away from the \
+                 singularity",
+                mech.name
+            ),
+        });
+    }
+    let inv = a.lu().try_inverse().ok_or_else(|| Error::Singular {
+        message: format!("the closure of `{}` cannot be inverted here", mech.name),
+    })?;
+    let blocks = (0..mech.limbs.len()).map(|i| inv.fixed_view::<6, 6>(0, 6 * i).into_owned()).collect();
+    Ok((blocks, cond))
+}
+
+/// The linear closure model of `mech` with `inputs` at the assembled configuration `theta`
+/// (module documentation), and the closure's condition number.
+///
+/// # Errors
+/// A configuration of the wrong length, inputs not of the mechanism, or a singular closure.
+pub fn linear_model(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Result<(LinearModel, f64)> {
+    mech.check_configuration(theta)?;
+    check_inputs(mech, inputs)?;
+    let table = mech.joint_table();
+    inputs.check_for(&table)?;
+    let (blocks, cond) = closure_blocks(mech, theta)?;
+    let pp = mech.platform_pose(theta).translation.vector;
+    let mut constant = Twist::zeros();
+    let mut columns = Vec::new();
+    let mut maps: Vec<(usize, Matrix6<f64>, JointClearance)> = Vec::new();
+    for (i, limb) in mech.limbs.iter().enumerate() {
+        let q = mech.limb_q(i, theta);
+        let frames = limb.chain.frames(&q);
+        let li = limb_inputs(mech, &table, inputs, i);
+        let serial = LinearModel::from_frames(&frames, &li, &crate::se3::Iso3::identity());
+        let m = blocks[i] * transfer(&(pp - frames.end_effector.translation.vector));
+        constant += m * serial.constant();
+        columns.extend(serial.columns().iter().map(|(k, c)| (*k, m * c)));
+        for c in serial.clearance_maps() {
+            let g = limb.joints[c.clearance.joint];
+            let map = m * c.map;
+            match maps.iter_mut().find(|e| e.0 == g) {
+                Some(e) => e.1 += map,
+                None => maps.push((g, map, JointClearance { joint: g, slots: c.clearance.slots })),
+            }
+        }
+    }
+    maps.sort_by_key(|e| e.0);
+    let clearances = maps.into_iter().map(|(_, map, clearance)| ClearanceMap { map, clearance }).collect();
+    Ok((LinearModel::from_parts(inputs.dim(), constant, columns, clearances), cond))
+}
+
+/// The exact closure model at one assembled configuration (module documentation).
+#[derive(Debug)]
+pub struct ClosureExact {
+    dim: usize,
+    mech: ClosedChain,
+    theta: Vec<f64>,
+    limbs: Vec<ExactModel>,
+    offsets: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    nominal: (Matrix3<f64>, Vector3<f64>),
+    chord: LU<f64, Dyn, Dyn>,
+    condition: f64,
+    failures: AtomicU64,
+}
+
+impl Clone for ClosureExact {
+    fn clone(&self) -> Self {
+        Self {
+            dim: self.dim,
+            mech: self.mech.clone(),
+            theta: self.theta.clone(),
+            limbs: self.limbs.clone(),
+            offsets: self.offsets.clone(),
+            nominal: self.nominal,
+            chord: self.chord.clone(),
+            condition: self.condition,
+            failures: AtomicU64::new(0),
+        }
+    }
+}
+
+impl ClosureExact {
+    /// The exact model of `mech` with `inputs` at the assembled configuration `theta`.
+    ///
+    /// # Errors
+    /// As [`linear_model`].
+    pub fn new(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Result<Self> {
+        mech.check_configuration(theta)?;
+        check_inputs(mech, inputs)?;
+        let table = mech.joint_table();
+        inputs.check_for(&table)?;
+        let (_, condition) = closure_blocks(mech, theta)?;
+        let dim = inputs.dim();
+        let mut limbs = Vec::with_capacity(mech.limbs.len());
+        for (i, limb) in mech.limbs.iter().enumerate() {
+            let mut li = limb_inputs(mech, &table, inputs, i);
+            // The passive corrections δθ: parameters dim.. of the extended vector, right after
+            // each passive joint's motion (M(q + δ) = M(q) exp(δ ẑ)).
+            for (k, &g) in mech.passive.iter().enumerate() {
+                if let Some(a) = limb.joints.iter().position(|&h| h == g) {
+                    li.terms.push(SiteTerm {
+                        site: Site::AfterMotion(a),
+                        twist: limb.chain.joints[a].unit_twist(),
+                        slot: Slot::Param(dim + k),
+                        role: Role::JointError { joint: g },
+                    });
+                }
+            }
+            limbs.push(ExactModel::new(&limb.chain, &li, &mech.limb_q(i, theta))?);
+        }
+        let offsets = mech
+            .offsets
+            .iter()
+            .map(|o| (o.rotation.to_rotation_matrix().into_inner(), o.translation.vector))
+            .collect();
+        let p = mech.platform_pose(theta);
+        let nominal = (p.rotation.to_rotation_matrix().into_inner(), p.translation.vector);
+        let chord = mech.passive_jacobian(theta).lu();
+        Ok(Self {
+            dim,
+            mech: mech.clone(),
+            theta: theta.to_vec(),
+            limbs,
+            offsets,
+            nominal,
+            chord,
+            condition,
+            failures: AtomicU64::new(0),
+        })
+    }
+
+    /// The closure's condition number at the pose (lengths in the mechanism's size).
+    pub fn condition(&self) -> f64 {
+        self.condition
+    }
+
+    /// How many evaluations so far found a perturbed mechanism that cannot be assembled.
+    pub fn assembly_failures(&self) -> u64 {
+        self.failures.load(Ordering::Relaxed)
+    }
+
+    /// The closure residual of the perturbed limbs with passive corrections in `xe[dim..]`, and
+    /// the platform pose; the residual's largest scaled entry.
+    fn residual(&self, xe: &[f64], r: &mut DVector<f64>) -> ((Matrix3<f64>, Vector3<f64>), f64) {
+        let (r0, p0) = self.limbs[0].perturbed_matrix(xe);
+        let mut worst = 0.0f64;
+        for i in 1..self.limbs.len() {
+            let (ri, pi) = self.limbs[i].perturbed_matrix(xe);
+            let (ro, po) = &self.offsets[i];
+            let rw = r0 * ro;
+            let pw = p0 + r0 * po;
+            let w = log_so3(&(ri * rw.transpose()));
+            let d = pi - pw;
+            let b = 6 * (i - 1);
+            for k in 0..3 {
+                r[b + k] = w[k];
+                r[b + 3 + k] = d[k];
+                worst = worst.max(w[k].abs()).max(d[k].abs() / self.mech.size);
+            }
+        }
+        ((r0, p0), worst)
+    }
+
+    /// Solves the perturbed closure at `x`: the platform pose, or `None` when the mechanism
+    /// cannot be assembled (no convergence in 40 iterations).
+    pub fn solve(&self, x: &[f64]) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        let np = self.mech.passive.len();
+        let mut xe = Vec::with_capacity(self.dim + np);
+        xe.extend_from_slice(&x[..self.dim]);
+        xe.resize(self.dim + np, 0.0);
+        let mut r = DVector::zeros(6 * (self.limbs.len() - 1));
+        let mut fresh: Option<LU<f64, Dyn, Dyn>> = None;
+        let mut last = f64::INFINITY;
+        let mut slow = 0;
+        for _ in 0..40 {
+            let (pose, norm) = self.residual(&xe, &mut r);
+            if !norm.is_finite() {
+                return None;
+            }
+            if norm <= EXACT_RESIDUAL {
+                return Some(pose);
+            }
+            // The chord iteration gains a factor of the perturbation's size per step; where it
+            // stalls (a large perturbation) the Jacobian is refreshed at the current joints.
+            if norm > 0.25 * last {
+                slow += 1;
+                if slow >= 2 {
+                    let mut theta = self.theta.clone();
+                    for (k, &g) in self.mech.passive.iter().enumerate() {
+                        theta[g] += xe[self.dim + k];
+                    }
+                    fresh = Some(self.mech.passive_jacobian(&theta).lu());
+                    slow = 0;
+                }
+            }
+            last = norm;
+            let step = fresh.as_ref().unwrap_or(&self.chord).solve(&r)?;
+            for k in 0..np {
+                xe[self.dim + k] -= step[k];
+            }
+        }
+        None
+    }
+}
+
+impl PoseErrorModel for ClosureExact {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        match self.solve(x) {
+            Some((r, p)) => {
+                let w = log_so3(&(r * self.nominal.0.transpose()));
+                let d = p - self.nominal.1;
+                Twist::new(w.x, w.y, w.z, d.x, d.y, d.z)
+            }
+            None => {
+                self.failures.fetch_add(1, Ordering::Relaxed);
+                Twist::repeat(f64::INFINITY)
+            }
+        }
+    }
+}
