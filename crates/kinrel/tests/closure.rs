@@ -1,107 +1,342 @@
-//! Closed-chain mechanisms by their loop closure (examples/delta.toml, examples/stewart.toml).
+//! Closed-chain mechanisms by their loop closure: the Delta (examples/delta.toml) and the
+//! Stewart–Gough platform (examples/stewart.toml). Each test names its reference and tolerance.
 
-use kinrel::analysis::reliability::{model_at, resolve};
+use kinrel::analysis::reliability::{Method, analyze, model_at, resolve};
 use kinrel::analysis::scenario::Target;
+use kinrel::mechanism::closed::ClosedChain;
+use kinrel::propagation::inputs::Inputs;
 use kinrel::propagation::{ModelKind, PoseErrorModel};
+use kinrel::reliability::context::RunContext;
+use kinrel::se3::Twist;
 use kinrel::study::Study;
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, DVector, Vector3};
 
-fn example(name: &str) -> Study {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name);
-    Study::load(&path).unwrap()
+fn dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
 }
 
-#[test]
-fn delta_linear_against_exact_scales_as_s_squared() {
-    let study = example("delta.toml");
-    let sc = &study.scenario;
-    let pose = resolve(sc, &Target::Position(Vector3::new(100.0, 50.0, -900.0))).unwrap();
-    let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
-    let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
-    let x0: Vec<f64> = sc.parameters().iter().map(|p| p.value.nominal()).collect();
-    for s in [1.0, 0.1, 0.01, 0.001] {
-        let x: Vec<f64> = x0.iter().zip(sc.parameters()).map(|(v, p)| if p.name.ends_with("gamma") { *v } else { v * s }).collect();
-        let a = lin.pose_error(&x);
-        let b = ex.pose_error(&x);
-        eprintln!("s={s:e} lin={:?} ex={:?} diff={:e}", a.as_slice(), b.as_slice(), (a - b).norm());
+fn example(name: &str) -> Study {
+    Study::load(&dir().join(name)).unwrap()
+}
+
+/// The two examples with a pose away from home each.
+fn cases() -> [(Study, Vector3<f64>); 2] {
+    [
+        (example("delta.toml"), Vector3::new(100.0, 50.0, -900.0)),
+        (example("stewart.toml"), Vector3::new(80.0, -40.0, 760.0)),
+    ]
+}
+
+/// The inputs' nominal values with every magnitude scaled by `s` (directions γ kept).
+fn scaled_nominal(study: &Study, s: f64) -> Vec<f64> {
+    study
+        .scenario
+        .parameters()
+        .iter()
+        .map(|p| if p.name.ends_with("gamma") { p.value.nominal() } else { p.value.nominal() * s })
+        .collect()
+}
+
+/// The step of a central difference: 1e-5 rad, or 1e-3 mm (the examples' length unit). The
+/// closure is solved to its rounding floor (~1e-12 mm on a 1 m mechanism), so these steps keep the
+/// rounding below 1e-8 relative and the truncation (h/L)² below 1e-10.
+fn step(p: &kinrel::propagation::inputs::InputParameter) -> f64 {
+    match p.dimension {
+        kinrel::units::Dimension::Angle => 1e-5,
+        kinrel::units::Dimension::Length => 1e-3,
     }
 }
 
 #[test]
-fn delta_columns_probe() {
-    let study = example("delta.toml");
-    let sc = &study.scenario;
-    let pose = resolve(sc, &Target::Position(Vector3::new(100.0, 50.0, -900.0))).unwrap();
-    let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
-    let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
-    let n = sc.parameters().len();
-    for k in 0..n {
-        let mut x = vec![0.0; n];
-        let h = 1e-6;
-        x[k] = h;
-        let a = lin.pose_error(&x) / h;
-        let b = ex.pose_error(&x) / h;
-        if (a - b).norm() > 1e-4 * (1.0 + a.norm()) {
-            eprintln!("{}: lin={:?} ex={:?}", sc.parameters()[k].name, a.as_slice(), b.as_slice());
+fn zero_inputs_give_zero_error() {
+    // Reference: the nominal mechanism itself (no crisp offsets in the examples): δX = 0, linear
+    // exactly, exact to the closure's rounding floor (1e-12 mm, 1e-14 rad).
+    for (study, p) in cases() {
+        let sc = &study.scenario;
+        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let x = vec![0.0; sc.parameters().len()];
+        for kind in [ModelKind::Linear, ModelKind::Exact] {
+            let m = model_at(sc, &pose, kind).unwrap();
+            let e = m.pose_error(&x);
+            assert!(e.fixed_rows::<3>(0).norm() < 1e-14 && e.fixed_rows::<3>(3).norm() < 1e-12, "{kind:?} {e:?}");
         }
     }
 }
 
 #[test]
-fn delta_passive_jacobian_probe() {
-    let study = example("delta.toml");
+fn stewart_actuator_errors_match_the_leg_jacobian() {
+    // Reference: the Stewart platform's inverse Jacobian in closed form (Merlet 2006, §3.1):
+    // δl_i = u_i · (δt + δr × r_i), u_i the unit leg vector, r_i = P_i − c; so δX = J⁻¹ δl with
+    // J's rows [(r_i × u_i)ᵀ, u_iᵀ]. Geometry read from the limbs' frames at the IK solution.
+    // Tolerance 1e-9 relative.
+    let study = example("stewart.toml");
     let sc = &study.scenario;
     let mech = sc.closed_chain().unwrap();
-    let pose = resolve(sc, &Target::Position(Vector3::new(100.0, 50.0, -900.0))).unwrap();
+    let pose = resolve(sc, &Target::Position(Vector3::new(80.0, -40.0, 760.0))).unwrap();
     let theta = pose.q.clone().unwrap();
-    let k = mech.passive_jacobian(&theta);
-    for (c, &g) in mech.passive.iter().enumerate() {
-        let h = 1e-7;
-        let mut tp = theta.clone();
-        tp[g] += h;
-        let mut tm = theta.clone();
-        tm[g] -= h;
-        let d = (mech.closure_residual(&tp) - mech.closure_residual(&tm)) / (2.0 * h);
-        let err = (d - k.column(c)).norm();
-        eprintln!("passive {} ({}): fd err {err:e}", g, mech.joints[g].name);
+    let c = mech.platform_pose(&theta).translation.vector;
+    let mut j = DMatrix::zeros(6, 6);
+    for (i, limb) in mech.limbs.iter().enumerate() {
+        let f = limb.chain.frames(&mech.limb_q(i, &theta));
+        let b = f.joints[0].translation.vector;
+        let pt = f.joints[3].translation.vector; // the spherical joint's centre
+        let u = (pt - b).normalize();
+        let r = pt - c;
+        let ru = r.cross(&u);
+        for k in 0..3 {
+            j[(i, k)] = ru[k];
+            j[(i, 3 + k)] = u[k];
+        }
+    }
+    let jinv = j.try_inverse().unwrap();
+    let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
+    let names: Vec<&str> = sc.parameters().iter().map(|p| p.name.as_str()).collect();
+    for (i, &g) in mech.actuated.iter().enumerate() {
+        let k = names.iter().position(|n| *n == format!("joint {} error", g + 1)).unwrap();
+        let mut x = vec![0.0; names.len()];
+        x[k] = 1.0;
+        let got = lin.pose_error(&x);
+        let want = jinv.column(i);
+        let err = (0..6).map(|r| (got[r] - want[r]).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-9 * want.norm(), "leg {}: {got:?} against {want:?}", i + 1);
     }
 }
 
 #[test]
-fn delta_exact_by_rebuilt_chain_probe() {
+fn delta_actuator_errors_translate_the_platform_as_the_closed_form_says() {
+    // Reference: the Delta's Jacobian in closed form (Clavel; Tsai 1999 §4.6): the forearm keeps
+    // its length, s_i · (δE_i − δP) = 0 with s_i = E_i − P_i, δE_i = (a_i × (E_i − B_i)) δθ_i,
+    // δP = δt; the platform does not rotate (the translational axis arrangement). Tolerance:
+    // rotation ≤ 1e-12 × the translation (rad per mm), translation 1e-9 relative.
     let study = example("delta.toml");
     let sc = &study.scenario;
-    let mech = sc.closed_chain().unwrap().clone();
-    let pose = resolve(sc, &Target::Position(Vector3::new(100.0, 50.0, -900.0))).unwrap();
+    let mech = sc.closed_chain().unwrap();
+    let pose = resolve(sc, &Target::Position(Vector3::new(150.0, -80.0, -950.0))).unwrap();
     let theta = pose.q.clone().unwrap();
-    let h = 1e-6;
-    // b_z of limb 1's actuated joint: Tz(h) right after its motion = before the next joint's fixed.
-    let mut m2 = mech.clone();
-    let f = m2.limbs[0].chain.joints[1].fixed;
-    m2.limbs[0].chain.joints[1].fixed = kinrel::se3::trans_z(h) * f;
-    let act: Vec<f64> = mech.actuated.iter().map(|&g| theta[g]).collect();
-    let t2 = m2.direct(&act, Some(&theta)).unwrap();
-    let p0 = mech.platform_pose(&theta);
-    let p1 = m2.platform_pose(&t2);
-    let d = kinrel::se3::pose_difference(&p1, &p0) / h;
-    eprintln!("rebuilt: {:?}", d.as_slice());
+    let mut jx = DMatrix::zeros(3, 3);
+    let mut jq = DVector::zeros(3);
+    for (i, limb) in mech.limbs.iter().enumerate() {
+        let f = limb.chain.frames(&mech.limb_q(i, &theta));
+        let b = f.joints[0].translation.vector;
+        let a = f.joints[0].rotation * Vector3::z();
+        let e = f.joints[1].translation.vector;
+        let p = f.joints[3].translation.vector;
+        let s = e - p;
+        for k in 0..3 {
+            jx[(i, k)] = s[k];
+        }
+        jq[i] = s.dot(&a.cross(&(e - b)));
+    }
+    let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
+    let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
+    let names: Vec<&str> = sc.parameters().iter().map(|p| p.name.as_str()).collect();
+    let jxinv = jx.try_inverse().unwrap();
+    for (i, &g) in mech.actuated.iter().enumerate() {
+        let k = names.iter().position(|n| *n == format!("joint {} error", g + 1)).unwrap();
+        let mut x = vec![0.0; names.len()];
+        x[k] = 1.0;
+        let got = lin.pose_error(&x);
+        let want = jxinv.column(i) * jq[i];
+        let dt = got.fixed_rows::<3>(3).into_owned();
+        assert!((dt - &want).norm() < 1e-9 * want.norm(), "limb {}: {dt:?} against {want:?}", i + 1);
+        assert!(got.fixed_rows::<3>(0).norm() < 1e-12 * want.norm(), "limb {} rotates: {got:?}", i + 1);
+        // The exact closure keeps the platform's orientation too, at a finite actuator error.
+        x[k] = 0.01f64.to_radians();
+        let e = ex.pose_error(&x);
+        assert!(e.fixed_rows::<3>(0).norm() < 1e-13, "limb {} rotates the exact platform: {e:?}", i + 1);
+    }
 }
 
 #[test]
-fn delta_span_probe() {
+fn linear_against_exact_falls_as_s_squared() {
+    // Reference: the exact closure; with every input magnitude scaled by s the difference is
+    // O(s²): a ratio of 50–200 per decade of s.
+    for (study, p) in cases() {
+        let sc = &study.scenario;
+        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
+        let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
+        let diff = |s: f64| {
+            let x = scaled_nominal(&study, s);
+            (lin.pose_error(&x) - ex.pose_error(&x)).norm()
+        };
+        let (d0, d1, d2) = (diff(4.0), diff(0.4), diff(0.04));
+        for (a, b) in [(d0, d1), (d1, d2)] {
+            let ratio = a / b;
+            assert!((50.0..=200.0).contains(&ratio), "{}: ratio {ratio} ({d0:e}, {d1:e}, {d2:e})", study.path.display());
+        }
+    }
+}
+
+#[test]
+fn linear_columns_equal_central_differences_of_the_exact_closure() {
+    // Reference: central differences of the exact closure solution at x = 0 (every input but the
+    // directions γ, whose columns vanish there), steps of `step`; tolerance 1e-7 relative to the
+    // column, plus 1e-7 of the largest column: the rounding of the closure solve over the step.
+    for (study, p) in cases() {
+        let sc = &study.scenario;
+        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
+        let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
+        let n = sc.parameters().len();
+        let x = vec![0.0; n];
+        let j = lin.input_jacobian(&x, &vec![1.0; n]);
+        let largest = (0..n).map(|k| j.column(k).norm()).fold(0.0, f64::max);
+        for (k, param) in sc.parameters().iter().enumerate() {
+            if param.name.ends_with("gamma") {
+                continue;
+            }
+            let h = step(param);
+            let mut xp = x.clone();
+            xp[k] = h;
+            let mut xm = x.clone();
+            xm[k] = -h;
+            let d: Twist = (ex.pose_error(&xp) - ex.pose_error(&xm)) / (2.0 * h);
+            let err = (d - j.column(k)).norm();
+            assert!(
+                err <= 1e-7 * (j.column(k).norm() + largest),
+                "{} {}: {d:?} against {:?}",
+                study.path.display(),
+                param.name,
+                j.column(k).as_slice()
+            );
+        }
+    }
+}
+
+#[test]
+fn exact_jacobian_equals_central_differences() {
+    // Reference: central differences of the exact closure at the nominal inputs, steps of `step`
+    // (the analytic derivative is the implicit function theorem's); tolerance 1e-6 relative to
+    // the column plus the largest column (the derivative moves over the step).
+    for (study, p) in cases() {
+        let sc = &study.scenario;
+        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
+        let x0 = scaled_nominal(&study, 1.0);
+        let j = ex.input_jacobian(&x0, &vec![1.0; x0.len()]);
+        let largest = (0..x0.len()).map(|k| j.column(k).norm()).fold(0.0, f64::max);
+        for (k, param) in sc.parameters().iter().enumerate() {
+            let h = step(param);
+            let mut xp = x0.clone();
+            xp[k] += h;
+            let mut xm = x0.clone();
+            xm[k] -= h;
+            let d = (ex.pose_error(&xp) - ex.pose_error(&xm)) / (2.0 * h);
+            let err = (d - j.column(k)).norm();
+            assert!(err <= 1e-6 * (d.norm() + largest), "{}: {d:?} against {:?}", param.name, j.column(k).as_slice());
+        }
+    }
+}
+
+#[test]
+fn limb_tips_at_the_ik_solution_agree_with_each_branch_read_alone() {
+    // Reference: each branch read alone from the URDF as a serial chain (`chain_from_urdf`),
+    // its FK at the IK joint values: every tip sits where the platform puts it (T_i = T_1 O_i) and
+    // the commanded coordinates are the target, to 1e-12 of the mechanism's size.
+    for (study, p) in cases() {
+        let sc = &study.scenario;
+        let mech = sc.closed_chain().unwrap();
+        let theta = resolve(sc, &Target::Position(p)).unwrap().q.unwrap();
+        let urdf = if mech.limbs.len() == 3 { "delta.urdf" } else { "stewart.urdf" };
+        let tol = 1e-12 * mech.size;
+        let mut t1 = None;
+        for (i, limb) in mech.limbs.iter().enumerate() {
+            let alone =
+                kinrel::mechanism::urdf::chain_from_urdf(&dir().join(urdf), "base", &limb.tip, mech.units).unwrap();
+            let q = mech.limb_q(i, &theta);
+            let t = alone.pose(&q);
+            let t1 = *t1.get_or_insert(t);
+            let want = t1 * mech.offsets[i];
+            let d = kinrel::se3::pose_difference(&t, &want);
+            assert!(d.fixed_rows::<3>(3).norm() < tol && d.fixed_rows::<3>(0).norm() < 1e-12, "limb {i}: {d:?}");
+        }
+        let at = t1.unwrap().translation.vector;
+        assert!((at - p).norm() < tol, "{at:?} against {p:?}");
+    }
+}
+
+#[test]
+fn same_seed_same_bits_whatever_the_threads() {
+    // Reference: the same Monte Carlo run on one and on two threads (exact closure model).
     let study = example("delta.toml");
-    let sc = &study.scenario;
-    let mech = sc.closed_chain().unwrap().clone();
-    let pose = resolve(sc, &Target::Position(Vector3::new(100.0, 50.0, -900.0))).unwrap();
-    let theta = pose.q.clone().unwrap();
-    let q = mech.limb_q(0, &theta);
-    let fr = mech.limbs[0].chain.frames(&q);
-    let a0 = fr.joints[0].rotation * Vector3::z();
-    let j = mech.limbs[0].chain.jacobian(&q);
-    let jp = j.columns(1, 4).into_owned();
-    let target = nalgebra::Vector6::new(0.0, 0.0, 0.0, a0.x, a0.y, a0.z);
-    let svd = jp.clone().svd(true, true);
-    let sol = svd.solve(&target, 1e-12).unwrap();
-    eprintln!("a0 {:?} residual {:e}", a0.as_slice(), (jp * sol - target).norm());
-    for k in 0..5 { let z = fr.joints[k].rotation * Vector3::z(); eprintln!("axis {k}: {:?} origin {:?}", z.as_slice(), fr.joints[k].translation.vector.as_slice()); }
+    let mut settings = study.settings.clone();
+    settings.mcs.samples = 4000;
+    let at = Target::Position(Vector3::new(100.0, 50.0, -900.0));
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| analyze(&study.scenario, &at, &[Method::Mcs], &settings, &RunContext::new()).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.results[0].pf.map(f64::to_bits), b.results[0].pf.map(f64::to_bits));
+    assert!(a.results[0].pf.is_some_and(|p| p > 0.0 && p < 1.0));
+}
+
+/// The Delta study's text with `edit` applied.
+fn delta_with(edit: impl Fn(String) -> String) -> kinrel::Result<Study> {
+    let text = std::fs::read_to_string(dir().join("delta.toml")).unwrap();
+    Study::from_toml(&edit(text), &dir().join("delta-edited.toml"))
+}
+
+#[test]
+fn bad_descriptions_are_clear_errors() {
+    // A tip that is not a link of the tree.
+    let e = delta_with(|t| t.replace("\"limb3_tip\"]", "\"limb9_tip\"]")).unwrap_err().to_string();
+    assert!(e.contains("limb9_tip") && e.contains("not a link"), "{e}");
+    // An actuated joint no limb has.
+    let e = delta_with(|t| t.replace("\"limb3_act\"]", "\"limb3_motor\"]")).unwrap_err().to_string();
+    assert!(e.contains("limb3_motor") && e.contains("parallel.actuated"), "{e}");
+    // Too few tips: the mechanism moves with its actuators locked.
+    let e = delta_with(|t| t.replace(", \"limb3_tip\"]", "]").replace(", \"limb3_act\"]", "]")).unwrap_err().to_string();
+    assert!(e.contains("under-constrained"), "{e}");
+    // Too many actuators: the closure has more equations than passive joints.
+    let e = delta_with(|t| t.replace("\"limb3_act\"]", "\"limb3_act\", \"limb3_elbow2\"]")).unwrap_err().to_string();
+    assert!(e.contains("over-constrained") && e.contains("model = \"paper\""), "{e}");
+    // Commanded coordinates not as many as actuators.
+    let e = delta_with(|t| t.replace("commanded = \"translation\"", "commanded = \"pose\"")).unwrap_err().to_string();
+    assert!(e.contains("parallel.commanded") && e.contains("6 commanded coordinates for 3"), "{e}");
+    let e = delta_with(|t| t.replace("commanded = \"translation\"", "commanded = [\"x\", \"y\", \"w\"]"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("parallel.commanded") && e.contains("`w`"), "{e}");
+    // The fuzzy paper's CPM in the closure model: over-constrained, pointing to the paper's model.
+    let text = std::fs::read_to_string(dir().join("fuzzy-cpm.toml")).unwrap();
+    let text = text.replace("[parallel]\n", "[parallel]\nmodel = \"closure\"\n");
+    let e = Study::from_toml(&text, &dir().join("cpm-closure.toml")).unwrap_err().to_string();
+    assert!(e.contains("over-constrained") && e.contains("model = \"paper\""), "{e}");
+}
+
+#[test]
+fn unreachable_poses_name_the_limb() {
+    let study = example("delta.toml");
+    let e = resolve(&study.scenario, &Target::Position(Vector3::new(0.0, 0.0, -3000.0))).unwrap_err().to_string();
+    assert!(e.contains("out of reach") && e.contains("limb"), "{e}");
+}
+
+#[test]
+fn a_mechanism_that_cannot_assemble_is_counted_not_a_crash() {
+    // Clearances of 400 mm on a 1 m mechanism: many perturbed mechanisms cannot close. Monte
+    // Carlo counts them as failures and says how many.
+    let study =
+        delta_with(|t| t.replace("b_xy    = { uniform = [0, 0.005] }", "b_xy    = { uniform = [0, 400] }")).unwrap();
+    let mut settings = study.settings.clone();
+    settings.mcs.samples = 2000;
+    let at = Target::Position(Vector3::new(0.0, 0.0, -900.0));
+    let r = analyze(&study.scenario, &at, &[Method::Mcs], &settings, &RunContext::new()).unwrap();
+    let notes = r.results[0].notes.join(" ");
+    assert!(notes.contains("cannot be assembled"), "{notes}");
+    assert!(r.results[0].pf.is_some_and(|p| p > 0.5), "{:?}", r.results[0].pf);
+}
+
+#[test]
+fn joint_errors_on_passive_joints_are_refused() {
+    let mech: &ClosedChain = &example("delta.toml").scenario.closed_chain().unwrap().clone();
+    let table = mech.joint_table();
+    let passive = mech.passive[0];
+    let inputs = Inputs::builder(&table)
+        .joint_error(passive, kinrel::uncertainty::Uncertain::normal(0.0, 1e-3).unwrap())
+        .unwrap()
+        .build();
+    let e = kinrel::analysis::scenario::Scenario::closed(mech.clone(), inputs).unwrap_err().to_string();
+    assert!(e.contains("passive"), "{e}");
 }

@@ -361,6 +361,15 @@ pub fn run_method(
             let mut r = Mcs { options }.run(&p, ctx)?;
             let values = r.values.take();
             let mut report = MethodResult::from_mcs(&r, r.samples);
+            if let PointModel::Closure(m) = model {
+                let n = m.take_assembly_failures();
+                if n > 0 {
+                    report.notes.push(format!(
+                        "{n} of the samples give a perturbed mechanism that cannot be assembled (its loop closure \
+                         has no solution near the nominal one); each is counted as a failure (an infinite error)"
+                    ));
+                }
+            }
             report.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
             if let (Some(target), Some(v)) = (settings.target_pf, &values) {
                 let q = crate::reliability::result::sample_quantile(v, target)?;
@@ -410,6 +419,16 @@ pub fn run_method(
         Method::Fuzzy => unreachable!("handled above"),
     };
     let mut r = r;
+    if let PointModel::Closure(m) = model {
+        let n = m.take_assembly_failures();
+        if n > 0 {
+            r.notes.push(format!(
+                "{n} evaluations found a perturbed mechanism that cannot be assembled (its loop closure has no \
+                 solution near the nominal one); each is counted as a failure (an infinite error): check the \
+                 inputs' sizes"
+            ));
+        }
+    }
     if settings.verify
         && method.is_approximate()
         && let Some(pf) = r.checked_pf()

@@ -68,7 +68,7 @@ impl std::str::FromStr for Coordinate {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            input(format!("coordinate `{s}`"), "not a platform coordinate: write x, y, z, roll, pitch or yaw")
+            input(format!("coordinate `{s}`"), format!("`{s}` is not a platform coordinate: write x, y, z, roll, pitch or yaw"))
         })
     }
 }
@@ -200,7 +200,7 @@ impl ClosedChain {
             let Some(g) = joints.iter().position(|j| &j.name == a) else {
                 return Err(input(
                     format!("actuated joint `{a}`"),
-                    format!("no limb has a joint of that name; the limbs' joints are {names:?}"),
+                    format!("no limb has a joint `{a}`; the limbs' joints are {names:?}"),
                 ));
             };
             if act.contains(&g) {

@@ -22,7 +22,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use nalgebra::{DMatrix, DVector, Dyn, LU, Matrix3, Matrix6, Vector3};
+use nalgebra::{DMatrix, DVector, Dyn, LU, Matrix3, Matrix6, Matrix6xX, Vector3};
 
 use super::PoseErrorModel;
 use super::exact::ExactModel;
@@ -304,6 +304,11 @@ impl ClosureExact {
         self.failures.load(Ordering::Relaxed)
     }
 
+    /// [`ClosureExact::assembly_failures`], resetting the count (one method's count at a time).
+    pub fn take_assembly_failures(&self) -> u64 {
+        self.failures.swap(0, Ordering::Relaxed)
+    }
+
     /// The closure residual of the perturbed limbs with passive corrections in `xe[dim..]`, and
     /// the platform pose; the residual's largest scaled entry.
     fn residual(&self, xe: &[f64], r: &mut DVector<f64>) -> ((Matrix3<f64>, Vector3<f64>), f64) {
@@ -329,6 +334,11 @@ impl ClosureExact {
     /// Solves the perturbed closure at `x`: the platform pose, or `None` when the mechanism
     /// cannot be assembled (no convergence in 40 iterations).
     pub fn solve(&self, x: &[f64]) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        self.solve_extended(x).map(|(p, _)| p)
+    }
+
+    /// [`ClosureExact::solve`], with the extended parameter vector `[x; δθ]` it reached.
+    fn solve_extended(&self, x: &[f64]) -> Option<((Matrix3<f64>, Vector3<f64>), Vec<f64>)> {
         let np = self.mech.passive.len();
         let mut xe = Vec::with_capacity(self.dim + np);
         xe.extend_from_slice(&x[..self.dim]);
@@ -337,13 +347,19 @@ impl ClosureExact {
         let mut fresh: Option<LU<f64, Dyn, Dyn>> = None;
         let mut last = f64::INFINITY;
         let mut slow = 0;
+        let mut polish = false;
         for _ in 0..40 {
             let (pose, norm) = self.residual(&xe, &mut r);
             if !norm.is_finite() {
                 return None;
             }
             if norm <= EXACT_RESIDUAL {
-                return Some(pose);
+                if polish {
+                    return Some((pose, xe));
+                }
+                // One more step: the chord iteration gains a factor of the perturbation's size,
+                // so this one takes the residual to the rounding floor.
+                polish = true;
             }
             // The chord iteration gains a factor of the perturbation's size per step; where it
             // stalls (a large perturbation) the Jacobian is refreshed at the current joints.
@@ -368,9 +384,84 @@ impl ClosureExact {
     }
 }
 
+impl ClosureExact {
+    /// The exact derivatives `∂δX/∂x` at the solved closure, by the implicit function theorem:
+    /// each limb's exact derivatives ([`ExactModel::pose_error_and_jacobian`], the rotation rows
+    /// taken back to spatial angular velocities by `J_l(δr)`) as twists at the perturbed platform
+    /// origin; the closure `V_i = V₁` (tips rigidly joined) fixes the passive corrections'
+    /// derivatives `∂δθ/∂x`, and `∂δX/∂x` follows, its rotation rows through `J_l⁻¹(δr)`
+    /// (Barfoot & Furgale 2014, Eq. 99). `None` where the closure cannot be solved or is singular.
+    fn jacobian_at(&self, x: &[f64]) -> Option<(Twist, Matrix6xX<f64>)> {
+        let np = self.mech.passive.len();
+        let (dim, l) = (self.dim, self.limbs.len());
+        let (_, xe) = self.solve_extended(x)?;
+        // Each limb's twists (6 × (dim + np)) at the perturbed platform origin.
+        let mut twists = Vec::with_capacity(l);
+        let mut p1 = Vector3::zeros();
+        let mut dr1 = Vector3::zeros();
+        for (i, m) in self.limbs.iter().enumerate() {
+            let (e, j) = m.pose_error_and_jacobian(&xe);
+            let dr = Vector3::new(e[0], e[1], e[2]);
+            let pi = m.nominal_pose().translation.vector + Vector3::new(e[3], e[4], e[5]);
+            if i == 0 {
+                p1 = pi;
+                dr1 = dr;
+            }
+            let jl = crate::se3::so3_left_jacobian(&dr);
+            let mut t = Matrix6xX::zeros(dim + np);
+            for c in 0..(dim + np).min(j.ncols()) {
+                let w = jl * Vector3::new(j[(0, c)], j[(1, c)], j[(2, c)]);
+                let v = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]) + w.cross(&(p1 - pi));
+                t.fixed_view_mut::<3, 1>(0, c).copy_from(&w);
+                t.fixed_view_mut::<3, 1>(3, c).copy_from(&v);
+            }
+            twists.push(t);
+        }
+        let rows = 6 * (l - 1);
+        let mut k = DMatrix::zeros(rows, np);
+        let mut b = DMatrix::zeros(rows, dim);
+        for i in 1..l {
+            for r in 0..6 {
+                for c in 0..np {
+                    k[(6 * (i - 1) + r, c)] = twists[i][(r, dim + c)] - twists[0][(r, dim + c)];
+                }
+                for c in 0..dim {
+                    b[(6 * (i - 1) + r, c)] = twists[0][(r, c)] - twists[i][(r, c)];
+                }
+            }
+        }
+        let dtheta = k.lu().solve(&b)?;
+        let jli = crate::se3::so3_left_jacobian_inverse(&dr1);
+        let mut out = Matrix6xX::zeros(dim);
+        for c in 0..dim {
+            let mut v = twists[0].column(c).into_owned();
+            for q in 0..np {
+                v += twists[0].column(dim + q) * dtheta[(q, c)];
+            }
+            let w = jli * Vector3::new(v[0], v[1], v[2]);
+            out.fixed_view_mut::<3, 1>(0, c).copy_from(&w);
+            out.fixed_view_mut::<3, 1>(3, c).copy_from(&Vector3::new(v[3], v[4], v[5]));
+        }
+        let e = Twist::new(dr1.x, dr1.y, dr1.z, p1.x - self.nominal.1.x, p1.y - self.nominal.1.y, p1.z - self.nominal.1.z);
+        Some((e, out))
+    }
+}
+
 impl PoseErrorModel for ClosureExact {
     fn dim(&self) -> usize {
         self.dim
+    }
+
+    /// Analytic, by the implicit function theorem on the closure ([`ClosureExact`]); zero where
+    /// the perturbed mechanism cannot be assembled (counted).
+    fn input_jacobian(&self, x: &[f64], _scales: &[f64]) -> Matrix6xX<f64> {
+        match self.jacobian_at(x) {
+            Some((_, j)) => j,
+            None => {
+                self.failures.fetch_add(1, Ordering::Relaxed);
+                Matrix6xX::zeros(self.dim)
+            }
+        }
     }
 
     fn pose_error(&self, x: &[f64]) -> Twist {
