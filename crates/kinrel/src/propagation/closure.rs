@@ -16,7 +16,8 @@
 //! ([`ExactModel`]: `exp(ξ)` after each joint, actuated values `q + Δq`) and the passive joints
 //! corrected by `δθ`: the closure `T_i′ = T₁′ O_i` (`i ≥ 2`) is solved for `δθ` by Newton's
 //! method with the closure Jacobian at the nominal pose (a chord iteration: the perturbation is
-//! small), refreshed when progress stalls, to a scaled residual of 1e-13; then
+//! small) from the linear closure's passive deviations, refreshed when progress stalls, to a
+//! scaled residual of 1e-14; then
 //! `δX = [log(R′Rᵀ); p′ − p]` of the platform. A perturbed mechanism that cannot be assembled is
 //! counted ([`ClosureExact::assembly_failures`]) and given an infinite error (a failure).
 
@@ -25,7 +26,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use nalgebra::{DMatrix, DVector, Dyn, LU, Matrix3, Matrix6, Matrix6xX, Vector3};
 
 use super::PoseErrorModel;
-use super::exact::ExactModel;
+use super::exact::{ClearanceFactors, ExactModel};
 use super::inputs::{Inputs, JointClearance, Role, SiteTerm, Slot};
 use super::linear::{ClearanceMap, LinearModel};
 use crate::error::{Error, Result, input};
@@ -33,8 +34,10 @@ use crate::mechanism::chain::{Chain, Site};
 use crate::mechanism::closed::{ClosedChain, move_twist};
 use crate::se3::{Twist, log_so3, skew};
 
-/// The scaled closure residual the exact model solves to (lengths in the mechanism's size).
-pub const EXACT_RESIDUAL: f64 = 1e-13;
+/// The scaled closure residual the exact model solves to (lengths in the mechanism's size): a
+/// little above the rounding floor (~2e-16), so that differences of exact errors over small steps
+/// stay accurate.
+pub const EXACT_RESIDUAL: f64 = 1e-14;
 
 /// The condition number of the closure (lengths in the mechanism's size) beyond which a pose is
 /// taken as singular.
@@ -152,12 +155,12 @@ fn scaled_condition(mech: &ClosedChain, a: &DMatrix<f64>) -> f64 {
     if min > 0.0 { max / min } else { f64::INFINITY }
 }
 
-/// The blocks `C_i` (6×6 each) of the first six rows of `A⁻¹`, and the closure's condition.
+/// `A⁻¹` and the closure's condition.
 ///
 /// # Errors
 /// [`Error::Singular`] when the closure is singular at `theta` (condition beyond
 /// [`MAX_CONDITION`]).
-pub fn closure_blocks(mech: &ClosedChain, theta: &[f64]) -> Result<(Vec<Matrix6<f64>>, f64)> {
+fn closure_inverse(mech: &ClosedChain, theta: &[f64]) -> Result<(DMatrix<f64>, f64)> {
     let a = closure_matrix(mech, theta);
     let cond = scaled_condition(mech, &a);
     if !(cond <= MAX_CONDITION) {
@@ -173,31 +176,28 @@ pub fn closure_blocks(mech: &ClosedChain, theta: &[f64]) -> Result<(Vec<Matrix6<
     let inv = a.lu().try_inverse().ok_or_else(|| Error::Singular {
         message: format!("the closure of `{}` cannot be inverted here", mech.name),
     })?;
-    let blocks = (0..mech.limbs.len()).map(|i| inv.fixed_view::<6, 6>(0, 6 * i).into_owned()).collect();
-    Ok((blocks, cond))
+    Ok((inv, cond))
 }
 
-/// The linear closure model of `mech` with `inputs` at the assembled configuration `theta`
-/// (module documentation), and the closure's condition number.
-///
-/// # Errors
-/// A configuration of the wrong length, inputs not of the mechanism, or a singular closure.
-pub fn linear_model(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Result<(LinearModel, f64)> {
-    mech.check_configuration(theta)?;
-    check_inputs(mech, inputs)?;
-    let table = mech.joint_table();
-    inputs.check_for(&table)?;
-    let (blocks, cond) = closure_blocks(mech, theta)?;
+/// The linear map from the inputs to six rows `row0..row0 + 6` of the closure's unknowns
+/// `[δX; δθ_pass]` (rows past the end are zero): `Σ_i (A⁻¹)_{rows, block i} E_i(x)`.
+fn assemble(mech: &ClosedChain, table: &Chain, inputs: &Inputs, theta: &[f64], inv: &DMatrix<f64>, row0: usize) -> LinearModel {
     let pp = mech.platform_pose(theta).translation.vector;
     let mut constant = Twist::zeros();
     let mut columns = Vec::new();
     let mut maps: Vec<(usize, Matrix6<f64>, JointClearance)> = Vec::new();
     for (i, limb) in mech.limbs.iter().enumerate() {
+        let mut block = Matrix6::zeros();
+        for r in 0..6.min(inv.nrows().saturating_sub(row0)) {
+            for c in 0..6 {
+                block[(r, c)] = inv[(row0 + r, 6 * i + c)];
+            }
+        }
         let q = mech.limb_q(i, theta);
         let frames = limb.chain.frames(&q);
-        let li = limb_inputs(mech, &table, inputs, i);
+        let li = limb_inputs(mech, table, inputs, i);
         let serial = LinearModel::from_frames(&frames, &li, &crate::se3::Iso3::identity());
-        let m = blocks[i] * transfer(&(pp - frames.end_effector.translation.vector));
+        let m = block * transfer(&(pp - frames.end_effector.translation.vector));
         constant += m * serial.constant();
         columns.extend(serial.columns().iter().map(|(k, c)| (*k, m * c)));
         for c in serial.clearance_maps() {
@@ -211,7 +211,21 @@ pub fn linear_model(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Resul
     }
     maps.sort_by_key(|e| e.0);
     let clearances = maps.into_iter().map(|(_, map, clearance)| ClearanceMap { map, clearance }).collect();
-    Ok((LinearModel::from_parts(inputs.dim(), constant, columns, clearances), cond))
+    LinearModel::from_parts(inputs.dim(), constant, columns, clearances)
+}
+
+/// The linear closure model of `mech` with `inputs` at the assembled configuration `theta`
+/// (module documentation), and the closure's condition number.
+///
+/// # Errors
+/// A configuration of the wrong length, inputs not of the mechanism, or a singular closure.
+pub fn linear_model(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Result<(LinearModel, f64)> {
+    mech.check_configuration(theta)?;
+    check_inputs(mech, inputs)?;
+    let table = mech.joint_table();
+    inputs.check_for(&table)?;
+    let (inv, cond) = closure_inverse(mech, theta)?;
+    Ok((assemble(mech, &table, inputs, theta, &inv, 0), cond))
 }
 
 /// The exact closure model at one assembled configuration (module documentation).
@@ -224,6 +238,8 @@ pub struct ClosureExact {
     offsets: Vec<(Matrix3<f64>, Vector3<f64>)>,
     nominal: (Matrix3<f64>, Vector3<f64>),
     chord: LU<f64, Dyn, Dyn>,
+    /// The linear closure's passive deviations, six per model: the Newton start.
+    guess: Vec<LinearModel>,
     condition: f64,
     failures: AtomicU64,
 }
@@ -238,6 +254,7 @@ impl Clone for ClosureExact {
             offsets: self.offsets.clone(),
             nominal: self.nominal,
             chord: self.chord.clone(),
+            guess: self.guess.clone(),
             condition: self.condition,
             failures: AtomicU64::new(0),
         }
@@ -254,8 +271,12 @@ impl ClosureExact {
         check_inputs(mech, inputs)?;
         let table = mech.joint_table();
         inputs.check_for(&table)?;
-        let (_, condition) = closure_blocks(mech, theta)?;
+        let (inv, condition) = closure_inverse(mech, theta)?;
         let dim = inputs.dim();
+        // The first-order passive deviations, six at a time: the Newton start.
+        let guess = (0..mech.passive.len().div_ceil(6))
+            .map(|c| assemble(mech, &table, inputs, theta, &inv, 6 + 6 * c))
+            .collect();
         let mut limbs = Vec::with_capacity(mech.limbs.len());
         for (i, limb) in mech.limbs.iter().enumerate() {
             let mut li = limb_inputs(mech, &table, inputs, i);
@@ -289,6 +310,7 @@ impl ClosureExact {
             offsets,
             nominal,
             chord,
+            guess,
             condition,
             failures: AtomicU64::new(0),
         })
@@ -311,11 +333,11 @@ impl ClosureExact {
 
     /// The closure residual of the perturbed limbs with passive corrections in `xe[dim..]`, and
     /// the platform pose; the residual's largest scaled entry.
-    fn residual(&self, xe: &[f64], r: &mut DVector<f64>) -> ((Matrix3<f64>, Vector3<f64>), f64) {
-        let (r0, p0) = self.limbs[0].perturbed_matrix(xe);
+    fn residual(&self, xe: &[f64], f: &[ClearanceFactors], r: &mut DVector<f64>) -> ((Matrix3<f64>, Vector3<f64>), f64) {
+        let (r0, p0) = self.limbs[0].perturbed_matrix_with(xe, &f[0]);
         let mut worst = 0.0f64;
         for i in 1..self.limbs.len() {
-            let (ri, pi) = self.limbs[i].perturbed_matrix(xe);
+            let (ri, pi) = self.limbs[i].perturbed_matrix_with(xe, &f[i]);
             let (ro, po) = &self.offsets[i];
             let rw = r0 * ro;
             let pw = p0 + r0 * po;
@@ -342,27 +364,38 @@ impl ClosureExact {
         let np = self.mech.passive.len();
         let mut xe = Vec::with_capacity(self.dim + np);
         xe.extend_from_slice(&x[..self.dim]);
-        xe.resize(self.dim + np, 0.0);
+        // Start from the linear closure's passive deviations: the first residual is then of the
+        // second order in the perturbation.
+        for g in &self.guess {
+            let d = g.pose_error(x);
+            let room = (self.dim + np - xe.len()).min(6);
+            xe.extend_from_slice(&d.as_slice()[..room]);
+        }
         let mut r = DVector::zeros(6 * (self.limbs.len() - 1));
+        let mut step = DVector::zeros(np);
+        // The clearances' factors do not change with the passive corrections: computed once.
+        let factors: Vec<ClearanceFactors> = self
+            .limbs
+            .iter()
+            .map(|m| {
+                let mut f = ClearanceFactors::default();
+                m.clearance_factors(&xe, &mut f);
+                f
+            })
+            .collect();
         let mut fresh: Option<LU<f64, Dyn, Dyn>> = None;
         let mut last = f64::INFINITY;
         let mut slow = 0;
-        let mut polish = false;
         for _ in 0..40 {
-            let (pose, norm) = self.residual(&xe, &mut r);
+            let (pose, norm) = self.residual(&xe, &factors, &mut r);
             if !norm.is_finite() {
                 return None;
             }
             if norm <= EXACT_RESIDUAL {
-                if polish {
-                    return Some((pose, xe));
-                }
-                // One more step: the chord iteration gains a factor of the perturbation's size,
-                // so this one takes the residual to the rounding floor.
-                polish = true;
+                return Some((pose, xe));
             }
-            // The chord iteration gains a factor of the perturbation's size per step; where it
-            // stalls (a large perturbation) the Jacobian is refreshed at the current joints.
+            // Where the chord iteration stalls (a large perturbation) the Jacobian is refreshed
+            // at the current joints.
             if norm > 0.25 * last {
                 slow += 1;
                 if slow >= 2 {
@@ -375,7 +408,10 @@ impl ClosureExact {
                 }
             }
             last = norm;
-            let step = fresh.as_ref().unwrap_or(&self.chord).solve(&r)?;
+            step.copy_from(&r);
+            if !fresh.as_ref().unwrap_or(&self.chord).solve_mut(&mut step) {
+                return None;
+            }
             for k in 0..np {
                 xe[self.dim + k] -= step[k];
             }

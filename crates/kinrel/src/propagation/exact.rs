@@ -343,6 +343,10 @@ struct Fixed {
     nominal_rt: Rt,
 }
 
+/// The clearance factors of one parameter vector ([`ExactModel::clearance_factors`]).
+#[derive(Debug, Clone, Default)]
+pub struct ClearanceFactors(Vec<Rt>);
+
 /// The exact pose-error model of a serial chain at one configuration.
 #[derive(Debug, Clone)]
 pub struct ExactModel {
@@ -538,24 +542,59 @@ impl ExactModel {
             let mut sin = [0.0; STACK_ANGLES];
             let mut cos = [0.0; STACK_ANGLES];
             self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
-            self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+            self.forward_with::<ROT, TRANS>(x, &sin, &cos, None)
         } else {
-            self.forward_heap::<ROT, TRANS>(x)
+            self.forward_heap::<ROT, TRANS>(x, None)
         }
     }
 
     /// [`Self::forward`] with more axis rotations than fit on the stack.
     #[inline(never)]
-    fn forward_heap<const ROT: bool, const TRANS: bool>(&self, x: &[f64]) -> Rt {
+    fn forward_heap<const ROT: bool, const TRANS: bool>(&self, x: &[f64], factors: Option<&[Rt]>) -> Rt {
         let n = self.axis_angles.div_ceil(2) * 2;
         let (mut angles, mut sin, mut cos) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
-        self.forward_with::<ROT, TRANS>(x, &sin, &cos)
+        self.forward_with::<ROT, TRANS>(x, &sin, &cos, factors)
+    }
+
+    /// The factors `exp(δe_j^)` of the uncertain clearances at `x`, in joint order, for
+    /// [`ExactModel::perturbed_matrix_with`]: a solver that evaluates the chain many times at
+    /// the same clearances (the loop closure of a closed chain) computes them once.
+    pub fn clearance_factors(&self, x: &[f64], out: &mut ClearanceFactors) {
+        out.0.clear();
+        for s in &self.steps {
+            if let ClearanceOp::Param(c) = &s.clearance {
+                let (r, t) = exp_twist_matrix(&c.screw(x));
+                out.0.push(Rt { r, t });
+            }
+        }
+    }
+
+    /// [`ExactModel::perturbed_matrix`] with the clearance factors of
+    /// [`ExactModel::clearance_factors`] (computed at the same clearance values).
+    pub fn perturbed_matrix_with(&self, x: &[f64], factors: &ClearanceFactors) -> (Matrix3<f64>, Vector3<f64>) {
+        let t = if self.axis_angles <= STACK_ANGLES {
+            let mut angles = [0.0; STACK_ANGLES];
+            let mut sin = [0.0; STACK_ANGLES];
+            let mut cos = [0.0; STACK_ANGLES];
+            self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
+            self.forward_with::<true, true>(x, &sin, &cos, Some(&factors.0))
+        } else {
+            self.forward_heap::<true, true>(x, Some(&factors.0))
+        };
+        (t.r, t.t)
     }
 
     #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
     #[inline(always)]
-    fn forward_with<const ROT: bool, const TRANS: bool>(&self, x: &[f64], sin: &[f64], cos: &[f64]) -> Rt {
+    fn forward_with<const ROT: bool, const TRANS: bool>(
+        &self,
+        x: &[f64],
+        sin: &[f64],
+        cos: &[f64],
+        factors: Option<&[Rt]>,
+    ) -> Rt {
+        let mut next_factor = 0;
         let sc = |op: &Op| match op {
             Op::Axis { slot: Some(k), .. } => (sin[*k], cos[*k]),
             _ => (0.0, 1.0),
@@ -619,8 +658,17 @@ impl ExactModel {
                 ClearanceOp::None => {}
                 ClearanceOp::Const(c) => t = t.mul::<TRANS>(c),
                 ClearanceOp::Param(c) => {
-                    let (r, p) = exp_twist_matrix(&c.screw(x));
-                    t = t.mul::<TRANS>(&Rt { r, t: p });
+                    let f = match factors {
+                        Some(f) => {
+                            next_factor += 1;
+                            f[next_factor - 1]
+                        }
+                        None => {
+                            let (r, p) = exp_twist_matrix(&c.screw(x));
+                            Rt { r, t: p }
+                        }
+                    };
+                    t = t.mul::<TRANS>(&f);
                 }
             }
         }
