@@ -11,7 +11,6 @@ pub mod path;
 pub mod sections;
 pub mod value;
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Translation3, Vector3};
@@ -29,7 +28,7 @@ use crate::mechanism::dh::{DhBuilder, DhConvention, DhRow};
 use crate::se3::{Iso3, rpy};
 use crate::units::{AngleUnit, LengthUnit, Units};
 use inputs::{ClearanceSpec, JointErrorSpec, LimitSpec};
-use value::{UncertainSpec, exact_array, exact_array_opt};
+use value::{exact_array, exact_array_opt};
 
 /// A DH row as written in a file (angles in the file's angle unit).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -152,9 +151,10 @@ pub struct StudySpec {
     /// Errors added to joint values.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_error: Option<JointErrorSpec>,
-    /// Deviations of DH parameters, keyed by parameter name (`a2`, `d4`, `alpha1`, …).
+    /// Deviations of link parameters, keyed by parameter name: DH (`a2`, `d4`, `alpha1`, …) or
+    /// URDF origin coordinates (`elbow_joint.xyz.z`, dotted keys).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub link_error: Option<BTreeMap<String, UncertainSpec>>,
+    pub link_error: Option<inputs::LinkErrorSpec>,
     /// The failure limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limit: Option<LimitSpec>,
@@ -355,7 +355,7 @@ impl Study {
                 &robot.chain,
                 spec.clearance.as_ref(),
                 spec.joint_error.as_ref(),
-                spec.link_error.as_ref(),
+                spec.link_error.as_ref().map(|l| &l.0),
             )?;
             Scenario::serial(robot, inputs)?
         };

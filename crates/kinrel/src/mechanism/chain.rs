@@ -103,11 +103,13 @@ pub enum Site {
     Tool,
 }
 
-/// A geometric parameter of the chain (a DH parameter) whose deviation is an exact elementary
-/// displacement at a site: deviating it by `δ` inserts `exp(δ · twist)` at `site`.
+/// A geometric parameter of the chain (a DH parameter, or a coordinate of a URDF joint's origin)
+/// whose deviation is an exact elementary displacement at a site: deviating it by `δ` inserts
+/// `exp(δ · twist)` at `site`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkParameter {
-    /// The name as in the DH table, e.g. `a2`, `d4`, `alpha1`, `theta3`.
+    /// The name as in the DH table (`a2`, `d4`, `alpha1`, `theta3`), or a URDF joint's origin
+    /// coordinate (`shoulder_pan_joint.xyz.z`, `elbow_joint.rpy.pitch`).
     pub name: String,
     /// Where the deviation acts.
     pub site: Site,
@@ -132,7 +134,8 @@ pub struct Chain {
     pub joints: Vec<Joint>,
     /// Fixed transform from the last joint frame to the end effector.
     pub tool: Iso3,
-    /// Geometric parameters whose deviations can be studied (empty for URDF chains).
+    /// Geometric parameters whose deviations can be studied: the DH parameters of a DH chain,
+    /// the six origin coordinates of every joint on a URDF chain's base→tip path.
     pub link_parameters: Vec<LinkParameter>,
 }
 
@@ -162,6 +165,18 @@ impl Chain {
     /// Number of joints (degrees of freedom of the chain).
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// The label of joint `j` (0-based) in input names and results: the joint's name after
+    /// `joint ` (`joint shoulder_pan_joint` for a URDF joint), or `joint N` (N from 1) for a joint
+    /// named by its number as DH joints are.
+    ///
+    /// # Panics
+    /// If `j` is not a joint of the chain.
+    pub fn joint_label(&self, j: usize) -> String {
+        let name = &self.joints[j].name;
+        let numbered = format!("joint {}", j + 1);
+        if *name == numbered { numbered } else { format!("joint {name}") }
     }
 
     /// Checks a configuration: its length and that every value is finite.

@@ -8,6 +8,14 @@
 //! joint frame — where a clearance screw acts — is therefore the child frame turned by `A`: its
 //! z is the joint axis and its x (γ = 0 of the clearance model) is `A · e_x`.
 //!
+//! Every joint on the base→tip path, moving or fixed, gives six link parameters, the coordinates
+//! of its `<origin>`: `<joint>.xyz.x`, `.xyz.y`, `.xyz.z` (lengths) and `<joint>.rpy.roll`,
+//! `.rpy.pitch`, `.rpy.yaw` (angles). With `O = Tr(p) · Rz(y) Ry(p) Rx(r)`, a deviation `δ` of one
+//! of them is the exact displacement `O · exp(δ ξ)` with `ξ = [0; Rᵀ e_k]` for `xyz`, `[e_x; 0]`
+//! for roll, `[Rx(r)ᵀ e_y; 0]` for pitch and `[(Ry(p) Rx(r))ᵀ e_z; 0]` for yaw; it is moved to the
+//! end of the fixed transform the origin lies in (the next moving joint's, or the tool) by the
+//! adjoint of the rest of that transform, as the DH parameters are (see [`super::dh`]).
+//!
 //! Before the XML parser (which recurses) sees a file, a flat scan bounds its element nesting to
 //! [`MAX_URDF_DEPTH`] and blanks the elements that do not matter for kinematics (`<visual>`,
 //! `<collision>`, `<material>`: people write them in many dialects, e.g. an empty `<texture/>`),
@@ -18,9 +26,9 @@ use std::path::Path;
 
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
-use super::chain::{Chain, Joint, JointKind};
+use super::chain::{Chain, Dimension, Joint, JointKind, LinkParameter, Site};
 use crate::error::{Error, Result};
-use crate::se3::{Iso3, rpy};
+use crate::se3::{Iso3, Twist, adjoint, rpy};
 use crate::units::Units;
 
 fn urdf_error(path: &Path, message: impl Into<String>) -> Error {
@@ -188,6 +196,56 @@ fn align_z(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
         .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
 }
 
+/// The six coordinates of a joint origin, in the order of [`origin_parameters`].
+pub const ORIGIN_COORDINATES: [&str; 6] = ["xyz.x", "xyz.y", "xyz.z", "rpy.roll", "rpy.pitch", "rpy.yaw"];
+
+/// The six parameters of one joint origin `O = Tr(xyz) · Rz(yaw) Ry(pitch) Rx(roll)` (internal
+/// units), each with the unit twist of its deviation acting right after `O` (module docs).
+fn origin_parameters(joint: &str, xyz: [f64; 3], [roll, pitch, yaw]: [f64; 3]) -> Vec<(String, Twist, f64, Dimension)> {
+    let r = rpy(roll, pitch, yaw);
+    let rx = rpy(roll, 0.0, 0.0);
+    let ryx = rpy(roll, pitch, 0.0);
+    let trans = |k: usize| {
+        let v = r.inverse() * Vector3::ith(k, 1.0);
+        Twist::new(0.0, 0.0, 0.0, v.x, v.y, v.z)
+    };
+    let turn = |w: Vector3<f64>| Twist::new(w.x, w.y, w.z, 0.0, 0.0, 0.0);
+    let twists = [
+        (trans(0), xyz[0], Dimension::Length),
+        (trans(1), xyz[1], Dimension::Length),
+        (trans(2), xyz[2], Dimension::Length),
+        (turn(Vector3::x()), roll, Dimension::Angle),
+        (turn(rx.inverse() * Vector3::y()), pitch, Dimension::Angle),
+        (turn(ryx.inverse() * Vector3::z()), yaw, Dimension::Angle),
+    ];
+    ORIGIN_COORDINATES
+        .iter()
+        .zip(twists)
+        .map(|(c, (t, nominal, dim))| (format!("{joint}.{c}"), t, nominal, dim))
+        .collect()
+}
+
+/// Origin parameters whose fixed transform is still open: each with its twist right after its
+/// origin and the product `right` of the transforms after it so far.
+#[derive(Debug, Default)]
+struct OpenParameters(Vec<(String, Twist, f64, Dimension, Iso3)>);
+
+impl OpenParameters {
+    /// The transform `t` follows every open parameter's origin.
+    fn then(&mut self, t: &Iso3) {
+        for p in &mut self.0 {
+            p.4 *= t;
+        }
+    }
+
+    /// Closes the transform at `site`: each twist moved to its end by `adj(right⁻¹)`.
+    fn close(&mut self, site: Site, out: &mut Vec<LinkParameter>) {
+        for (name, twist, nominal, dimension, right) in self.0.drain(..) {
+            out.push(LinkParameter { name, site, twist: adjoint(&right.inverse()) * twist, nominal, dimension });
+        }
+    }
+}
+
 /// Reads a URDF file and builds the chain from `base_link` to `tip_link`.
 pub fn chain_from_urdf(path: &Path, base_link: &str, tip_link: &str, units: Units) -> Result<Chain> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
@@ -314,6 +372,8 @@ fn chain_with_lines(
     let scale = units.length.per_metre();
     let mut pending = Iso3::identity();
     let mut joints = Vec::new();
+    let mut params = Vec::new();
+    let mut open = OpenParameters::default();
     for j in path_joints {
         let o = &j.origin;
         if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite())
@@ -334,9 +394,13 @@ fn chain_with_lines(
             Translation3::new(o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale),
             rpy(o.rpy[0], o.rpy[1], o.rpy[2]),
         );
+        let scaled = [o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale];
+        let own = origin_parameters(&j.name, scaled, [o.rpy[0], o.rpy[1], o.rpy[2]]);
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => {
                 pending *= origin;
+                open.then(&origin);
+                open.0.extend(own.into_iter().map(|(n, t, v, d)| (n, t, v, d, Iso3::identity())));
                 continue;
             }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
@@ -402,14 +466,14 @@ fn chain_with_lines(
             // limits are two-sided: a joint open on either side is taken as unlimited.
             if lo.is_infinite() || hi.is_infinite() { None } else { Some((lo * s, hi * s)) }
         };
-        joints.push(Joint {
-            name: j.name.clone(),
-            kind,
-            fixed: pending * origin * Iso3::from_parts(Translation3::identity(), align),
-            limits,
-        });
+        let aligned = Iso3::from_parts(Translation3::identity(), align);
+        open.then(&(origin * aligned));
+        open.0.extend(own.into_iter().map(|(n, t, v, d)| (n, t, v, d, aligned)));
+        open.close(Site::BeforeMotion(joints.len()), &mut params);
+        joints.push(Joint { name: j.name.clone(), kind, fixed: pending * origin * aligned, limits });
         pending = Iso3::from_parts(Translation3::identity(), align.inverse());
     }
+    open.close(Site::Tool, &mut params);
     if joints.is_empty() {
         return Err(urdf_error(path, format!("no movable joint between `{base_link}` and `{tip_link}`")));
     }
@@ -430,6 +494,6 @@ fn chain_with_lines(
         base: Iso3::identity(),
         joints,
         tool: pending,
-        link_parameters: Vec::new(),
+        link_parameters: params,
     })
 }

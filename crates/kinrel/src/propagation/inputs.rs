@@ -5,7 +5,12 @@
 //!    the error screw `δe_j = [β_xy cos γ, β_xy sin γ, β_z, b_xy cos γ, b_xy sin γ, b_z]` acting in
 //!    joint j's frame (right after its motion);
 //! 2. joint errors added to joint values (actuator errors; the SOFM paper's Eq. 28 `θ = θ̄ + χ`);
-//! 3. deviations of DH parameters (the SOFM paper's Table 2).
+//! 3. deviations of link parameters: DH parameters (the SOFM paper's Table 2) or the origin
+//!    coordinates of a URDF chain's joints.
+//!
+//! Inputs are named by their joint's label ([`Chain::joint_label`]): `joint 2 beta_xy`,
+//! `joint 3 error` on a DH chain, `joint elbow_joint error` on a URDF chain; link errors by
+//! their parameter, `link a2`, `link elbow_joint.xyz.z`.
 //!
 //! Crisp values are constants, not parameters: `x` holds only what is uncertain.
 
@@ -68,8 +73,16 @@ impl Clearance {
     /// # Errors
     /// [`crate::Error::Input`] naming the joint and the parameter, e.g. `joint 2 b_xy`.
     pub fn check(&self, joint: usize) -> Result<()> {
+        self.check_of(&format!("joint {}", joint + 1))
+    }
+
+    /// [`Clearance::check`], naming the joint by its label ([`Chain::joint_label`]).
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the joint and the parameter, e.g. `joint elbow_joint b_xy`.
+    pub fn check_of(&self, label: &str) -> Result<()> {
         for (k, v) in self.values().into_iter().enumerate() {
-            Self::check_component(joint, k, v)?;
+            Self::check_component_of(label, k, v)?;
         }
         Ok(())
     }
@@ -80,7 +93,16 @@ impl Clearance {
     /// # Errors
     /// [`crate::Error::Input`] naming the joint and the parameter.
     pub fn check_component(joint: usize, k: usize, v: Uncertain) -> Result<()> {
-        let name = format!("joint {} {}", joint + 1, CLEARANCE_NAMES.get(k).copied().unwrap_or("?"));
+        Self::check_component_of(&format!("joint {}", joint + 1), k, v)
+    }
+
+    /// The check of [`Clearance::check_component`], naming the joint by its label
+    /// ([`Chain::joint_label`], e.g. `joint elbow_joint`).
+    ///
+    /// # Errors
+    /// [`crate::Error::Input`] naming the joint and the parameter.
+    pub fn check_component_of(label: &str, k: usize, v: Uncertain) -> Result<()> {
+        let name = format!("{label} {}", CLEARANCE_NAMES.get(k).copied().unwrap_or("?"));
         v.validate(&name).map_err(|e| e.at_input(&name))?;
         if k != GAMMA && (v.support().0 < 0.0 || v.nominal() < 0.0) {
             return Err(input(
@@ -131,7 +153,7 @@ pub enum Role {
         /// The joint (0-based).
         joint: usize,
     },
-    /// A deviation of a DH parameter (index into [`Chain::link_parameters`]).
+    /// A deviation of a link parameter (index into [`Chain::link_parameters`]).
     LinkError {
         /// The parameter.
         parameter: usize,
@@ -141,7 +163,8 @@ pub enum Role {
 /// One uncertain parameter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputParameter {
-    /// Name in results: `joint 2 beta_xy`, `joint 3 error`, `link a2`.
+    /// Name in results: `joint 2 beta_xy`, `joint 3 error`, `link a2` (URDF chains: `joint
+    /// elbow_joint beta_xy`, `link elbow_joint.xyz.z`).
     pub name: String,
     /// The value, internal units (radians, the study's length unit).
     pub value: Uncertain,
@@ -188,7 +211,7 @@ impl JointClearance {
 }
 
 /// A linear (in its value) displacement: `value · twist` inserted exactly as `exp(value·twist)`
-/// at `site`. Joint errors and DH parameter deviations are of this kind.
+/// at `site`. Joint errors and link parameter deviations are of this kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SiteTerm {
     /// Where it acts.
@@ -253,7 +276,7 @@ impl Inputs {
         }
     }
 
-    /// Checks that every input acts on a joint or DH parameter `chain` has.
+    /// Checks that every input acts on a joint or link parameter `chain` has.
     ///
     /// # Errors
     /// [`crate::Error::Input`] naming the first input that does not.
@@ -275,7 +298,7 @@ impl Inputs {
         match (bad_param, bad_clearance) {
             (Some(name), _) | (None, Some(name)) => Err(input(
                 name,
-                format!("the input acts on a joint or DH parameter the chain `{}` does not have", chain.name),
+                format!("the input acts on a joint or link parameter the chain `{}` does not have", chain.name),
             )),
             (None, None) if bad_term => {
                 Err(input("inputs", format!("an input acts at a joint the chain `{}` does not have", chain.name)))
@@ -306,13 +329,28 @@ impl Inputs {
     /// Adds joint `joint`'s clearance, values in internal units and [`CLEARANCE_NAMES`] order,
     /// with no check of their domain (model tests use it for screws of any sign; build inputs
     /// with [`Inputs::builder`]).
+    /// The joint is named by its number (`joint 2 b_xy`); [`Inputs::add_joint_clearance_unchecked`]
+    /// names it by the chain's label.
     pub fn add_clearance_unchecked(&mut self, prefix: &str, joint: usize, values: [Uncertain; 5]) {
+        self.add_labelled_clearance(&format!("{prefix}joint {}", joint + 1), joint, values);
+    }
+
+    /// [`Inputs::add_clearance_unchecked`] naming the joint by `chain`'s label
+    /// ([`Chain::joint_label`]: `joint elbow_joint b_xy` on a URDF chain).
+    ///
+    /// # Panics
+    /// If `joint` is not a joint of `chain`.
+    pub fn add_joint_clearance_unchecked(&mut self, prefix: &str, chain: &Chain, joint: usize, values: [Uncertain; 5]) {
+        self.add_labelled_clearance(&format!("{prefix}{}", chain.joint_label(joint)), joint, values);
+    }
+
+    fn add_labelled_clearance(&mut self, label: &str, joint: usize, values: [Uncertain; 5]) {
         if values.iter().all(|v| *v == Uncertain::Crisp(0.0)) {
             return;
         }
         let mut slots = [Slot::Const(0.0); 5];
         for (k, v) in values.into_iter().enumerate() {
-            let name = format!("{prefix}joint {} {}", joint + 1, CLEARANCE_NAMES[k]);
+            let name = format!("{label} {}", CLEARANCE_NAMES[k]);
             slots[k] = self.slot(name, v, CLEARANCE_DIMENSIONS[k], Role::Clearance { joint, component: k });
         }
         self.clearances.push(JointClearance { joint, slots });
@@ -326,12 +364,12 @@ impl Inputs {
     pub fn add_joint_error_unchecked(&mut self, prefix: &str, chain: &Chain, joint: usize, value: Uncertain) {
         let j = &chain.joints[joint];
         let dimension = j.kind.dimension();
-        let slot =
-            self.slot(format!("{prefix}joint {} error", joint + 1), value, dimension, Role::JointError { joint });
+        let name = format!("{prefix}{} error", chain.joint_label(joint));
+        let slot = self.slot(name, value, dimension, Role::JointError { joint });
         self.terms.push(SiteTerm { site: Site::AfterMotion(joint), twist: j.unit_twist(), slot });
     }
 
-    /// Adds a deviation of DH parameter `parameter` (index into the chain's link parameters),
+    /// Adds a deviation of link parameter `parameter` (index into the chain's link parameters),
     /// unchecked (see [`Inputs::builder`]).
     ///
     /// # Panics
@@ -341,6 +379,33 @@ impl Inputs {
         let slot = self.slot(format!("{prefix}link {}", p.name), value, p.dimension, Role::LinkError { parameter });
         self.terms.push(SiteTerm { site: p.site, twist: p.twist, slot });
     }
+}
+
+/// Why `name` is no link parameter of `chain`, and the names it has: the DH parameters, or for a
+/// URDF chain its joints' origin coordinates (the joints on the path, or the six coordinates of
+/// a joint when the joint is right and the coordinate is not).
+pub fn unknown_link_parameter(chain: &Chain, name: &str) -> String {
+    let params = &chain.link_parameters;
+    if params.is_empty() {
+        return "the robot has no link parameters to deviate: link errors are deviations of DH parameters or of \
+                a URDF robot's joint origins; give the robot by DH rows or by a URDF file"
+            .to_owned();
+    }
+    // A URDF chain's parameters are `<joint>.xyz.x` … `<joint>.rpy.yaw`.
+    let urdf: Vec<&str> = params.iter().filter_map(|p| p.name.strip_suffix(".xyz.x")).collect();
+    if urdf.is_empty() {
+        let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+        return format!("the robot has no DH parameter `{name}`; it has {names:?}");
+    }
+    let coords = "xyz.x, xyz.y, xyz.z, rpy.roll, rpy.pitch, rpy.yaw";
+    if let Some(joint) = urdf.iter().find(|j| name.strip_prefix(**j).is_some_and(|r| r.starts_with('.'))) {
+        let rest = &name[joint.len() + 1..];
+        return format!("joint `{joint}` has no origin coordinate `{rest}`: write `{joint}.C` with C one of {coords}");
+    }
+    format!(
+        "`{name}` names no joint origin of the chain: write `JOINT.C` with JOINT a joint on the path from the base to \
+         the tip link, one of {urdf:?}, and C one of {coords}"
+    )
 }
 
 /// A joint of a chain named by its 0-based index or by its name (`joint 2`, or the URDF joint's
@@ -395,7 +460,7 @@ impl InputsBuilder<'_> {
     /// An unknown joint, or a parameter out of its domain ([`Clearance::check`]).
     pub fn clearance(mut self, joint: impl JointId, clearance: Clearance) -> Result<Self> {
         let j = joint.index_in(self.chain)?;
-        clearance.check(j)?;
+        clearance.check_of(&self.chain.joint_label(j))?;
         self.clearances[j] = Some(clearance);
         Ok(self)
     }
@@ -428,7 +493,7 @@ impl InputsBuilder<'_> {
     /// An unknown joint, or a value out of its domain.
     pub fn joint_error(mut self, joint: impl JointId, value: Uncertain) -> Result<Self> {
         let j = joint.index_in(self.chain)?;
-        let name = format!("joint {} error", j + 1);
+        let name = format!("{} error", self.chain.joint_label(j));
         self.joint_errors[j] = Some(value.validate(&name).map_err(|e| e.at_input(&name))?);
         Ok(self)
     }
@@ -444,23 +509,17 @@ impl InputsBuilder<'_> {
         Ok(self)
     }
 
-    /// Sets the deviation of the DH parameter `name` (`a2`, `d4`, `alpha1`, `theta3`, …; a
-    /// length or an angle as the parameter is).
+    /// Sets the deviation of the link parameter `name` (a length or an angle as the parameter
+    /// is): a DH parameter (`a2`, `d4`, `alpha1`, `theta3`, …) or a URDF joint's origin
+    /// coordinate (`elbow_joint.xyz.z`, `elbow_joint.rpy.roll`, …).
     ///
     /// # Errors
-    /// A chain without DH parameters, an unknown name, or a value out of its domain.
+    /// A chain without link parameters, an unknown name, or a value out of its domain.
     pub fn link_error(mut self, name: &str, value: Uncertain) -> Result<Self> {
         let params = &self.chain.link_parameters;
         let label = format!("link {name}");
-        if params.is_empty() {
-            return Err(input(
-                label,
-                "link errors are deviations of DH parameters: the robot must be given by DH rows",
-            ));
-        }
         let Some(k) = params.iter().position(|p| p.name == name) else {
-            let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-            return Err(input(label, format!("the robot has no DH parameter `{name}`; it has {names:?}")));
+            return Err(input(label, unknown_link_parameter(self.chain, name)));
         };
         self.link_errors[k] = Some(value.validate(&label).map_err(|e| e.at_input(&label))?);
         Ok(self)
@@ -471,7 +530,7 @@ impl InputsBuilder<'_> {
         let mut inputs = Inputs::default();
         for (j, c) in self.clearances.iter().enumerate() {
             if let Some(c) = c {
-                inputs.add_clearance_unchecked("", j, c.values());
+                inputs.add_joint_clearance_unchecked("", self.chain, j, c.values());
             }
         }
         for (j, v) in self.joint_errors.iter().enumerate() {
