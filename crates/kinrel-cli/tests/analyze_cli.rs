@@ -341,3 +341,91 @@ fn path_target_pf_gives_every_point_its_quantiles() {
     let (a, b) = (points[2]["results"][1]["e_at_pf"].as_f64().unwrap(), one["results"][0]["e_at_pf"].as_f64().unwrap());
     assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
 }
+
+/// A UR5 study on examples/ur5.urdf whose inputs are origin tolerances by dotted URDF names:
+/// normal deviations of the xyz of `shoulder_pan_joint` (σ₁ = 0.06 mm; its rpy is zero, so they
+/// translate the whole arm) and of the fixed tool joint (σ₂ = 0.08 mm, in the flange frame).
+fn ur5_origin_study(extra: &str) -> PathBuf {
+    let dir = variant_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = example("ur5.urdf");
+    let text = format!(
+        "[robot]\nlength_unit = \"mm\"\nangle_unit = \"deg\"\nurdf = \"{}\"\ntip_link = \"tool0\"\n\n[link_error]\n\
+         shoulder_pan_joint.xyz.x = {{ normal = {{ mean = 0, std = 0.06 }} }}\n\
+         shoulder_pan_joint.xyz.y = {{ normal = {{ mean = 0, std = 0.06 }} }}\n\
+         shoulder_pan_joint.xyz.z = {{ normal = {{ mean = 0, std = 0.06 }} }}\n\
+         [link_error.wrist_3_link-tool0_fixed_joint.xyz]\nx = {{ normal = {{ mean = 0, std = 0.08 }} }}\n\
+         y = {{ normal = {{ mean = 0, std = 0.08 }} }}\nz = {{ normal = {{ mean = 0, std = 0.08 }} }}\n\n\
+         [limit]\ne_max = 0.3\n{extra}",
+        urdf.display()
+    );
+    let f = dir.join(format!("ur5-origins-{}.toml", extra.len()));
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+// Reference: closed form. Both groups are pure translations of the tool point (exact in both
+// models), isotropic normals, so δt ~ N(0, σ² I₃) with σ² = σ₁² + σ₂² = 0.1² mm² and
+// e_t = σ χ₃: Pf = P(χ₃ > r) = erfc(r/√2) + √(2/π) r e^{−r²/2} at r = e_max/σ = 3 (0.0292909),
+// against MCS (exact model, 100 000 samples, tolerance 4 standard errors); FORM's β is the
+// distance r = 3 of the failure sphere (tolerance 1e-6).
+#[test]
+fn urdf_origin_tolerances_by_dotted_names_end_to_end() {
+    let s = ur5_origin_study("");
+    let v = json(&[
+        "analyze",
+        s.to_str().unwrap(),
+        "--q",
+        "10,-60,80,-20,90,30",
+        "--method",
+        "mcs,form",
+        "--samples",
+        "100000",
+        "--json",
+    ]);
+    let r = 3.0f64;
+    // P(χ²₃ > 9), evaluated from the formula above in double precision (Python's math.erfc)
+    let closed = 0.029_290_886_534_888_233_f64;
+    let results = v["results"].as_array().unwrap();
+    let mcs = results.iter().find(|m| m["method"] == "mcs").unwrap();
+    let pf = mcs["pf"].as_f64().unwrap();
+    let se = (closed * (1.0 - closed) / 1e5).sqrt();
+    assert!((pf - closed).abs() <= 4.0 * se, "MCS {pf} vs closed form {closed} (se {se})");
+    assert_eq!(mcs["model"], "exact");
+    let form = results.iter().find(|m| m["method"] == "form").unwrap();
+    assert!((form["beta"].as_f64().unwrap() - r).abs() < 1e-6, "{form}");
+}
+
+// Reference: definitions. At zero nominal error contributions are column norms (σ times the
+// column's norm); a translation of an origin moves the tool point by its own length, so each
+// link contribution is its σ (to 1e-12 mm). Joints named by URDF name and by number in
+// [joint_error.joint] and [clearance.joint.K] appear under the joint's name.
+#[test]
+fn error_contributions_name_urdf_joints_and_origins() {
+    let s = ur5_origin_study(
+        "[joint_error.joint]\nelbow_joint = { normal = { mean = 0, std = 0.01 } }\n2 = { normal = { mean = 0, std = 0.01 } \
+         }\n[clearance]\n[clearance.joint.wrist_1_joint]\nb_xy = { triangular = [0, 0, 0.002] }\n",
+    );
+    let v = json(&["error", s.to_str().unwrap(), "--q", "10,-60,80,-20,90,30", "--json"]);
+    assert_eq!(v["contribution_basis"], "column-norm");
+    let c: Vec<(String, f64)> = v["contributions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].as_str().unwrap().to_owned(), c["contribution"].as_f64().unwrap()))
+        .collect();
+    let names: Vec<&str> = c.iter().map(|(n, _)| n.as_str()).collect();
+    for n in [
+        "joint shoulder_lift_joint error",
+        "joint elbow_joint error",
+        "joint wrist_1_joint b_xy",
+        "link shoulder_pan_joint.xyz.x",
+        "link wrist_3_link-tool0_fixed_joint.xyz.z",
+    ] {
+        assert!(names.contains(&n), "{n} missing from {names:?}");
+    }
+    for (n, sigma) in [("link shoulder_pan_joint.xyz.y", 0.06), ("link wrist_3_link-tool0_fixed_joint.xyz.x", 0.08)] {
+        let got = c.iter().find(|(m, _)| m == n).unwrap().1;
+        assert!((got - sigma).abs() < 1e-12, "{n}: {got}");
+    }
+}

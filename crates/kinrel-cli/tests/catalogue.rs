@@ -33,6 +33,12 @@ struct Case(&'static str, Edit, &'static [&'static str], i32, &'static [&'static
 
 const FK: &[&str] = &["fk", "{s}", "--q", "0,0,0"];
 
+/// `fk` of a six-joint robot.
+const FK6: &[&str] = &["fk", "{s}", "--q", "0,0,0,0,0,0"];
+
+/// A robot from the UR5's URDF (copied next to the cases).
+const UR5: &str = "[robot]\nurdf = \"ur5.urdf\"\ntip_link = \"tool0\"\n";
+
 /// A map section, as a study writes it.
 const MAP: &str = "\n[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xz\"\nrange = [-0.2, 0.2]\nstep = 0.1\n";
 
@@ -146,6 +152,70 @@ fn cases() -> Vec<Case> {
             FK,
             1,
             &["error", "sideways"],
+        ),
+        // Inputs by joint name, and link errors by name (DH and URDF).
+        Case(
+            "unknown DH joint key",
+            Inputs("[joint_error.joint]\n9 = 0.1\n"),
+            FK,
+            1,
+            &["joint_error.joint.9", "1 to 3"],
+        ),
+        Case(
+            "URDF-style link error on a DH robot",
+            Inputs("[link_error]\nelbow_joint.xyz.x = 0.1\n"),
+            FK,
+            1,
+            &["link_error.elbow_joint.xyz.x", "DH parameter"],
+        ),
+        Case(
+            "unknown URDF joint in joint_error",
+            Alone(format!("{UR5}[joint_error.joint]\nelbow = 0.1\n")),
+            FK6,
+            1,
+            &["joint_error.joint.elbow", "elbow_joint"],
+        ),
+        Case(
+            "unknown URDF joint in clearance",
+            Alone(format!("{UR5}[clearance.joint.wrist_9_joint]\nb_xy = 0.01\n")),
+            FK6,
+            1,
+            &["clearance.joint.wrist_9_joint", "wrist_3_joint"],
+        ),
+        Case(
+            "URDF joint given by number and name",
+            Alone(format!("{UR5}[joint_error.joint]\n3 = 0.1\nelbow_joint = 0.2\n")),
+            FK6,
+            1,
+            &["joint_error.joint", "given twice"],
+        ),
+        Case(
+            "unknown URDF origin joint",
+            Alone(format!("{UR5}[link_error]\nelbow.xyz.x = 0.1\n")),
+            FK6,
+            1,
+            &["link_error.elbow.xyz.x", "shoulder_pan_joint"],
+        ),
+        Case(
+            "unknown URDF origin coordinate",
+            Alone(format!("{UR5}[link_error]\nelbow_joint.xyz.w = 0.1\n")),
+            FK6,
+            1,
+            &["link_error.elbow_joint.xyz.w", "rpy.roll"],
+        ),
+        Case(
+            "bad URDF origin tolerance",
+            Alone(format!("{UR5}[link_error]\nelbow_joint.rpy.roll = {{ normal = {{ mean = 0, sigma = 1 }} }}\n")),
+            FK6,
+            1,
+            &["link_error.elbow_joint.rpy.roll", "sigma"],
+        ),
+        Case(
+            "empty URDF origin table",
+            Alone(format!("{UR5}[link_error.elbow_joint]\n")),
+            FK6,
+            1,
+            &["link_error.elbow_joint", "empty"],
         ),
         // [methods].
         Case(

@@ -115,8 +115,8 @@ impl<'de> Deserialize<'de> for LinkErrorSpec {
                     toml::Value::Table(t) if !t.keys().any(|k| VALUE_FORMS.contains(&k.as_str())) => {
                         if t.is_empty() {
                             return Err(E::custom(format!(
-                                "link_error.{name} is an empty table: give a value, e.g. `{name}.xyz.x = {{ normal = \
-                                 {{ mean = 0, std = 0.1 }} }}`"
+                                "link_error.{name} is an empty table: give the values of link parameters by name, \
+                                 e.g. `JOINT.xyz.x = {{ normal = {{ mean = 0, std = 0.1 }} }}` under [link_error]"
                             )));
                         }
                         flatten(&name, t, out)?;
