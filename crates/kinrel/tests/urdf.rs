@@ -88,7 +88,7 @@ fn ur5_urdf_joints_and_limits() {
     // six origin coordinates for each of the 7 joints from base_link to tool0 (6 moving, 1 fixed)
     assert_eq!(urdf.link_parameters.len(), 6 * 7);
     assert_eq!(urdf.link_parameters[0].name, "shoulder_pan_joint.xyz.x");
-    assert_eq!(urdf.link_parameters[41].name, "wrist_3_link-tool0_fixed_joint.rpy.yaw");
+    assert_eq!(urdf.link_parameters[41].name, "wrist_3_link-tool0_fixed_joint.rpy.roll");
     // ee_link is tool0 turned: x of ee_link is the tool axis (z of tool0)
     let path = example("ur5.urdf");
     let ee = chain_from_urdf(&path, "base_link", "ee_link", METRE_RAD).unwrap();

@@ -52,17 +52,18 @@ fn tree() -> Vec<J> {
     ]
 }
 
-/// The URDF text of `tree()` with origin coordinate `coord` (0–2 xyz, 3–5 rpy) of joint
-/// `joint` moved by `delta` (metres or radians): numbers written in full (`{:?}`).
-fn urdf(edit: Option<(&str, usize, f64)>) -> String {
+/// The URDF text of `tree()` with each edit `(joint, coordinate, delta)` applied: the origin
+/// coordinate (0–2 xyz, 3–5 roll, pitch, yaw) of the joint moved by `delta` (metres or radians).
+/// Numbers are written in full (`{:?}`).
+fn urdf(edits: &[(&str, usize, f64)]) -> String {
     let joints = tree();
     let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"test\">\n  <link name=\"l0\"/>\n");
     for (i, j) in joints.iter().enumerate() {
         let (mut xyz, mut rpy) = (j.xyz, j.rpy);
-        if let Some((name, k, d)) = edit
-            && name == j.name
-        {
-            if k < 3 { xyz[k] += d } else { rpy[k - 3] += d }
+        for &(name, k, d) in edits {
+            if name == j.name {
+                if k < 3 { xyz[k] += d } else { rpy[k - 3] += d }
+            }
         }
         let limit = if j.kind == "revolute" || j.kind == "prismatic" {
             "<limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/>"
@@ -121,7 +122,7 @@ fn parse_name(name: &str, scale: f64) -> (String, usize, f64) {
 #[test]
 fn every_origin_on_the_path_gives_six_parameters_at_its_site() {
     for units in UNITS {
-        let chain = build(&urdf(None), units);
+        let chain = build(&urdf(&[]), units);
         let scale = units.length.per_metre();
         let p = &chain.link_parameters;
         assert_eq!(p.len(), 6 * tree().len());
@@ -137,9 +138,11 @@ fn every_origin_on_the_path_gives_six_parameters_at_its_site() {
             Site::Tool,
             Site::Tool,
         ];
+        // in each joint: the translations, then yaw, pitch, roll (the order of the factors)
+        let order = [0, 1, 2, 5, 4, 3];
         for (i, j) in tree().iter().enumerate() {
-            for k in 0..6 {
-                let q = &p[6 * i + k];
+            for (m, &k) in order.iter().enumerate() {
+                let q = &p[6 * i + m];
                 let (joint, kk, _) = parse_name(&q.name, scale);
                 assert_eq!((joint.as_str(), kk), (j.name, k));
                 let nominal = if k < 3 { j.xyz[k] * scale } else { j.rpy[k - 3] };
@@ -158,7 +161,7 @@ fn every_origin_on_the_path_gives_six_parameters_at_its_site() {
 #[test]
 fn linear_link_columns_equal_central_differences_of_rebuilt_chains() {
     for units in UNITS {
-        let chain = build(&urdf(None), units);
+        let chain = build(&urdf(&[]), units);
         let scale = units.length.per_metre();
         let q = q_of(&chain);
         let mut b = Inputs::builder(&chain);
@@ -172,8 +175,8 @@ fn linear_link_columns_equal_central_differences_of_rebuilt_chains() {
         for (k, p) in chain.link_parameters.iter().enumerate() {
             let h = 1e-6;
             let (joint, c, per) = parse_name(&p.name, scale);
-            let plus = build(&urdf(Some((&joint, c, h * per))), units).pose(&q);
-            let minus = build(&urdf(Some((&joint, c, -h * per))), units).pose(&q);
+            let plus = build(&urdf(&[(&joint, c, h * per)]), units).pose(&q);
+            let minus = build(&urdf(&[(&joint, c, -h * per)]), units).pose(&q);
             let dt = (plus.translation.vector - minus.translation.vector) / (2.0 * h);
             let dr = log_rotation(&(plus.rotation * minus.rotation.inverse())) / (2.0 * h);
             let fd = Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z);
@@ -189,7 +192,7 @@ fn linear_link_columns_equal_central_differences_of_rebuilt_chains() {
 #[test]
 fn exact_model_at_a_finite_deviation_equals_the_rebuilt_chain() {
     for units in UNITS {
-        let chain = build(&urdf(None), units);
+        let chain = build(&urdf(&[]), units);
         let scale = units.length.per_metre();
         let q = q_of(&chain);
         for p in &chain.link_parameters {
@@ -198,7 +201,7 @@ fn exact_model_at_a_finite_deviation_equals_the_rebuilt_chain() {
             let inputs =
                 Inputs::builder(&chain).link_error(&p.name, Uncertain::normal(0.0, 1.0).unwrap()).unwrap().build();
             let exact = ExactModel::new(&chain, &inputs, &q).unwrap();
-            let rebuilt = build(&urdf(Some((&joint, c, delta * per))), units).pose(&q);
+            let rebuilt = build(&urdf(&[(&joint, c, delta * per)]), units).pose(&q);
             let got = exact.perturbed_pose(&[delta]);
             let dt = (got.translation.vector - rebuilt.translation.vector).norm();
             let dr = log_rotation(&(got.rotation * rebuilt.rotation.inverse())).norm();
@@ -215,13 +218,54 @@ fn exact_model_at_a_finite_deviation_equals_the_rebuilt_chain() {
     }
 }
 
+/// Simultaneous finite deviations: all twelve coordinates of the two origins folded into the
+/// tool (whose terms the exact model applies as a product in parameter order, the order of the
+/// factors of `O(c + δ)`), the nine translations of the three origins folded into j5's fixed
+/// transform (which commute), and j6's pitch. Reference: the FK of the chain rebuilt from the
+/// URDF text with all 22 numbers edited; tolerance 1e-12 relative to the reach, 1e-12 rad.
+#[test]
+fn exact_model_with_simultaneous_deviations_equals_the_rebuilt_chain() {
+    for units in UNITS {
+        let chain = build(&urdf(&[]), units);
+        let scale = units.length.per_metre();
+        let q = q_of(&chain);
+        let chosen = |name: &str| {
+            let (joint, c, _) = parse_name(name, scale);
+            matches!(joint.as_str(), "f7" | "f8")
+                || (matches!(joint.as_str(), "f3" | "f4" | "j5") && c < 3)
+                || name == "j6.rpy.pitch"
+        };
+        let mut b = Inputs::builder(&chain);
+        let mut edits = Vec::new();
+        let mut x = Vec::new();
+        for (k, p) in chain.link_parameters.iter().enumerate().filter(|(_, p)| chosen(&p.name)) {
+            b = b.link_error(&p.name, Uncertain::normal(0.0, 1.0).unwrap()).unwrap();
+            let (joint, c, per) = parse_name(&p.name, scale);
+            // distinct deviations of ±(1…3) mm and ±(0.01…0.03) rad
+            let d = (if k % 2 == 0 { 1.0 } else { -1.0 })
+                * (1.0 + (k % 3) as f64)
+                * if c < 3 { 0.001 * scale } else { 0.01 };
+            edits.push((joint, c, d * per));
+            x.push(d);
+        }
+        assert_eq!(x.len(), 22);
+        let exact = ExactModel::new(&chain, &b.build(), &q).unwrap();
+        let edits: Vec<(&str, usize, f64)> = edits.iter().map(|(j, c, d)| (j.as_str(), *c, *d)).collect();
+        let rebuilt = build(&urdf(&edits), units).pose(&q);
+        let got = exact.perturbed_pose(&x);
+        let dt = (got.translation.vector - rebuilt.translation.vector).norm();
+        let dr = log_rotation(&(got.rotation * rebuilt.rotation.inverse())).norm();
+        assert!(dt <= 1e-12 * chain.reach() && dr <= 1e-12, "({units:?}): {dt}, {dr} rad");
+    }
+}
+
 /// Inputs by joint name on a URDF chain: the builder takes names, and the parameters are named
 /// by joint (`joint j5 beta_xy`, `joint j2 error`); numbers and names give the same model.
 /// Reference: the linear model built by joint index, which must give the same columns (bit for
 /// bit: the same inputs in the same order).
 #[test]
 fn inputs_by_joint_name_are_named_by_joint() {
-    let chain = build(&urdf(None), UNITS[0]);
+    let chain = build(&urdf(&[]), UNITS[0]);
     let c = Clearance { b_xy: Uncertain::triangular(0.0, 1e-5, 2e-5).unwrap(), ..Clearance::NONE };
     let e = Uncertain::normal(0.0, 1e-3).unwrap();
     let by_name = Inputs::builder(&chain).clearance("j5", c).unwrap().joint_error("j2", e).unwrap().build();

@@ -9,8 +9,8 @@
 //! z is the joint axis and its x (γ = 0 of the clearance model) is `A · e_x`.
 //!
 //! Every joint on the base→tip path, moving or fixed, gives six link parameters, the coordinates
-//! of its `<origin>`: `<joint>.xyz.x`, `.xyz.y`, `.xyz.z` (lengths) and `<joint>.rpy.roll`,
-//! `.rpy.pitch`, `.rpy.yaw` (angles). With `O = Tr(p) · Rz(y) Ry(p) Rx(r)`, a deviation `δ` of one
+//! of its `<origin>`: `<joint>.xyz.x`, `.xyz.y`, `.xyz.z` (lengths) and `<joint>.rpy.yaw`,
+//! `.rpy.pitch`, `.rpy.roll` (angles; in this order, see [`ORIGIN_COORDINATES`]). With `O = Tr(p) · Rz(y) Ry(p) Rx(r)`, a deviation `δ` of one
 //! of them is the exact displacement `O · exp(δ ξ)` with `ξ = [0; Rᵀ e_k]` for `xyz`, `[e_x; 0]`
 //! for roll, `[Rx(r)ᵀ e_y; 0]` for pitch and `[(Ry(p) Rx(r))ᵀ e_z; 0]` for yaw; it is moved to the
 //! end of the fixed transform the origin lies in (the next moving joint's, or the tool) by the
@@ -196,8 +196,13 @@ fn align_z(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
         .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
 }
 
-/// The six coordinates of a joint origin, in the order of [`origin_parameters`].
-pub const ORIGIN_COORDINATES: [&str; 6] = ["xyz.x", "xyz.y", "xyz.z", "rpy.roll", "rpy.pitch", "rpy.yaw"];
+/// The six coordinates of a joint origin, in the order of a joint's link parameters.
+///
+/// The order is that of the factors of `O(c + δ) = O · exp(δ_xyz ξ_xyz) · exp(δ_yaw ξ_yaw) ·
+/// exp(δ_pitch ξ_pitch) · exp(δ_roll ξ_roll)` (module docs), so that a site whose terms are applied
+/// as a product in parameter order (the tool site of the exact model) reproduces simultaneous
+/// deviations of one origin exactly.
+pub const ORIGIN_COORDINATES: [&str; 6] = ["xyz.x", "xyz.y", "xyz.z", "rpy.yaw", "rpy.pitch", "rpy.roll"];
 
 /// The six parameters of one joint origin `O = Tr(xyz) · Rz(yaw) Ry(pitch) Rx(roll)` (internal
 /// units), each with the unit twist of its deviation acting right after `O` (module docs).
@@ -214,9 +219,9 @@ fn origin_parameters(joint: &str, xyz: [f64; 3], [roll, pitch, yaw]: [f64; 3]) -
         (trans(0), xyz[0], Dimension::Length),
         (trans(1), xyz[1], Dimension::Length),
         (trans(2), xyz[2], Dimension::Length),
-        (turn(Vector3::x()), roll, Dimension::Angle),
-        (turn(rx.inverse() * Vector3::y()), pitch, Dimension::Angle),
         (turn(ryx.inverse() * Vector3::z()), yaw, Dimension::Angle),
+        (turn(rx.inverse() * Vector3::y()), pitch, Dimension::Angle),
+        (turn(Vector3::x()), roll, Dimension::Angle),
     ];
     ORIGIN_COORDINATES
         .iter()
