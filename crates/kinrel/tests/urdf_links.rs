@@ -339,6 +339,16 @@ fn a_urdf_study_takes_names_and_dotted_link_errors() {
         .unwrap()
         .build();
     assert_eq!(study.scenario.inputs(), &expected);
+    // the per-joint groups (sensitivity, [design] weights) and --scale names follow the names:
+    // by the roles, elbow_joint's inputs are its clearance b_xy and its joint error (0 and 2)
+    let params = &study.scenario.inputs().parameters;
+    let groups = kinrel::reliability::sensitivity::groups::by_joint(params);
+    let g: Vec<(&str, Vec<usize>)> = groups.iter().map(|g| (g.name.as_str(), g.members.clone())).collect();
+    assert_eq!(g, [("joint elbow_joint", vec![0, 2]), ("joint shoulder_pan_joint", vec![1])]);
+    let named = kinrel::propagation::scaled::ScaleGroup::Named(vec!["joint elbow_joint".into()]);
+    let scaling = kinrel::propagation::scaled::Scaling::select(params, &named).unwrap();
+    let chosen: Vec<usize> = (0..params.len()).filter(|&k| scaling.centres()[k].is_some()).collect();
+    assert_eq!(chosen, [0, 2]);
 }
 
 /// Bad names in a URDF study are refused naming the field and the names there are.

@@ -186,7 +186,7 @@ pub(crate) fn joint_of(section: &str, key: &str, chain: &Chain) -> Result<usize>
 /// # Errors
 /// A key naming no joint ([`joint_of`]), or one joint given under two keys (its number and its
 /// name).
-fn per_joint<'a, T>(
+pub(crate) fn per_joint<'a, T>(
     section: &str,
     table: &'a BTreeMap<String, T>,
     chain: &Chain,
@@ -239,7 +239,7 @@ pub(crate) fn clearance_values(spec: &ClearanceSpec, joint: usize, units: Units)
 /// One joint's clearance with its override `over` (the key it was written under and the
 /// table), validated, internal units, or `None` for no clearance; `label` names the joint in
 /// the domain's checks.
-fn clearance_with(
+pub(crate) fn clearance_with(
     spec: &ClearanceSpec,
     over: Option<(&str, &ClearanceOverride)>,
     label: &str,
