@@ -339,3 +339,32 @@ pub fn validate_limit(spec: &LimitSpec, units: Units) -> Result<Limit> {
     Limit::new(spec.error, spec.e_max).map_err(|e| e.at_field("limit.e_max", ""))?;
     Limit::new(spec.error, e).map_err(|e| e.at_field("limit.e_max", ""))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Deserialize, Serialize)]
+    struct W {
+        link_error: LinkErrorSpec,
+    }
+
+    /// Reference: the TOML specification — dotted keys and `[a.b]` headers are nested tables;
+    /// the section is their flattening, and writing it (one quoted dotted key per value) reads
+    /// back the same.
+    #[test]
+    fn dotted_keys_flatten_and_round_trip() {
+        let text = "[link_error]\na2 = 0.1\nelbow.xyz.z = { normal = { mean = 0, std = 0.1 } }\n\"j.1\".rpy.roll = 2\n\
+                    [link_error.elbow.rpy]\nyaw = { uniform = [-1, 1] }\n";
+        let w: W = toml::from_str(text).unwrap();
+        let keys: Vec<&str> = w.link_error.0.keys().map(String::as_str).collect();
+        assert_eq!(keys, ["a2", "elbow.rpy.yaw", "elbow.xyz.z", "j.1.rpy.roll"]);
+        assert_eq!(w.link_error.0["elbow.xyz.z"].0, Uncertain::Normal { mean: 0.0, std: 0.1 });
+        assert_eq!(w.link_error.0["elbow.rpy.yaw"].0, Uncertain::Uniform([-1.0, 1.0]));
+        let back: W = toml::from_str(&toml::to_string(&w).unwrap()).unwrap();
+        assert_eq!(back.link_error, w.link_error);
+        // a value of the wrong shape is named by its flattened key
+        let e = toml::from_str::<W>("[link_error]\nelbow.xyz.z = \"big\"\n").err().unwrap().to_string();
+        assert!(e.contains("link_error.elbow.xyz.z"), "{e}");
+    }
+}
