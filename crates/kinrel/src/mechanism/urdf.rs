@@ -10,11 +10,12 @@
 //!
 //! Every joint on the base→tip path, moving or fixed, gives six link parameters, the coordinates
 //! of its `<origin>`: `<joint>.xyz.x`, `.xyz.y`, `.xyz.z` (lengths) and `<joint>.rpy.yaw`,
-//! `.rpy.pitch`, `.rpy.roll` (angles; in this order, see [`ORIGIN_COORDINATES`]). With `O = Tr(p) · Rz(y) Ry(p) Rx(r)`, a deviation `δ` of one
-//! of them is the exact displacement `O · exp(δ ξ)` with `ξ = [0; Rᵀ e_k]` for `xyz`, `[e_x; 0]`
-//! for roll, `[Rx(r)ᵀ e_y; 0]` for pitch and `[(Ry(p) Rx(r))ᵀ e_z; 0]` for yaw; it is moved to the
-//! end of the fixed transform the origin lies in (the next moving joint's, or the tool) by the
-//! adjoint of the rest of that transform, as the DH parameters are (see [`super::dh`]).
+//! `.rpy.pitch`, `.rpy.roll` (angles; in this order, see [`ORIGIN_COORDINATES`]). With
+//! `O = Tr(t) · R`, `R = Rz(y) Ry(p) Rx(r)`, a deviation `δ` of one of them is the exact
+//! displacement `O · exp(δ ξ)` with `ξ = [0; Rᵀ e_k]` for `xyz`, `[e_x; 0]` for roll,
+//! `[Rx(r)ᵀ e_y; 0]` for pitch and `[(Ry(p) Rx(r))ᵀ e_z; 0]` for yaw; it is moved to the end of the
+//! fixed transform the origin lies in (the next moving joint's, or the tool) by the adjoint of the
+//! rest of that transform, as the DH parameters are (see [`super::dh`]).
 //!
 //! Before the XML parser (which recurses) sees a file, a flat scan bounds its element nesting to
 //! [`MAX_URDF_DEPTH`] and blanks the elements that do not matter for kinematics (`<visual>`,
@@ -395,11 +396,10 @@ fn chain_with_lines(
                 ),
             ));
         }
-        let origin = Iso3::from_parts(
-            Translation3::new(o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale),
-            rpy(o.rpy[0], o.rpy[1], o.rpy[2]),
-        );
         let scaled = [o.xyz[0] * scale, o.xyz[1] * scale, o.xyz[2] * scale];
+        let origin =
+            Iso3::from_parts(Translation3::new(scaled[0], scaled[1], scaled[2]), rpy(o.rpy[0], o.rpy[1], o.rpy[2]));
+        // the origin's six link parameters (module docs)
         let own = origin_parameters(&j.name, scaled, [o.rpy[0], o.rpy[1], o.rpy[2]]);
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => {
