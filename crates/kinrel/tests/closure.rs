@@ -92,7 +92,7 @@ fn stewart_actuator_errors_match_the_leg_jacobian() {
     let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
     let names: Vec<&str> = sc.parameters().iter().map(|p| p.name.as_str()).collect();
     for (i, &g) in mech.actuated.iter().enumerate() {
-        let k = names.iter().position(|n| *n == format!("joint {} error", g + 1)).unwrap();
+        let k = names.iter().position(|n| *n == format!("joint {} error", mech.joints[g].name)).unwrap();
         let mut x = vec![0.0; names.len()];
         x[k] = 1.0;
         let got = lin.pose_error(&x);
@@ -132,7 +132,7 @@ fn delta_actuator_errors_translate_the_platform_as_the_closed_form_says() {
     let names: Vec<&str> = sc.parameters().iter().map(|p| p.name.as_str()).collect();
     let jxinv = jx.try_inverse().unwrap();
     for (i, &g) in mech.actuated.iter().enumerate() {
-        let k = names.iter().position(|n| *n == format!("joint {} error", g + 1)).unwrap();
+        let k = names.iter().position(|n| *n == format!("joint {} error", mech.joints[g].name)).unwrap();
         let mut x = vec![0.0; names.len()];
         x[k] = 1.0;
         let got = lin.pose_error(&x);
