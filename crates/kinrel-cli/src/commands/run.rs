@@ -253,12 +253,19 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         length_unit: chain.units.length.symbol(),
         angle_unit: chain.units.angle.symbol(),
     };
-    let home = HomeReport {
-        pose: PoseReport::new(chain, &study.scenario.robot().home),
-        dexterity: DexterityReport::new(chain, &study.scenario.robot().home),
+    let home = match study.scenario.closed_chain() {
+        Some(mech) => HomeReport {
+            pose: PoseReport::closed(mech, chain, &mech.home),
+            dexterity: mech.dexterity(&mech.home).into(),
+        },
+        None => HomeReport {
+            pose: PoseReport::new(chain, &study.scenario.robot().home),
+            dexterity: DexterityReport::new(chain, &study.scenario.robot().home),
+        },
     };
-    // A map that misses the workspace is refused before any analysis runs.
-    if study.scenario.parallel_manipulator().is_none() {
+    // A map that misses the workspace is refused before any analysis runs (a closed chain's
+    // reach is the limbs'; its maps find the workspace node by node).
+    if study.scenario.parallel_manipulator().is_none() && study.scenario.closed_chain().is_none() {
         for m in &study.maps {
             if let Some((d, r)) = m.grid.misses_reach(chain) {
                 bail!(

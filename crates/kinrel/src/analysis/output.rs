@@ -53,6 +53,34 @@ impl PoseReport {
     }
 }
 
+impl PoseReport {
+    /// The platform pose of the closed chain `mech` at its configuration `theta` (echoed in the
+    /// units of the mechanism's joint table `table`).
+    pub fn closed(mech: &crate::mechanism::closed::ClosedChain, table: &Chain, theta: &[f64]) -> Self {
+        let t = mech.platform_pose(theta);
+        let m = *t.rotation.to_rotation_matrix().matrix();
+        let p = t.translation.vector;
+        Self {
+            q: table.q_to_file(theta),
+            position: [p.x, p.y, p.z],
+            rotation: [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]),
+            length_unit: table.units.length.symbol(),
+            angle_unit: table.units.angle.symbol(),
+        }
+    }
+}
+
+impl From<crate::mechanism::Dexterity> for DexterityReport {
+    fn from(d: crate::mechanism::Dexterity) -> Self {
+        Self {
+            jacobian: d.jacobian,
+            condition_number: d.condition_number.is_finite().then_some(d.condition_number),
+            dexterity: d.dexterity,
+            manipulability: d.manipulability,
+        }
+    }
+}
+
 /// The dexterity of a configuration (fuzzy paper Fig. 8).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -73,13 +101,7 @@ impl DexterityReport {
     /// # Panics
     /// If `q` does not hold one value per joint ([`Chain::check_q`]).
     pub fn new(chain: &Chain, q: &[f64]) -> Self {
-        let d = chain.dexterity(q, JacobianKind::Translational);
-        Self {
-            jacobian: d.jacobian,
-            condition_number: d.condition_number.is_finite().then_some(d.condition_number),
-            dexterity: d.dexterity,
-            manipulability: d.manipulability,
-        }
+        chain.dexterity(q, JacobianKind::Translational).into()
     }
 }
 
@@ -413,7 +435,26 @@ impl AnalysisReport {
         let units = chain.units;
         let response = scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
         let mut report = Self { name: name.to_owned(), ..Self::default() };
-        let at = if let Some(par) = scenario.parallel_manipulator() {
+        let at = if let Some(mech) = scenario.closed_chain() {
+            let Target::Position(p) = target else {
+                return Err(crate::error::invalid(
+                    "analysis",
+                    "a closed-chain study's analyses give a platform `position`, not `q`",
+                ));
+            };
+            let theta = super::reliability::resolve(scenario, target)?
+                .q
+                .ok_or_else(|| crate::error::invalid("analysis", "the closed chain's pose has no configuration"))?;
+            report.q = Some(chain.q_to_file(&theta));
+            report.pose = Some(PoseReport::closed(mech, chain, &theta));
+            report.dexterity = Some(mech.dexterity(&theta).into());
+            let inputs = scenario.inputs();
+            if inputs.dim() > 0 || !inputs.clearances.is_empty() {
+                let e = super::pose::closed_error(mech, inputs, &theta, ModelKind::Linear, response)?;
+                report.error = Some(ErrorReport::new(&e, units));
+            }
+            Target::Position(*p)
+        } else if let Some(par) = scenario.parallel_manipulator() {
             let Target::Position(p) = target else {
                 return Err(crate::error::invalid(
                     "analysis",

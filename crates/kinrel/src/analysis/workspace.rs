@@ -435,6 +435,10 @@ pub fn metrics_at(
                 out.push(units.angle.from_rad(crate::propagation::ErrorKind::Rotation.of(&dp)));
             }
             Metric::Dexterity => {
+                if let (Some(mech), Some(theta)) = (scenario.closed_chain(), &pose.q) {
+                    out.push(mech.dexterity(theta).dexterity);
+                    continue;
+                }
                 let Some(q) = &pose.q else {
                     return Err(invalid(
                         "metric",

@@ -522,13 +522,16 @@ impl ClosedChain {
 
     /// Newton's method on the system from `theta` (changed in place) to the scaled residual `tol`.
     fn newton(&self, theta: &mut [f64], kind: Solve, goal: Option<&Goal>, tol: f64) -> std::result::Result<f64, f64> {
+        // From a converged neighbour Newton converges in a few steps; more means the step
+        // crosses a singularity or leaves the workspace, and the continuation halves it.
+        let max_iterations = if tol > RESIDUAL { 12 } else { 25 };
         let unknowns: Vec<usize> = match kind {
             Solve::Inverse => (0..self.dof()).collect(),
             Solve::Direct => self.passive.clone(),
         };
         let (mut f, mut jac) = self.system(theta, kind, goal);
         let mut norm = self.scaled_norm(&f, kind);
-        for _ in 0..60 {
+        for _ in 0..max_iterations {
             if norm <= tol {
                 return Ok(norm);
             }
@@ -539,7 +542,7 @@ impl ClosedChain {
             // Backtracking on the scaled residual: a full step unless it makes things worse.
             let mut t = 1.0;
             let mut accepted = false;
-            for _ in 0..12 {
+            for _ in 0..8 {
                 let mut trial = theta.to_vec();
                 for (k, &g) in unknowns.iter().enumerate() {
                     trial[g] += t * step[k];
@@ -589,6 +592,24 @@ impl ClosedChain {
             let p = target.position;
             format!("platform position [{}, {}, {}]", p.x, p.y, p.z)
         };
+        // A bound first: tip i lies within |O_i| of the platform origin and within its chain's
+        // reach of its base (most unreachable nodes of a map are decided here).
+        if self.commanded.iter().filter(|c| !c.is_angle()).count() == 3 {
+            for (l, o) in self.limbs.iter().zip(&self.offsets) {
+                let bounded = l.chain.joints.iter().all(|j| j.kind == JointKind::Revolute || j.limits.is_some());
+                let d = (target.position - l.chain.base.translation.vector).norm() - o.translation.vector.norm();
+                if bounded && d > l.chain.reach() * (1.0 + 1e-9) {
+                    return Err(Error::Unreachable {
+                        target: describe(),
+                        message: format!(
+                            "the limb to `{}` reaches at most {} from its base, and the target puts its tip {d} away",
+                            l.tip,
+                            l.chain.reach()
+                        ),
+                    });
+                }
+            }
+        }
         self.continue_to(&mut theta, Solve::Inverse, &from, &to).map_err(|(i, e)| Error::Unreachable {
             target: describe(),
             message: self.failure_message(i, e),
@@ -684,6 +705,82 @@ impl ClosedChain {
     /// [`ClosedChain::closure_residual`], columns in [`ClosedChain::passive`] order).
     pub fn passive_jacobian(&self, theta: &[f64]) -> DMatrix<f64> {
         self.system(theta, Solve::Direct, None).1
+    }
+
+    /// The closure matrix `A` at `theta`: rows by limb (six each), columns the platform twist
+    /// `δX` (six, at the platform origin) then the passive joints in [`ClosedChain::passive`]
+    /// order; limb `i`'s rows say `δX − J_i,pass δθ_pass = (the twist limb i's other motions give
+    /// its tip, at the platform origin)` (docs/theory.md, "Closed chains").
+    pub fn closure_matrix(&self, theta: &[f64]) -> DMatrix<f64> {
+        let l = self.limbs.len();
+        let np = self.passive.len();
+        let mut a = DMatrix::zeros(6 * l, 6 + np);
+        let pp = self.platform_pose(theta).translation.vector;
+        for (i, limb) in self.limbs.iter().enumerate() {
+            let q = self.limb_q(i, theta);
+            let jac = limb.chain.jacobian(&q);
+            let d = pp - limb.chain.pose(&q).translation.vector;
+            for k in 0..6 {
+                a[(6 * i + k, k)] = 1.0;
+            }
+            for (c, &g) in limb.joints.iter().enumerate() {
+                if let Some(col) = self.passive.iter().position(|&h| h == g) {
+                    let t = move_twist(&jac.column(c).into_owned(), &d);
+                    for k in 0..6 {
+                        a[(6 * i + k, 6 + col)] -= t[k];
+                    }
+                }
+            }
+        }
+        a
+    }
+
+    /// The platform twist per unit motion of each actuator (6 × actuators, at the platform
+    /// origin): the closure solved with the actuator's joint twist on every limb it is on.
+    ///
+    /// # Errors
+    /// [`Error::Singular`] where the closure cannot be solved.
+    pub fn actuation_jacobian(&self, theta: &[f64]) -> Result<Matrix6xX<f64>> {
+        let a = self.closure_matrix(theta).lu();
+        let pp = self.platform_pose(theta).translation.vector;
+        let mut out = Matrix6xX::zeros(self.actuated.len());
+        let jacs = self.limb_jacobians(theta);
+        for (k, &g) in self.actuated.iter().enumerate() {
+            let mut rhs = DVector::zeros(6 * self.limbs.len());
+            for (i, limb) in self.limbs.iter().enumerate() {
+                if let Some(c) = limb.joints.iter().position(|&h| h == g) {
+                    let p = limb.chain.pose(&self.limb_q(i, theta)).translation.vector;
+                    let t = move_twist(&jacs[i].column(c).into_owned(), &(pp - p));
+                    rhs.fixed_rows_mut::<6>(6 * i).copy_from(&t);
+                }
+            }
+            let z = a.solve(&rhs).ok_or_else(|| Error::Singular {
+                message: format!("the closure of `{}` cannot be solved here: pick a pose away from the singularity", self.name),
+            })?;
+            out.set_column(k, &z.fixed_rows::<6>(0));
+        }
+        Ok(out)
+    }
+
+    /// Condition number, local dexterity `1/κ` and manipulability of the translational rows of
+    /// [`ClosedChain::actuation_jacobian`] (the platform's translation per actuator motion; 0 and
+    /// ∞ at a singularity), as [`Chain::dexterity`] gives them for serial robots.
+    pub fn dexterity(&self, theta: &[f64]) -> super::chain::Dexterity {
+        let singular = super::chain::Dexterity {
+            jacobian: super::chain::JacobianKind::Translational,
+            condition_number: f64::INFINITY,
+            dexterity: 0.0,
+            manipulability: 0.0,
+        };
+        let Ok(j) = self.actuation_jacobian(theta) else { return singular };
+        let m = DMatrix::from_fn(3, j.ncols(), |r, c| j[(3 + r, c)]);
+        let mut s: Vec<f64> = m.singular_values().iter().copied().collect();
+        s.sort_by(|a, b| b.total_cmp(a));
+        s.resize(3, 0.0);
+        if s[0] <= 0.0 || s[2] <= s[0] * 1e-14 {
+            return singular;
+        }
+        super::chain::Dexterity { condition_number: s[0] / s[2], dexterity: s[2] / s[0], manipulability: s.iter().product(), ..singular }
     }
 
     /// The condition number of the closure's passive Jacobian at `theta`, with lengths measured

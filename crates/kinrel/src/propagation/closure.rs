@@ -31,7 +31,7 @@ use super::inputs::{Inputs, JointClearance, Role, SiteTerm, Slot};
 use super::linear::{ClearanceMap, LinearModel};
 use crate::error::{Error, Result, input};
 use crate::mechanism::chain::{Chain, Site};
-use crate::mechanism::closed::{ClosedChain, move_twist};
+use crate::mechanism::closed::ClosedChain;
 use crate::se3::{Twist, log_so3, skew};
 
 /// The scaled closure residual the exact model solves to (lengths in the mechanism's size): a
@@ -106,32 +106,6 @@ fn transfer(d: &Vector3<f64>) -> Matrix6<f64> {
     m
 }
 
-/// The closure matrix `A` at `theta` (rows: limb blocks; columns: `δX`, then the passive joints in
-/// [`ClosedChain::passive`] order), every twist at the platform origin.
-fn closure_matrix(mech: &ClosedChain, theta: &[f64]) -> DMatrix<f64> {
-    let l = mech.limbs.len();
-    let np = mech.passive.len();
-    let mut a = DMatrix::zeros(6 * l, 6 + np);
-    let pp = mech.platform_pose(theta).translation.vector;
-    for (i, limb) in mech.limbs.iter().enumerate() {
-        let q = mech.limb_q(i, theta);
-        let jac = limb.chain.jacobian(&q);
-        let d = pp - limb.chain.pose(&q).translation.vector;
-        for k in 0..6 {
-            a[(6 * i + k, k)] = 1.0;
-        }
-        for (c, &g) in limb.joints.iter().enumerate() {
-            if let Some(col) = mech.passive.iter().position(|&h| h == g) {
-                let t = move_twist(&jac.column(c).into_owned(), &d);
-                for k in 0..6 {
-                    a[(6 * i + k, 6 + col)] -= t[k];
-                }
-            }
-        }
-    }
-    a
-}
-
 /// The closure's condition number with lengths in the mechanism's size (rows of lengths divided
 /// by it, columns of lengths multiplied by it).
 fn scaled_condition(mech: &ClosedChain, a: &DMatrix<f64>) -> f64 {
@@ -161,7 +135,7 @@ fn scaled_condition(mech: &ClosedChain, a: &DMatrix<f64>) -> f64 {
 /// [`Error::Singular`] when the closure is singular at `theta` (condition beyond
 /// [`MAX_CONDITION`]).
 fn closure_inverse(mech: &ClosedChain, theta: &[f64]) -> Result<(DMatrix<f64>, f64)> {
-    let a = closure_matrix(mech, theta);
+    let a = mech.closure_matrix(theta);
     let cond = scaled_condition(mech, &a);
     if !(cond <= MAX_CONDITION) {
         return Err(Error::Singular {
