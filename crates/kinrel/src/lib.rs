@@ -60,6 +60,7 @@ pub mod propagation;
 pub mod random;
 pub mod reliability;
 pub mod se3;
+mod simd;
 pub mod special;
 #[cfg(feature = "study")]
 pub mod study;

@@ -231,31 +231,50 @@ pub fn unit_block<R: rand::Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
 
 /// Fills `out` with standard normal variates by the ziggurat (as [`standard_normal`]), in
 /// blocks of 256: the block's 64-bit draws come in one bulk read of the generator
-/// (`fill_bytes`), every candidate is formed in a loop without branches, and the ≈ 1 % that
-/// fall outside their rectangle finish afterwards, in order, with further draws. Not the same
-/// values as repeated [`standard_normal`] calls (the draws are consumed in another order), but
-/// the same distribution, and deterministic given the generator's state.
+/// (`fill_bytes`), every candidate is formed in a loop without branches or carried state
+/// other than one bit a candidate in a 64-bit mask of rejections (an earlier loop compacted the
+/// rejected indices into a list, whose next store address waited on the previous comparison: a
+/// third of the draw time), and the ≈ 1 % that fall outside their rectangle finish afterwards,
+/// in index order, with further draws. Not the same values as repeated [`standard_normal`] calls
+/// (the draws are consumed in another order), but the same distribution, and deterministic given
+/// the generator's state.
 pub fn standard_normal_block<R: rand::Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
     const B: usize = 256;
     let zig = &*ZIGGURAT;
     let mut bytes = [0u8; 8 * B];
     let mut words = [0u64; B];
-    let mut outside = [0u16; B];
     for part in out.chunks_mut(B) {
         let n = part.len();
         rng.fill_bytes(&mut bytes[..8 * n]);
-        let mut m = 0;
-        for (j, ((v, w), b)) in part.iter_mut().zip(words.iter_mut()).zip(bytes.chunks_exact(8)).enumerate() {
+        for (w, b) in words.iter_mut().zip(bytes[..8 * n].chunks_exact(8)) {
             *w = <[u8; 8]>::try_from(b).map_or(0, u64::from_le_bytes);
-            let (x, inside) = ziggurat_candidate(zig, *w);
+        }
+        let mut rejected = [0u64; B / 64];
+        candidates(zig, part, &words, &mut rejected);
+        for (k, &mask) in rejected.iter().enumerate() {
+            let mut m = mask;
+            while m != 0 {
+                let j = 64 * k + m.trailing_zeros() as usize;
+                m &= m - 1;
+                part[j] = ziggurat_from(words[j], rng);
+            }
+        }
+    }
+}
+
+/// The ziggurat's candidates of `words` into `part`, one each, and bit `j % 64` of
+/// `rejected[j / 64]` set where candidate `j` lies outside its rectangle. (An AVX2 form of this
+/// loop, with gathers for the two table lookups, measured no faster on the development machine's
+/// AMD Zen 3, whose gathers are slow: docs/performance.md.)
+fn candidates(zig: &Ziggurat, part: &mut [f64], words: &[u64], rejected: &mut [u64]) {
+    for ((v64, w64), mask) in part.chunks_mut(64).zip(words.chunks(64)).zip(rejected.iter_mut()) {
+        let mut m = 0u64;
+        for (j, (v, &w)) in v64.iter_mut().zip(w64).enumerate() {
+            let (x, inside) = ziggurat_candidate(zig, w);
             *v = x;
-            // Branch-free compaction of the indices of rejected candidates (j < B = 256).
-            outside[m] = j as u16;
-            m += usize::from(!inside);
+            m |= u64::from(!inside) << j;
         }
-        for &j in &outside[..m] {
-            part[usize::from(j)] = ziggurat_from(words[usize::from(j)], rng);
-        }
+        *mask = m;
     }
 }
 
@@ -290,6 +309,36 @@ mod tests {
         assert_eq!(u64::from_le_bytes(bytes[8..16].try_into().unwrap()), bulk[1]);
         assert_ne!(Stream::new(7, 4).next_u64(), bulk[0]);
         assert_ne!(Stream::new(8, 3).next_u64(), bulk[0]);
+    }
+
+    // The block normals against the plain reading of the method, written here as the loop before
+    // the rejection masks: every candidate, then each rejected one finished in index order with
+    // later draws of the same stream. The same bits for 10⁵ normals and for lengths that are not
+    // multiples of 64 or 256.
+    #[test]
+    fn block_normals_finish_rejections_in_index_order() {
+        let zig = &*ZIGGURAT;
+        for n in [100_000, 4093, 70, 3] {
+            let mut got = vec![0.0; n];
+            standard_normal_block(&mut Stream::new(4, 6), &mut got);
+            let mut rng = Stream::new(4, 6);
+            let mut want = Vec::with_capacity(n);
+            for start in (0..n).step_by(256) {
+                let m = (n - start).min(256);
+                let mut bytes = vec![0u8; 8 * m];
+                rng.fill_bytes(&mut bytes);
+                let words: Vec<u64> =
+                    bytes.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().unwrap())).collect();
+                let first = want.len();
+                want.extend(words.iter().map(|&w| ziggurat_candidate(zig, w).0));
+                for (j, &w) in words.iter().enumerate() {
+                    if !ziggurat_candidate(zig, w).1 {
+                        want[first + j] = ziggurat_from(w, &mut rng);
+                    }
+                }
+            }
+            assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "n = {n}");
+        }
     }
 
     // The block normals against the candidates rebuilt from the first 256 64-bit words of the

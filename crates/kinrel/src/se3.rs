@@ -193,6 +193,20 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// Below this magnitude [`sin_cos_lanes`] uses the short Taylor polynomials.
 const SMALL_ANGLE: f64 = 0.125;
 
+/// Which of the three branches of [`sin_cos_lanes`] the lanes `x` take: 0 (all within
+/// [`SMALL_ANGLE`]), 1 (all within the fast reduction's limit) or 2 (the system `sin_cos`, also
+/// for NaN). Two groups of lanes of the same branch take it together too.
+#[inline]
+pub(crate) fn sin_cos_branch(x: &[f64]) -> u8 {
+    if x.iter().all(|v| v.abs() <= SMALL_ANGLE) {
+        0
+    } else if x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
+        1
+    } else {
+        2
+    }
+}
+
 /// [`sin_cos`] of `N` angles at once, written lane by lane so that the compiler evaluates the
 /// lanes in SIMD registers. When every `|x_i| ≤ 1/8` (joint errors, small deviations) it takes
 /// the Taylor polynomials `sin x = Σ_{k≤4} (−1)^k x^{2k+1}/(2k+1)!`, `cos x = Σ_{k≤5} (−1)^k

@@ -37,9 +37,10 @@ use super::inputs::{Inputs, JointClearance, SiteTerm, Slot};
 use crate::error::Result;
 use crate::mechanism::chain::{Chain, Site};
 use crate::se3::{
-    Iso3, Twist, asin_ratio_small, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_lanes,
-    so3_left_jacobian_inverse,
+    Iso3, Twist, asin_ratio_small, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_branch,
+    sin_cos_lanes, so3_left_jacobian_inverse,
 };
+use crate::simd::Isa;
 
 /// A rigid transform as a rotation matrix and a translation: `x ↦ r x + t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -824,8 +825,21 @@ impl ExactModel {
             let a = angles[slot];
             angles[slot] = std::array::from_fn(|l| a[l] + c * x(l, i));
         }
+        // The values of the two-lane path whatever N: `sin_cos_lanes` picks one polynomial for
+        // all its lanes, so all N lanes together where every pair picks the same (nearly always),
+        // else pair by pair.
         for j in 0..k {
-            (sin[j], cos[j]) = sin_cos_lanes(&angles[j]);
+            let a = &angles[j];
+            let first = sin_cos_branch(&a[..2]);
+            if N == 2 || a.chunks_exact(2).all(|p| sin_cos_branch(p) == first) {
+                (sin[j], cos[j]) = sin_cos_lanes(a);
+                continue;
+            }
+            for p in 0..N / 2 {
+                let (s, c) = sin_cos_lanes(&[angles[j][2 * p], angles[j][2 * p + 1]]);
+                sin[j][2 * p..2 * p + 2].copy_from_slice(&s);
+                cos[j][2 * p..2 * p + 2].copy_from_slice(&c);
+            }
         }
     }
 
@@ -911,6 +925,8 @@ impl ExactModel {
     /// [`Self::pair_eligible`].
     /// `x(l, i)` is input `i` of lane `l` (rows of a batch, or columns of a sample block).
     #[allow(clippy::needless_range_loop)] // lanes as index loops
+    #[allow(clippy::inline_always)] // one copy for each instruction set (crate::simd)
+    #[inline(always)]
     fn translation_lanes<const N: usize>(&self, x: impl Fn(usize, usize) -> f64 + Copy) -> [[f64; N]; 3] {
         let (mut sin, mut cos) = ([[0.0; N]; STACK_ANGLES], [[0.0; N]; STACK_ANGLES]);
         self.lanes_sin_cos(x, &mut sin, &mut cos);
@@ -934,8 +950,15 @@ impl ExactModel {
                     let (sz, cz) = lane_sc(*a);
                     rz(&mut v, sz, cz);
                 }
+                // b₀ + Σ c x_i per lane, the terms in order (lanes innermost, for the vectoriser)
+                let mut b = [*b0; N];
+                for (i, c) in trans {
+                    for l in 0..N {
+                        b[l] += c * x(l, *i);
+                    }
+                }
                 for l in 0..N {
-                    v[2][l] += trans.iter().fold(*b0, |acc, (i, c)| acc + c * x(l, *i));
+                    v[2][l] += b[l];
                 }
             }
             if k == 0 {
@@ -968,10 +991,10 @@ impl ExactModel {
             let mut g = [[fm.t.x; N], [fm.t.y; N], [fm.t.z; N]];
             if let Op::Translation { terms, .. } = &s.before {
                 for (i, w) in terms {
-                    for l in 0..N {
-                        let xv = x(l, *i);
-                        for c in 0..3 {
-                            g[c][l] += w[c] * xv;
+                    let xv: [f64; N] = std::array::from_fn(|l| x(l, *i));
+                    for c in 0..3 {
+                        for l in 0..N {
+                            g[c][l] += w[c] * xv[l];
                         }
                     }
                 }
@@ -1035,21 +1058,53 @@ impl ExactModel {
     }
 
     /// The translation errors of samples `0..out.len()`, input `i` of sample `j` being
-    /// `x(j, i)`: lanes of [`TRANSLATION_LANES`] where the chain allows, the rest one by one.
+    /// `x(j, i)`: lanes of [`TRANSLATION_LANES`] where the chain allows, the rest one by one;
+    /// with AVX2 where the CPU has it (the same bits, see [`Self::translation_errors_with`]).
     #[allow(clippy::inline_always)] // one copy per layout, the accessor inlined into the lanes
     #[inline(always)]
     fn translation_errors(&self, out: &mut [Vector3<f64>], x: impl Fn(usize, usize) -> f64 + Copy) {
+        self.translation_errors_with(Isa::detect(), out, x);
+    }
+
+    /// [`Self::translation_errors`] with the instruction set `isa`. With AVX2 the lanes are
+    /// evaluated four samples at a time, in 256-bit registers: the same operations on each lane
+    /// as two at a time (the sines and cosines by pairs, as the two-lane path pairs them; no FMA,
+    /// see `crate::simd`), so the same bits as the portable path, pair by pair.
+    #[allow(clippy::inline_always)] // one copy per layout, the accessor inlined into the lanes
+    #[inline(always)]
+    fn translation_errors_with(&self, isa: Isa, out: &mut [Vector3<f64>], x: impl Fn(usize, usize) -> f64 + Copy) {
         const N: usize = TRANSLATION_LANES;
         let p = self.fixed.nominal_rt.t;
         let mut done = 0;
         if self.dim > 0 && self.pair_eligible() {
-            for (j, o) in out.chunks_exact_mut(N).enumerate() {
-                let t = self.translation_lanes::<N>(|l, i| x(N * j + l, i));
+            if isa == Isa::Avx2 {
+                // (inlined into the AVX2 copy: a closure left out of line would be compiled for
+                // the baseline target)
+                #[allow(clippy::inline_always)]
+                let lanes = isa.run(
+                    #[inline(always)]
+                    || {
+                        const W: usize = 2 * N;
+                        let mut done = 0;
+                        for (j, o) in out.chunks_exact_mut(W).enumerate() {
+                            let t = self.translation_lanes::<W>(|l, i| x(W * j + l, i));
+                            for l in 0..W {
+                                o[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
+                            }
+                            done += W;
+                        }
+                        done
+                    },
+                );
+                done = lanes;
+            }
+            for (j, o) in out[done..].chunks_exact_mut(N).enumerate() {
+                let t = self.translation_lanes::<N>(|l, i| x(done + N * j + l, i));
                 for l in 0..N {
                     o[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
                 }
-                done += N;
             }
+            done = out.len() / N * N;
         }
         let mut row = vec![0.0; self.dim];
         for (j, o) in out.iter_mut().enumerate().skip(done) {
@@ -1182,5 +1237,48 @@ mod tests {
         let mut t = [Vector3::zeros(); 2];
         model.translation_error_columns(&[x[0], x[0], x[1], x[1], x[2], x[2], x[3], x[3], x[4], x[4]], 2, &mut t);
         assert!((t[0] - want.fixed_rows::<3>(3)).amax() < 1e-9, "{} vs {want}", t[0]);
+    }
+
+    // The AVX2 lanes (four samples at a time, where the CPU has AVX2) against the portable
+    // two-lane path: the same bits for every sample, including the tail of lengths that are not
+    // multiples of 4 (a pair and a single sample). Inputs at 3σ (σ = 0.5° and the link
+    // tolerances), some joint-4 angles beyond `sin_cos_lanes`'s small-angle bound of 0.125 rad
+    // and some within it, so that pairs of one quadruple take different polynomials. The values
+    // themselves are checked against the chain's FK in `rx_pi_is_not_the_identity` and
+    // tests/propagation.rs; here only the agreement of the two instruction sets.
+    #[test]
+    fn avx2_lanes_give_the_portable_bits() {
+        let (c6, i6) = super::super::papers::sofm_arm().unwrap();
+        let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
+        let m = ExactModel::new(&c6, &i6, &q6).unwrap();
+        assert!(m.pair_eligible() && m.dim == 12);
+        let n = 4099;
+        let mut rng = crate::random::Stream::new(2, 0);
+        let mut cols = vec![0.0; 12 * n];
+        crate::random::standard_normal_block(&mut rng, &mut cols);
+        for (j, v) in cols.iter_mut().enumerate() {
+            // joint errors (inputs 6..12 here) to ±0.3 rad on every 7th sample, else 3 × 0.5°
+            let i = j / n;
+            *v *= if i >= 6 && (j % n) % 7 == 0 {
+                0.1
+            } else if i >= 6 {
+                0.026
+            } else {
+                0.3
+            };
+        }
+        let (mut a, mut b) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+        for len in [n, n - 1, n - 2, n - 3, 1] {
+            let x = |j: usize, i: usize| cols[i * n + j];
+            m.translation_errors_with(Isa::Portable, &mut a[..len], x);
+            m.translation_errors_with(Isa::Avx2, &mut b[..len], x);
+            for (j, (u, v)) in a[..len].iter().zip(&b[..len]).enumerate() {
+                assert!(
+                    u.iter().zip(v.iter()).all(|(p, q)| p.to_bits() == q.to_bits()),
+                    "sample {j} of {len}: {u} vs {v}"
+                );
+            }
+        }
+        assert!(a.iter().any(|t| t.norm() > 1.0) && a.iter().all(|t| t.norm().is_finite()));
     }
 }
