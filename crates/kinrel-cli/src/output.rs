@@ -37,6 +37,50 @@ pub fn print_json<T: Serialize>(value: &T) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Prints `head` as [`print_json`] prints its `serde_json::Value` (keys sorted, pretty), but with
+/// `items` as the array field `key` (left empty or absent in `head`), each item converted and
+/// written on its own: the value tree of one item is held at a time instead of the whole
+/// document's (for a long path, ~30 KB a point of tree for a FORM result).
+pub fn print_json_streamed<T: Serialize, I: Serialize>(head: &T, key: &str, items: &[I]) -> anyhow::Result<()> {
+    write_json_streamed(head, key, items, |s| write_stdout(format_args!("{s}"), false))?;
+    write_stdout(format_args!(""), true);
+    Ok(())
+}
+
+/// The text of [`print_json_streamed`] in pieces, to `put` (without the final newline).
+fn write_json_streamed<T: Serialize, I: Serialize>(
+    head: &T,
+    key: &str,
+    items: &[I],
+    mut put: impl FnMut(&str),
+) -> anyhow::Result<()> {
+    const MARK: &str = "\u{1}streamed items\u{1}";
+    let mut top = serde_json::to_value(head)?;
+    let Some(map) = top.as_object_mut() else { anyhow::bail!("a streamed JSON document must be an object") };
+    map.insert(key.to_owned(), serde_json::Value::String(MARK.to_owned()));
+    let text = serde_json::to_string_pretty(&top)?;
+    let mark = serde_json::to_string(MARK)?;
+    let Some((before, after)) = text.split_once(&mark) else { anyhow::bail!("the streamed field was not written") };
+    put(before);
+    if items.is_empty() {
+        put("[]");
+    } else {
+        // The array sits at depth 1 of the document: its items at depth 2 (four spaces), the
+        // lines inside an item indented by as much again, the closing bracket at depth 1.
+        put("[\n");
+        for (k, item) in items.iter().enumerate() {
+            let v = serde_json::to_value(item)?;
+            let t = serde_json::to_string_pretty(&v)?;
+            put("    ");
+            put(&t.replace('\n', "\n    "));
+            put(if k + 1 < items.len() { ",\n" } else { "\n" });
+        }
+        put("  ]");
+    }
+    put(after);
+    Ok(())
+}
+
 /// Formats a list of numbers for a table.
 pub fn fmt_list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| fmt_num(*x)).collect();
@@ -76,4 +120,45 @@ pub fn pf_text(r: &kinrel::analysis::report::MethodResult) -> Option<String> {
         }
         _ => fmt_num(pf),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize, Clone)]
+    struct Doc {
+        zeta: u32,
+        points: Vec<Point>,
+        alpha: &'static str,
+    }
+
+    #[derive(Serialize, Clone)]
+    struct Point {
+        y: Vec<f64>,
+        x: Option<f64>,
+        name: String,
+        inner: Vec<Vec<u8>>,
+    }
+
+    // Reference: serde_json's own pretty printing of the whole document's value (what
+    // `print_json(&serde_json::to_value(..))` printed): the same text, byte for byte, with
+    // nested arrays and objects inside the items, strings with newlines, and no items at all.
+    #[test]
+    fn streamed_json_is_the_pretty_value() {
+        let p = |k: u8| Point {
+            y: vec![1.5, -2.0],
+            x: k.is_multiple_of(2).then_some(0.1),
+            name: format!("p\n{k} \"q\""),
+            inner: vec![vec![k], vec![]],
+        };
+        for n in [0u8, 1, 3] {
+            let doc = Doc { zeta: 7, points: (0..n).map(p).collect(), alpha: "a" };
+            let want = serde_json::to_string_pretty(&serde_json::to_value(&doc).unwrap()).unwrap();
+            let mut got = String::new();
+            let head = Doc { points: Vec::new(), ..doc.clone() };
+            write_json_streamed(&head, "points", &doc.points, |s| got.push_str(s)).unwrap();
+            assert_eq!(got, want, "{n} items");
+        }
+    }
 }

@@ -14,7 +14,7 @@ use kinrel::study::Study;
 use nalgebra::Vector3;
 
 use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, Where};
-use crate::output::{fmt_list, fmt_num, print_json};
+use crate::output::{fmt_list, fmt_num, print_json, print_json_streamed};
 
 /// Parses a comma-separated list of names (`--method a,b`, `--metric a,b`), dropping repeats.
 pub fn parse_names<T>(s: &str) -> anyhow::Result<Vec<T>>
@@ -271,9 +271,12 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         &RunContext::new().with_progress(&progress),
     )?;
     pb.finish_and_clear();
-    let out = PathReport::new(&study.path.display().to_string(), &study.scenario, path, &methods, &r);
+    let mut out = PathReport::new(&study.path.display().to_string(), &study.scenario, path, &methods, &r);
+    drop(r);
     if a.common.json {
-        return print_json(&serde_json::to_value(&out)?);
+        // point by point: the whole document's value tree would hold ~30 KB a point
+        let points = std::mem::take(&mut out.points);
+        return print_json_streamed(&out, "points", &points);
     }
     crate::out!("{:<6}", "point");
     for m in &methods {

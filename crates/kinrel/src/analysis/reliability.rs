@@ -609,7 +609,16 @@ pub fn analyze_path(
     for q in &qs {
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
-        points.push(analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?);
+        let mut point = analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?;
+        // Kept per point is what a path's report prints: not SOFM's density curve (≈ 6 KB, for
+        // a pose's figure) nor the Monte Carlo responses of a point (8 bytes a sample, kept
+        // for a target Pf's quantile), so that memory grows by ~1–3 KB a point
+        // (benches/path_memory.rs).
+        point.samples = None;
+        for r in &mut point.results {
+            r.error_density = None;
+        }
+        points.push(point);
     }
     let series = if joint_mcs {
         let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, ctx)?;
