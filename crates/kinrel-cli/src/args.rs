@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{ArgMatches, Args, FromArgMatches, Parser, Subcommand};
 
 /// Kinematic reliability of robotic manipulators: joint clearances, actuator errors and link
 /// tolerances, propagated to the end effector.
@@ -18,27 +18,84 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run everything a study file asks for and write the results to a folder.
-    Run(RunArgs),
+    Run(Deferred<RunArgs>),
     /// Forward kinematics: the end-effector pose at joint values.
-    Fk(FkArgs),
+    Fk(Deferred<FkArgs>),
     /// Inverse kinematics: joint values that reach a position (and orientation).
-    Ik(IkArgs),
+    Ik(Deferred<IkArgs>),
     /// The end-effector pose error at the nominal (modal/mean) inputs, and which inputs matter.
-    Error(ErrorArgs),
+    Error(Deferred<ErrorArgs>),
     /// Reliability at one pose: probability of failure (MCS, FOSM, FORM, SOFM) or failure possibility (fuzzy).
-    Analyze(AnalyzeArgs),
+    Analyze(Deferred<AnalyzeArgs>),
     /// Which input matters at one pose: Sobol' indices of the error, and dPf/dt per input tolerance (score function, FORM).
-    Sensitivity(SensitivityArgs),
+    Sensitivity(Deferred<SensitivityArgs>),
     /// Reliability along the study's [path]: every method at every point, and the path as a whole.
-    Path(PathArgs),
+    Path(Deferred<PathArgs>),
     /// A metric over a plane or box of the workspace: CSV and/or a heatmap.
-    Map(MapArgs),
+    Map(Deferred<MapArgs>),
     /// Join the CSV parts of a sharded map into the unsharded result.
-    Merge(MergeArgs),
+    Merge(Deferred<MergeArgs>),
     /// Design questions: the largest common scale of a group of tolerances that keeps Pf ≤ P.
-    Design(DesignArgs),
+    Design(Deferred<DesignArgs>),
     /// ISO 9283 pose accuracy (AP) and repeatability (RP) from simulation: a robot as built and a population of built robots.
-    Iso9283(Iso9283Args),
+    Iso9283(Deferred<Iso9283Args>),
+}
+
+/// A subcommand's arguments, built only when that subcommand is parsed (clap's
+/// `Command::defer`): the tree of every subcommand's arguments and help texts took ~0.2 ms of a
+/// 1.1 ms start (a fifth of `kinrel fk`'s whole run), though one command runs. The same
+/// arguments, help and errors (the tests below compare every subcommand's help and a usage error
+/// with the eager tree's); reads through to the arguments (`Deref`).
+#[derive(Debug, Clone)]
+pub struct Deferred<T>(pub T);
+
+impl<T> std::ops::Deref for Deferred<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl<T: Args> Args for Deferred<T> {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        cmd.defer(|c| keep_about(c, T::augment_args))
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        cmd.defer(|c| keep_about(c, T::augment_args_for_update))
+    }
+    fn group_id() -> Option<clap::Id> {
+        T::group_id()
+    }
+}
+
+/// `augment(cmd)` with `cmd`'s own about texts kept: an arguments struct's derive sets its doc
+/// comment as the about, which the subcommand's (set after it when eager) must override.
+fn keep_about(cmd: clap::Command, augment: fn(clap::Command) -> clap::Command) -> clap::Command {
+    let (about, long) = (cmd.get_about().cloned(), cmd.get_long_about().cloned());
+    let c = augment(cmd);
+    let c = match about {
+        Some(a) => c.about(a),
+        None => c.about(None::<&'static str>),
+    };
+    match long {
+        Some(l) => c.long_about(l),
+        None => c.long_about(None::<&'static str>),
+    }
+}
+
+impl<T: FromArgMatches> FromArgMatches for Deferred<T> {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        T::from_arg_matches(m).map(Deferred)
+    }
+    fn from_arg_matches_mut(m: &mut ArgMatches) -> Result<Self, clap::Error> {
+        T::from_arg_matches_mut(m).map(Deferred)
+    }
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_from_arg_matches(m)
+    }
+    fn update_from_arg_matches_mut(&mut self, m: &mut ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_from_arg_matches_mut(m)
+    }
 }
 
 /// `kinrel design`.
@@ -410,4 +467,49 @@ pub fn parse_list(s: &str) -> Result<List, String> {
         out.push(v);
     }
     Ok(List(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    // Reference: the eager tree, each subcommand's arguments built by clap's derive at once
+    // with the subcommand's about texts set after them (what `Cli::parse` built before the
+    // deferral). Every subcommand's `--help` and its error for an unknown option render the
+    // same text through the deferred tree.
+    #[test]
+    fn deferred_subcommands_render_as_the_eager_tree() {
+        let lazy = Cli::command();
+        let eager = |name: &'static str, augment: fn(clap::Command) -> clap::Command| {
+            let sub = lazy.find_subcommand(name).unwrap();
+            let (about, long) = (sub.get_about().cloned(), sub.get_long_about().cloned());
+            let mut c = augment(clap::Command::new(name));
+            c = if let Some(a) = about { c.about(a) } else { c };
+            c = if let Some(l) = long { c.long_about(l) } else { c.long_about(None::<&'static str>) };
+            clap::Command::new("kinrel").subcommand(c)
+        };
+        let pairs: [(&'static str, fn(clap::Command) -> clap::Command); 11] = [
+            ("run", RunArgs::augment_args),
+            ("fk", FkArgs::augment_args),
+            ("ik", IkArgs::augment_args),
+            ("error", ErrorArgs::augment_args),
+            ("analyze", AnalyzeArgs::augment_args),
+            ("sensitivity", SensitivityArgs::augment_args),
+            ("path", PathArgs::augment_args),
+            ("map", MapArgs::augment_args),
+            ("merge", MergeArgs::augment_args),
+            ("design", DesignArgs::augment_args),
+            ("iso9283", Iso9283Args::augment_args),
+        ];
+        assert_eq!(lazy.get_subcommands().count(), pairs.len());
+        for (name, augment) in pairs {
+            for args in [vec!["kinrel", name, "--help"], vec!["kinrel", name, "--no-such-option"]] {
+                let want = eager(name, augment).try_get_matches_from(&args).unwrap_err().render().to_string();
+                let got = Cli::try_parse_from(&args).unwrap_err().render().to_string();
+                assert_eq!(got, want, "{args:?}");
+                assert!(got.len() > 40, "{got}");
+            }
+        }
+    }
 }
