@@ -474,6 +474,9 @@ mod tests {
     use super::*;
     use clap::CommandFactory;
 
+    /// An arguments struct's derive.
+    type Augment = fn(clap::Command) -> clap::Command;
+
     // Reference: the eager tree, each subcommand's arguments built by clap's derive at once
     // with the subcommand's about texts set after them (what `Cli::parse` built before the
     // deferral). Every subcommand's `--help` and its error for an unknown option render the
@@ -481,7 +484,7 @@ mod tests {
     #[test]
     fn deferred_subcommands_render_as_the_eager_tree() {
         let lazy = Cli::command();
-        let eager = |name: &'static str, augment: fn(clap::Command) -> clap::Command| {
+        let eager = |name: &'static str, augment: Augment| {
             let sub = lazy.find_subcommand(name).unwrap();
             let (about, long) = (sub.get_about().cloned(), sub.get_long_about().cloned());
             let mut c = augment(clap::Command::new(name));
@@ -489,7 +492,7 @@ mod tests {
             c = if let Some(l) = long { c.long_about(l) } else { c.long_about(None::<&'static str>) };
             clap::Command::new("kinrel").subcommand(c)
         };
-        let pairs: [(&'static str, fn(clap::Command) -> clap::Command); 11] = [
+        let pairs: [(&'static str, Augment); 11] = [
             ("run", RunArgs::augment_args),
             ("fk", FkArgs::augment_args),
             ("ik", IkArgs::augment_args),
