@@ -51,3 +51,30 @@ fn tempdir() -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+// Reproducer of the silent path (issue: `path --method sofm,form` ran for minutes on long
+// curves without a word): a FORM and SOFM path analysis reports `(points done, points)` after
+// every point, in order, and a set cancellation flag stops it before the first point with
+// `Error::Cancelled` naming the path. Reference: the 10 points of the study's Eq. 27 path.
+#[test]
+fn path_reports_progress_per_point_and_can_be_cancelled() {
+    use kinrel::analysis::reliability::{Method, analyze_path};
+    use kinrel::reliability::context::RunContext;
+    let s = load_example("sofm-6dof-normal.toml");
+    let path = s.tool_path.as_ref().unwrap();
+    let calls = std::sync::Mutex::new(Vec::new());
+    let progress = |d: u64, t: u64| calls.lock().unwrap().push((d, t));
+    let methods = [Method::Form, Method::Sofm];
+    let r =
+        analyze_path(&s.scenario, path, &methods, &s.settings, &RunContext::new().with_progress(&progress)).unwrap();
+    assert_eq!(r.points.len(), 10);
+    let want: Vec<(u64, u64)> = (1..=10).map(|i| (i, 10)).collect();
+    assert_eq!(*calls.lock().unwrap(), want);
+    // Nothing a path report prints is lost: each point keeps FORM's β and SOFM's moments,
+    // without the SOFM density curve that only a pose's figure draws.
+    assert!(r.points.iter().all(|p| p.results[0].beta.is_some() && p.results[1].moments.is_some()));
+    assert!(r.points.iter().all(|p| p.results.iter().all(|m| m.error_density.is_none())));
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let e = analyze_path(&s.scenario, path, &methods, &s.settings, &RunContext::new().with_cancel(&stop)).unwrap_err();
+    assert!(matches!(&e, kinrel::Error::Cancelled { what } if what == "path"), "{e}");
+}

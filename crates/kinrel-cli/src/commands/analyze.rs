@@ -257,7 +257,7 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
         bail!("`kinrel path` runs probabilistic methods; run the fuzzy method at a pose with `kinrel analyze`");
     }
     let settings = settings(&study, &a.methods)?;
-    let pb = progress_bar(a.methods.quiet, "path Monte Carlo");
+    let pb = progress_bar(a.methods.quiet, "path (points, then Monte Carlo samples)");
     let progress = |done: u64, total: u64| {
         pb.set_length(total);
         pb.set_position(done);

@@ -574,7 +574,9 @@ pub struct PathReliability {
 
 /// Runs `methods` at every point of `path`, and the path-wide MCS if `mcs` is among them: one
 /// sample draws the link errors once for the whole path and the joint clearances and joint
-/// errors at each point (or once, with [`Draw::Once`]); it fails if any point fails.
+/// errors at each point (or once, with [`Draw::Once`]); it fails if any point fails. `ctx`
+/// hears `(points done, points)` after each point, then the Monte Carlo's samples; it may
+/// cancel between points.
 pub fn analyze_path(
     scenario: &Scenario,
     path: &Path,
@@ -606,7 +608,11 @@ pub fn analyze_path(
     let joint_mcs = methods.contains(&Method::Mcs) && settings.mcs.target_cov.is_none() && settings.target_pf.is_none();
     let per_point: Vec<Method> = methods.iter().copied().filter(|m| !(joint_mcs && *m == Method::Mcs)).collect();
     let mut points = Vec::with_capacity(qs.len());
-    for q in &qs {
+    // Progress a point at a time, `(points done, points)`, and a cancellation check between
+    // points: FORM and SOFM at each of up to 10⁵ points ran for minutes without a word.
+    let total = qs.len() as u64;
+    for (i, q) in qs.iter().enumerate() {
+        ctx.check("path")?;
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
         let mut point = analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?;
@@ -619,6 +625,7 @@ pub fn analyze_path(
             r.error_density = None;
         }
         points.push(point);
+        ctx.progress(i as u64 + 1, total);
     }
     let series = if joint_mcs {
         let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, ctx)?;
