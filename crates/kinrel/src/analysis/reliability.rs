@@ -610,7 +610,9 @@ pub struct PathReliability {
 
 /// Runs `methods` at every point of `path`, and the path-wide MCS if `mcs` is among them: one
 /// sample draws the link errors once for the whole path and the joint clearances and joint
-/// errors at each point (or once, with [`Draw::Once`]); it fails if any point fails.
+/// errors at each point (or once, with [`Draw::Once`]); it fails if any point fails. `ctx`
+/// hears `(points done, points)` after each point, then the Monte Carlo's samples; it may
+/// cancel between points.
 pub fn analyze_path(
     scenario: &Scenario,
     path: &Path,
@@ -642,10 +644,24 @@ pub fn analyze_path(
     let joint_mcs = methods.contains(&Method::Mcs) && settings.mcs.target_cov.is_none() && settings.target_pf.is_none();
     let per_point: Vec<Method> = methods.iter().copied().filter(|m| !(joint_mcs && *m == Method::Mcs)).collect();
     let mut points = Vec::with_capacity(qs.len());
-    for q in &qs {
+    // Progress a point at a time, `(points done, points)`, and a cancellation check between
+    // points: FORM and SOFM at each of up to 10⁵ points ran for minutes without a word.
+    let total = qs.len() as u64;
+    for (i, q) in qs.iter().enumerate() {
+        ctx.check("path")?;
         let pose =
             Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
-        points.push(analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?);
+        let mut point = analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?;
+        // Kept per point is what a path's report prints: not SOFM's density curve (≈ 6 KB, for
+        // a pose's figure) nor the Monte Carlo responses of a point (8 bytes a sample, kept
+        // for a target Pf's quantile), so that memory grows by ~1–3 KB a point
+        // (benches/path_memory.rs).
+        point.samples = None;
+        for r in &mut point.results {
+            r.error_density = None;
+        }
+        points.push(point);
+        ctx.progress(i as u64 + 1, total);
     }
     let series = if joint_mcs {
         let (series, each) = path_mcs_all_points(scenario, &qs, path.clearances, settings, ctx)?;
