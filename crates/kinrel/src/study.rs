@@ -455,7 +455,8 @@ impl Study {
                 };
                 let mut limbs = Vec::with_capacity(tips.len());
                 for tip in tips {
-                    let mut c = chain_from_urdf(&robot_dir.join(file), robot_spec.base_link.as_deref(), Some(tip), units)?;
+                    let mut c =
+                        chain_from_urdf(&robot_dir.join(file), robot_spec.base_link.as_deref(), Some(tip), units)?;
                     c.name.clone_from(&name);
                     c.base = base * c.base;
                     limbs.push((tip.clone(), c));
@@ -491,7 +492,12 @@ impl Study {
             }
             joint_error = Some(je);
         }
-        let inputs = inputs::validate_inputs(&table, spec.clearance.as_ref(), joint_error.as_ref(), spec.link_error.as_ref().map(|l| &l.0))?;
+        let inputs = inputs::validate_inputs(
+            &table,
+            spec.clearance.as_ref(),
+            joint_error.as_ref(),
+            spec.link_error.as_ref().map(|l| &l.0),
+        )?;
         let mut analyses = Vec::new();
         for (i, a) in spec.analysis.iter().enumerate() {
             let field = format!("analysis[{i}]");
@@ -512,7 +518,10 @@ impl Study {
             scenario = scenario.with_limit(l);
         }
         if spec.path.is_some() {
-            return Err(invalid("path", "paths of closed chains are not supported yet: give the platform positions as [[analysis]] entries"));
+            return Err(invalid(
+                "path",
+                "paths of closed chains are not supported yet: give the platform positions as [[analysis]] entries",
+            ));
         }
         if spec.iso9283.is_some() {
             return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));

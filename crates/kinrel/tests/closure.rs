@@ -163,7 +163,11 @@ fn linear_against_exact_falls_as_s_squared() {
         let (d0, d1, d2) = (diff(4.0), diff(0.4), diff(0.04));
         for (a, b) in [(d0, d1), (d1, d2)] {
             let ratio = a / b;
-            assert!((50.0..=200.0).contains(&ratio), "{}: ratio {ratio} ({d0:e}, {d1:e}, {d2:e})", study.path.display());
+            assert!(
+                (50.0..=200.0).contains(&ratio),
+                "{}: ratio {ratio} ({d0:e}, {d1:e}, {d2:e})",
+                study.path.display()
+            );
         }
     }
 }
@@ -287,7 +291,8 @@ fn bad_descriptions_are_clear_errors() {
     let e = delta_with(|t| t.replace("\"limb3_act\"]", "\"limb3_motor\"]")).unwrap_err().to_string();
     assert!(e.contains("limb3_motor") && e.contains("parallel.actuated"), "{e}");
     // Too few tips: the mechanism moves with its actuators locked.
-    let e = delta_with(|t| t.replace(", \"limb3_tip\"]", "]").replace(", \"limb3_act\"]", "]")).unwrap_err().to_string();
+    let e =
+        delta_with(|t| t.replace(", \"limb3_tip\"]", "]").replace(", \"limb3_act\"]", "]")).unwrap_err().to_string();
     assert!(e.contains("under-constrained"), "{e}");
     // Too many actuators: the closure has more equations than passive joints.
     let e = delta_with(|t| t.replace("\"limb3_act\"]", "\"limb3_act\", \"limb3_elbow2\"]")).unwrap_err().to_string();

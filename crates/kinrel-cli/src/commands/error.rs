@@ -109,7 +109,8 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         if p.0.len() != 3 {
             bail!("--position takes three numbers x,y,z, found {}", p.0.len());
         }
-        let target = kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy: None };
+        let target =
+            kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy: None };
         let theta = mech.inverse(&target, None)?;
         let inputs = study.scenario.inputs();
         let r = kinrel::analysis::pose::closed_error(mech, inputs, &theta, model, response)?;

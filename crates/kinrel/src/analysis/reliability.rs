@@ -313,7 +313,9 @@ pub fn model_at(scenario: &Scenario, pose: &Pose, kind: ModelKind) -> Result<Poi
         let inputs = scenario.inputs();
         return Ok(match kind {
             ModelKind::Linear => PointModel::Linear(crate::propagation::closure::linear_model(mech, inputs, theta)?.0),
-            ModelKind::Exact => PointModel::Closure(crate::propagation::closure::ClosureExact::new(mech, inputs, theta)?),
+            ModelKind::Exact => {
+                PointModel::Closure(Box::new(crate::propagation::closure::ClosureExact::new(mech, inputs, theta)?))
+            }
         });
     }
     let q = pose.q.as_ref().ok_or_else(|| invalid("q", "a serial pose needs its configuration"))?;

@@ -137,11 +137,7 @@ impl Scenario {
         inputs.check_for(&table)?;
         crate::propagation::closure::check_inputs(&mechanism, &inputs)?;
         let home = mechanism.home.clone();
-        Ok(Self::new(Mechanism::Closed {
-            table: Robot { chain: table, home },
-            mechanism: Box::new(mechanism),
-            inputs,
-        }))
+        Ok(Self::new(Mechanism::Closed { table: Robot { chain: table, home }, mechanism: Box::new(mechanism), inputs }))
     }
 
     /// The closed-chain mechanism, if the scenario is one.

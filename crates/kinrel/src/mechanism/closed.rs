@@ -68,7 +68,10 @@ impl std::str::FromStr for Coordinate {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            input(format!("coordinate `{s}`"), format!("`{s}` is not a platform coordinate: write x, y, z, roll, pitch or yaw"))
+            input(
+                format!("coordinate `{s}`"),
+                format!("`{s}` is not a platform coordinate: write x, y, z, roll, pitch or yaw"),
+            )
         })
     }
 }
@@ -610,11 +613,10 @@ impl ClosedChain {
                 }
             }
         }
-        self.continue_to(&mut theta, Solve::Inverse, &from, &to).map_err(|(i, e)| Error::Unreachable {
-            target: describe(),
-            message: self.failure_message(i, e),
-        })?;
-        self.check_configuration(&theta).map_err(|e| Error::Unreachable { target: describe(), message: e.to_string() })?;
+        self.continue_to(&mut theta, Solve::Inverse, &from, &to)
+            .map_err(|(i, e)| Error::Unreachable { target: describe(), message: self.failure_message(i, e) })?;
+        self.check_configuration(&theta)
+            .map_err(|e| Error::Unreachable { target: describe(), message: e.to_string() })?;
         Ok(theta)
     }
 
@@ -755,7 +757,10 @@ impl ClosedChain {
                 }
             }
             let z = a.solve(&rhs).ok_or_else(|| Error::Singular {
-                message: format!("the closure of `{}` cannot be solved here: pick a pose away from the singularity", self.name),
+                message: format!(
+                    "the closure of `{}` cannot be solved here: pick a pose away from the singularity",
+                    self.name
+                ),
             })?;
             out.set_column(k, &z.fixed_rows::<6>(0));
         }
@@ -780,7 +785,12 @@ impl ClosedChain {
         if s[0] <= 0.0 || s[2] <= s[0] * 1e-14 {
             return singular;
         }
-        super::chain::Dexterity { condition_number: s[0] / s[2], dexterity: s[2] / s[0], manipulability: s.iter().product(), ..singular }
+        super::chain::Dexterity {
+            condition_number: s[0] / s[2],
+            dexterity: s[2] / s[0],
+            manipulability: s.iter().product(),
+            ..singular
+        }
     }
 
     /// The condition number of the closure's passive Jacobian at `theta`, with lengths measured
@@ -806,10 +816,7 @@ struct Goal {
 impl Goal {
     fn lerp(&self, to: &Self, t: f64) -> Self {
         let rotation = self.rotation.try_slerp(&to.rotation, t, 1e-12).unwrap_or(to.rotation);
-        let mut rpy = [0.0; 3];
-        for k in 0..3 {
-            rpy[k] = self.rpy[k] + t * wrap(to.rpy[k] - self.rpy[k]);
-        }
+        let rpy: [f64; 3] = std::array::from_fn(|k| self.rpy[k] + t * wrap(to.rpy[k] - self.rpy[k]));
         Self { position: self.position + t * (to.position - self.position), rotation, rpy }
     }
 }

@@ -137,7 +137,7 @@ fn scaled_condition(mech: &ClosedChain, a: &DMatrix<f64>) -> f64 {
 fn closure_inverse(mech: &ClosedChain, theta: &[f64]) -> Result<(DMatrix<f64>, f64)> {
     let a = mech.closure_matrix(theta);
     let cond = scaled_condition(mech, &a);
-    if !(cond <= MAX_CONDITION) {
+    if cond.is_nan() || cond > MAX_CONDITION {
         return Err(Error::Singular {
             message: format!(
                 "the closure of `{}` is singular here (condition {cond:.3e} with lengths in the mechanism's size): \
@@ -155,7 +155,14 @@ fn closure_inverse(mech: &ClosedChain, theta: &[f64]) -> Result<(DMatrix<f64>, f
 
 /// The linear map from the inputs to six rows `row0..row0 + 6` of the closure's unknowns
 /// `[δX; δθ_pass]` (rows past the end are zero): `Σ_i (A⁻¹)_{rows, block i} E_i(x)`.
-fn assemble(mech: &ClosedChain, table: &Chain, inputs: &Inputs, theta: &[f64], inv: &DMatrix<f64>, row0: usize) -> LinearModel {
+fn assemble(
+    mech: &ClosedChain,
+    table: &Chain,
+    inputs: &Inputs,
+    theta: &[f64],
+    inv: &DMatrix<f64>,
+    row0: usize,
+) -> LinearModel {
     let pp = mech.platform_pose(theta).translation.vector;
     let mut constant = Twist::zeros();
     let mut columns = Vec::new();
@@ -201,6 +208,9 @@ pub fn linear_model(mech: &ClosedChain, inputs: &Inputs, theta: &[f64]) -> Resul
     let (inv, cond) = closure_inverse(mech, theta)?;
     Ok((assemble(mech, &table, inputs, theta, &inv, 0), cond))
 }
+
+/// A frame as its rotation matrix and origin.
+type Frame = (Matrix3<f64>, Vector3<f64>);
 
 /// The exact closure model at one assembled configuration (module documentation).
 #[derive(Debug)]
@@ -268,11 +278,8 @@ impl ClosureExact {
             }
             limbs.push(ExactModel::new(&limb.chain, &li, &mech.limb_q(i, theta))?);
         }
-        let offsets = mech
-            .offsets
-            .iter()
-            .map(|o| (o.rotation.to_rotation_matrix().into_inner(), o.translation.vector))
-            .collect();
+        let offsets =
+            mech.offsets.iter().map(|o| (o.rotation.to_rotation_matrix().into_inner(), o.translation.vector)).collect();
         let p = mech.platform_pose(theta);
         let nominal = (p.rotation.to_rotation_matrix().into_inner(), p.translation.vector);
         let chord = mech.passive_jacobian(theta).lu();
@@ -307,12 +314,11 @@ impl ClosureExact {
 
     /// The closure residual of the perturbed limbs with passive corrections in `xe[dim..]`, and
     /// the platform pose; the residual's largest scaled entry.
-    fn residual(&self, xe: &[f64], f: &[ClearanceFactors], r: &mut DVector<f64>) -> ((Matrix3<f64>, Vector3<f64>), f64) {
+    fn residual(&self, xe: &[f64], f: &[ClearanceFactors], r: &mut DVector<f64>) -> (Frame, f64) {
         let (r0, p0) = self.limbs[0].perturbed_matrix_with(xe, &f[0]);
         let mut worst = 0.0f64;
-        for i in 1..self.limbs.len() {
-            let (ri, pi) = self.limbs[i].perturbed_matrix_with(xe, &f[i]);
-            let (ro, po) = &self.offsets[i];
+        for (i, ((limb, fi), (ro, po))) in self.limbs.iter().zip(f).zip(&self.offsets).enumerate().skip(1) {
+            let (ri, pi) = limb.perturbed_matrix_with(xe, fi);
             let rw = r0 * ro;
             let pw = p0 + r0 * po;
             let w = log_so3(&(ri * rw.transpose()));
@@ -334,7 +340,7 @@ impl ClosureExact {
     }
 
     /// [`ClosureExact::solve`], with the extended parameter vector `[x; δθ]` it reached.
-    fn solve_extended(&self, x: &[f64]) -> Option<((Matrix3<f64>, Vector3<f64>), Vec<f64>)> {
+    fn solve_extended(&self, x: &[f64]) -> Option<(Frame, Vec<f64>)> {
         let np = self.mech.passive.len();
         let mut xe = Vec::with_capacity(self.dim + np);
         xe.extend_from_slice(&x[..self.dim]);
@@ -452,7 +458,8 @@ impl ClosureExact {
             out.fixed_view_mut::<3, 1>(0, c).copy_from(&w);
             out.fixed_view_mut::<3, 1>(3, c).copy_from(&Vector3::new(v[3], v[4], v[5]));
         }
-        let e = Twist::new(dr1.x, dr1.y, dr1.z, p1.x - self.nominal.1.x, p1.y - self.nominal.1.y, p1.z - self.nominal.1.z);
+        let e =
+            Twist::new(dr1.x, dr1.y, dr1.z, p1.x - self.nominal.1.x, p1.y - self.nominal.1.y, p1.z - self.nominal.1.z);
         Some((e, out))
     }
 }
@@ -465,26 +472,22 @@ impl PoseErrorModel for ClosureExact {
     /// Analytic, by the implicit function theorem on the closure ([`ClosureExact`]); zero where
     /// the perturbed mechanism cannot be assembled (counted).
     fn input_jacobian(&self, x: &[f64], _scales: &[f64]) -> Matrix6xX<f64> {
-        match self.jacobian_at(x) {
-            Some((_, j)) => j,
-            None => {
-                self.failures.fetch_add(1, Ordering::Relaxed);
-                Matrix6xX::zeros(self.dim)
-            }
+        if let Some((_, j)) = self.jacobian_at(x) {
+            j
+        } else {
+            self.failures.fetch_add(1, Ordering::Relaxed);
+            Matrix6xX::zeros(self.dim)
         }
     }
 
     fn pose_error(&self, x: &[f64]) -> Twist {
-        match self.solve(x) {
-            Some((r, p)) => {
-                let w = log_so3(&(r * self.nominal.0.transpose()));
-                let d = p - self.nominal.1;
-                Twist::new(w.x, w.y, w.z, d.x, d.y, d.z)
-            }
-            None => {
-                self.failures.fetch_add(1, Ordering::Relaxed);
-                Twist::repeat(f64::INFINITY)
-            }
+        if let Some((r, p)) = self.solve(x) {
+            let w = log_so3(&(r * self.nominal.0.transpose()));
+            let d = p - self.nominal.1;
+            Twist::new(w.x, w.y, w.z, d.x, d.y, d.z)
+        } else {
+            self.failures.fetch_add(1, Ordering::Relaxed);
+            Twist::repeat(f64::INFINITY)
         }
     }
 }

@@ -659,15 +659,12 @@ impl ExactModel {
                 ClearanceOp::None => {}
                 ClearanceOp::Const(c) => t = t.mul::<TRANS>(c),
                 ClearanceOp::Param(c) => {
-                    let f = match factors {
-                        Some(f) => {
-                            next_factor += 1;
-                            f[next_factor - 1]
-                        }
-                        None => {
-                            let (r, p) = exp_twist_matrix(&c.screw(x));
-                            Rt { r, t: p }
-                        }
+                    let f = if let Some(f) = factors {
+                        next_factor += 1;
+                        f[next_factor - 1]
+                    } else {
+                        let (r, p) = exp_twist_matrix(&c.screw(x));
+                        Rt { r, t: p }
                     };
                     t = t.mul::<TRANS>(&f);
                 }

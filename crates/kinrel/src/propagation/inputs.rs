@@ -368,7 +368,12 @@ impl Inputs {
         let dimension = j.kind.dimension();
         let name = format!("{prefix}{} error", chain.joint_label(joint));
         let slot = self.slot(name, value, dimension, Role::JointError { joint });
-        self.terms.push(SiteTerm { site: Site::AfterMotion(joint), twist: j.unit_twist(), slot, role: Role::JointError { joint } });
+        self.terms.push(SiteTerm {
+            site: Site::AfterMotion(joint),
+            twist: j.unit_twist(),
+            slot,
+            role: Role::JointError { joint },
+        });
     }
 
     /// Adds a deviation of link parameter `parameter` (index into the chain's link parameters),

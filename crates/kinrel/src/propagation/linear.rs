@@ -130,7 +130,12 @@ impl LinearModel {
     /// A model from its parts: `δp = constant + Σ columns · x_i + Σ maps · screw_j(x)` over `dim`
     /// parameters (the loop-closure model of a closed chain is of this form, see
     /// [`super::closure`]).
-    pub fn from_parts(dim: usize, constant: Twist, columns: Vec<(usize, Twist)>, clearances: Vec<ClearanceMap>) -> Self {
+    pub fn from_parts(
+        dim: usize,
+        constant: Twist,
+        columns: Vec<(usize, Twist)>,
+        clearances: Vec<ClearanceMap>,
+    ) -> Self {
         let folded = clearances.iter().map(FoldedClearance::new).collect();
         Self { dim, constant, columns, clearances, folded }
     }

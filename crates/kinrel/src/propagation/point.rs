@@ -20,7 +20,7 @@ pub enum PointModel {
     Parallel(ParallelModel),
     /// The exact model of a closed-chain mechanism (its perturbed loop closure solved per
     /// sample); its linear model is a [`PointModel::Linear`].
-    Closure(ClosureExact),
+    Closure(Box<ClosureExact>),
 }
 
 impl PoseErrorModel for PointModel {
@@ -86,9 +86,8 @@ impl PointModel {
     pub fn kind(&self) -> ModelKind {
         match self {
             Self::Linear(_) => ModelKind::Linear,
-            Self::Exact(_) => ModelKind::Exact,
+            Self::Exact(_) | Self::Closure(_) => ModelKind::Exact,
             Self::Parallel(m) => m.kind(),
-            Self::Closure(_) => ModelKind::Exact,
         }
     }
 }

@@ -123,7 +123,9 @@ fn commanded(spec: Option<&CommandedSpec>) -> Result<Vec<Coordinate>> {
             "pose" => Ok(vec![X, Y, Z, Roll, Pitch, Yaw]),
             other => Err(invalid(
                 field,
-                format!("`{other}` is not a set of coordinates: write \"translation\", \"pose\" or a list such as [\"x\", \"y\", \"z\", \"yaw\"]"),
+                format!(
+                    "`{other}` is not a set of coordinates: write \"translation\", \"pose\" or a list such as [\"x\", \"y\", \"z\", \"yaw\"]"
+                ),
             )),
         },
         Some(CommandedSpec::List(l)) => {
@@ -148,7 +150,9 @@ pub fn validate_closed(
     let units = limbs.first().map(|l| l.1.units).unwrap_or_default();
     let actuated: Vec<String> = match (&spec.actuated, spec.platform.is_some()) {
         (Some(a), _) => a.clone(),
-        (None, false) => limbs.iter().map(|(_, c)| c.joints[spec.active_joint.clamp(1, c.dof()) - 1].name.clone()).collect(),
+        (None, false) => {
+            limbs.iter().map(|(_, c)| c.joints[spec.active_joint.clamp(1, c.dof()) - 1].name.clone()).collect()
+        }
         (None, true) => {
             return Err(invalid("parallel.actuated", "name the actuated joints: actuated = [\"limb1_act\", …]"));
         }
@@ -173,7 +177,8 @@ pub fn validate_closed(
         Error::Input { .. } => e.at_field("parallel", ""),
         _ => e,
     };
-    let mech = ClosedChain::new(name, limbs.clone(), &actuated, commanded.clone(), offsets.clone(), None).map_err(place)?;
+    let mech =
+        ClosedChain::new(name, limbs.clone(), &actuated, commanded.clone(), offsets.clone(), None).map_err(place)?;
     let Some(h) = home else { return Ok(mech) };
     let table = mech.joint_table();
     let h = table.q_from_file(h).map_err(|e| invalid("robot.home", e.to_string()))?;
