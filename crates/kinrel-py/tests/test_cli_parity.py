@@ -103,3 +103,16 @@ def test_run_writes_what_kinrel_run_writes(tmp_path):
         study.run(other)
     with pytest.raises(kinrel.InputError, match="load the study with Study.load"):
         kinrel.Study.from_toml(text).run(tmp_path / "x")
+
+
+def test_closed_chain_analyze_and_error_model_equal_cli():
+    # A closed chain (the Delta of examples/delta.toml, loop-closure model) through the module: the
+    # analysis equals the CLI's JSON, and the exact error model's samples equal `kinrel error --exact`.
+    study = kinrel.Study.load("examples/delta.toml")
+    r = study.analyze(position=[100, 50, -900], methods=["mcs", "fosm"], samples=3000, seed=5)
+    ref = cli_json("analyze", "examples/delta.toml", "--position", "100,50,-900", "--method", "mcs,fosm",
+                   "--samples", "3000", "--seed", "5")
+    assert without_timings(r.to_dict()) == without_timings(ref)
+    model = study.error_model(position=[100, 50, -900], exact=True)
+    err = cli_json("error", "examples/delta.toml", "--position", "100,50,-900", "--exact")
+    assert list(model.evaluate(model.nominal.reshape(1, -1))[0]) == err["dp"]

@@ -517,12 +517,17 @@ impl Study {
         if let Some(l) = limit {
             scenario = scenario.with_limit(l);
         }
-        if spec.path.is_some() {
-            return Err(invalid(
-                "path",
-                "paths of closed chains are not supported yet: give the platform positions as [[analysis]] entries",
-            ));
-        }
+        let tool_path = match &spec.path {
+            None => None,
+            Some(p) if p.orientation.is_some() || p.start.is_some() => {
+                return Err(invalid(
+                    "path",
+                    "a closed chain's path is a list of platform positions (`points` or `curve`), continued from the \
+                     home configuration: leave `orientation` and `start` out",
+                ));
+            }
+            Some(p) => Some(path::validate_path(p, scenario.chain(), &scenario.robot().home)?),
+        };
         if spec.iso9283.is_some() {
             return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));
         }
@@ -536,7 +541,7 @@ impl Study {
             path: path.to_owned(),
             scenario,
             analyses,
-            tool_path: None,
+            tool_path,
             methods,
             settings,
             maps,

@@ -345,3 +345,31 @@ fn joint_errors_on_passive_joints_are_refused() {
     let e = kinrel::analysis::scenario::Scenario::closed(mech.clone(), inputs).unwrap_err().to_string();
     assert!(e.contains("passive"), "{e}");
 }
+
+#[test]
+fn the_delta_pick_cycle_as_a_series_system() {
+    // Reference: probability bounds of a series system, max_i P_i ≤ P_path ≤ min(1, Σ P_i), with
+    // three standard errors of the Monte Carlo estimates; and each point's IK continued along the
+    // path reaches its point (1e-12 of the size).
+    let study = example("delta.toml");
+    let path = study.tool_path.clone().unwrap();
+    let mut settings = study.settings.clone();
+    settings.mcs.samples = 20_000;
+    let r = kinrel::analysis::reliability::analyze_path(
+        &study.scenario,
+        &path,
+        &[Method::Mcs],
+        &settings,
+        &RunContext::new(),
+    )
+    .unwrap();
+    let pts: Vec<f64> = r.points.iter().map(|p| p.results[0].pf.unwrap()).collect();
+    let series = r.series.unwrap().pf.unwrap();
+    let se = |p: f64| 3.0 * (p * (1.0 - p) / 20_000.0).sqrt();
+    let max = pts.iter().copied().fold(0.0, f64::max);
+    assert!(series >= max - se(max) && series <= pts.iter().sum::<f64>().min(1.0) + se(series), "{series} {pts:?}");
+    let mech = study.scenario.closed_chain().unwrap();
+    for (pt, want) in r.points.iter().zip(&path.points) {
+        assert!((pt.pose.position - want).norm() < 1e-12 * mech.size, "{:?} against {want:?}", pt.pose.position);
+    }
+}

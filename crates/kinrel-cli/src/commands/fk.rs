@@ -21,6 +21,26 @@ pub fn print_pose(r: &PoseReport) {
 pub fn run(a: &FkArgs) -> anyhow::Result<()> {
     let study = Study::load(&a.robot)?;
     let chain = study.scenario.chain();
+    if let Some(mech) = study.scenario.closed_chain() {
+        // A closed chain's joint values are its actuators': direct kinematics by the closure.
+        if a.q.0.len() != mech.actuated.len() {
+            anyhow::bail!(
+                "--q: a closed chain takes its {} actuated joints' values ({:?}), found {}",
+                mech.actuated.len(),
+                mech.actuated.iter().map(|&g| mech.joints[g].name.as_str()).collect::<Vec<_>>(),
+                a.q.0.len()
+            );
+        }
+        let act: Vec<f64> = mech.actuated.iter().zip(&a.q.0).map(|(&g, &v)| chain.value_from_file(g, v)).collect();
+        let theta = mech.direct(&act, None).context("--q")?;
+        let report = PoseReport::closed(mech, chain, &theta);
+        return if a.common.json {
+            print_json(&report)
+        } else {
+            print_pose(&report);
+            Ok(())
+        };
+    }
     let q = chain.q_from_file(&a.q.0).context("--q")?;
     if let Err(e) = chain.check_limits(&q) {
         if a.strict {

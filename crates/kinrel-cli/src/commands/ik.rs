@@ -109,6 +109,27 @@ pub fn run(a: &IkArgs) -> anyhow::Result<()> {
     if p.len() != 3 {
         bail!("--position takes 3 numbers x,y,z ({}), found {}", chain.units.length.symbol(), p.len());
     }
+    if let Some(mech) = study.scenario.closed_chain() {
+        // Every joint of the closed chain by continuation from home (one assembly branch).
+        let rpy = match a.orientation.as_ref().map(|o| o.0.as_slice()) {
+            None => None,
+            Some([r, p, y]) => Some([r, p, y].map(|v| chain.units.angle.to_rad(*v))),
+            Some(o) => {
+                bail!("--orientation of a closed chain's platform takes roll,pitch,yaw, found {} numbers", o.len())
+            }
+        };
+        let target =
+            kinrel::mechanism::closed::PlatformTarget { position: nalgebra::Vector3::new(p[0], p[1], p[2]), rpy };
+        let theta = mech.inverse(&target, None)?;
+        let pose = PoseReport::closed(mech, chain, &theta);
+        return if a.common.json {
+            print_json(&pose)
+        } else {
+            crate::outln!("closed chain: every joint, by continuation from the home configuration");
+            print_pose(&pose);
+            Ok(())
+        };
+    }
     let mut target = IkTarget::at([p[0], p[1], p[2]]);
     if let Some(o) = &a.orientation {
         target = target.with_orientation(orientation(chain, &o.0)?);

@@ -296,11 +296,41 @@ pub fn path_poses(scenario: &Scenario, path: &Path) -> Result<Vec<Pose>> {
             "paths are supported for serial robots; analyse a parallel manipulator's platform positions one by one",
         ));
     }
-    let chain = scenario.chain();
-    Ok(path_configurations(chain, path)?
+    Ok(path_thetas(scenario, path)?
         .into_iter()
-        .map(|q| Pose { position: chain.pose(&q).translation.vector, q: Some(q), ik_residual: None, limbs: None })
+        .map(|q| Pose { position: position_of(scenario, &q), q: Some(q), ik_residual: None, limbs: None })
         .collect())
+}
+
+/// The configuration of every point of `path`: a serial robot's inverse kinematics on one branch
+/// ([`path_configurations`]), or a closed chain's continued from the previous point (the first
+/// from home), so the whole path stays on one assembly branch.
+///
+/// # Errors
+/// A point out of reach, named with its number and coordinates.
+fn path_thetas(scenario: &Scenario, path: &Path) -> Result<Vec<Vec<f64>>> {
+    let Some(mech) = scenario.closed_chain() else { return path_configurations(scenario.chain(), path) };
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(path.points.len());
+    for (i, p) in path.points.iter().enumerate() {
+        let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy: None };
+        let theta = mech.inverse(&target, out.last().map(Vec::as_slice)).map_err(|e| match e {
+            Error::Unreachable { message, .. } => Error::Unreachable {
+                target: format!("path point {} of {} at [{}, {}, {}]", i + 1, path.points.len(), p.x, p.y, p.z),
+                message,
+            },
+            other => other,
+        })?;
+        out.push(theta);
+    }
+    Ok(out)
+}
+
+/// The end-effector (platform) position at configuration `q`.
+fn position_of(scenario: &Scenario, q: &[f64]) -> Vector3<f64> {
+    match scenario.closed_chain() {
+        Some(mech) => mech.platform_pose(q).translation.vector,
+        None => scenario.chain().pose(q).translation.vector,
+    }
 }
 
 /// The error model of `scenario` at a resolved pose.
@@ -635,8 +665,7 @@ pub fn analyze_path(
         }
     }
     let methods = &unique[..];
-    let chain = scenario.chain();
-    let qs = path_configurations(chain, path)?;
+    let qs = path_thetas(scenario, path)?;
     // With a fixed sample count, one Monte Carlo pass gives every point's Pf and the path's: each
     // sample draws the link errors once and the joint clearances and errors at each point, and
     // is evaluated at every point (a point's inputs then have exactly their marginal
@@ -651,8 +680,7 @@ pub fn analyze_path(
     let total = qs.len() as u64;
     for (i, q) in qs.iter().enumerate() {
         ctx.check("path")?;
-        let pose =
-            Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None };
+        let pose = Pose { position: position_of(scenario, q), q: Some(q.clone()), ik_residual: None, limbs: None };
         let mut point = analyze_pose(scenario, pose, &per_point, settings, &ctx.without_progress())?;
         // Kept per point is what a path's report prints: not SOFM's density curve (≈ 6 KB, for
         // a pose's figure) nor the Monte Carlo responses of a point (8 bytes a sample, kept

@@ -129,7 +129,7 @@ impl LinearModel {
 
     /// A model from its parts: `δp = constant + Σ columns · x_i + Σ maps · screw_j(x)` over `dim`
     /// parameters (the loop-closure model of a closed chain is of this form, see
-    /// [`super::closure`]).
+    /// `propagation::closure`).
     pub fn from_parts(
         dim: usize,
         constant: Twist,
