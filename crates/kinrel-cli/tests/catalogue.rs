@@ -39,6 +39,20 @@ const FK6: &[&str] = &["fk", "{s}", "--q", "0,0,0,0,0,0"];
 /// A robot from the UR5's URDF (copied next to the cases).
 const UR5: &str = "[robot]\nurdf = \"ur5.urdf\"\ntip_link = \"tool0\"\n";
 
+/// A Delta robot from its URDF tree (copied next to the cases), as a closed chain; `{P}`, `{A}`
+/// and `{C}` are its platform tips, actuated joints and commanded coordinates.
+const DELTA: &str = "[robot]\nurdf = \"delta.urdf\"\nlength_unit = \"mm\"\nangle_unit = \"deg\"\n[parallel]\n\
+    platform = [{P}]\nactuated = [{A}]\ncommanded = {C}\n[clearance]\nb_xy = { uniform = [0, 0.005] }\n";
+
+/// [`DELTA`] with its parts (the working ones where `None`) and `extra` after it.
+fn delta(p: Option<&str>, a: Option<&str>, c: Option<&str>, extra: &str) -> String {
+    DELTA
+        .replace("{P}", p.unwrap_or("\"limb1_tip\", \"limb2_tip\", \"limb3_tip\""))
+        .replace("{A}", a.unwrap_or("\"limb1_act\", \"limb2_act\", \"limb3_act\""))
+        .replace("{C}", c.unwrap_or("\"translation\""))
+        + extra
+}
+
 /// A map section, as a study writes it.
 const MAP: &str = "\n[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xz\"\nrange = [-0.2, 0.2]\nstep = 0.1\n";
 
@@ -110,6 +124,86 @@ fn cases() -> Vec<Case> {
             &["robot.tool.d"],
         ),
         Case("65 joints", Alone(many), &["fk", "{s}", "--q", "0"], 1, &["robot.joints", "64"]),
+        // Closed chains.
+        Case(
+            "platform tip not in the tree",
+            Alone(delta(Some("\"limb1_tip\", \"limb2_tip\", \"limb9_tip\""), Option::None, Option::None, "")),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["limb9_tip"],
+        ),
+        Case(
+            "actuated joint on no limb",
+            Alone(delta(Option::None, Some("\"limb1_act\", \"limb2_act\", \"limb3_motor\""), Option::None, "")),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["parallel.actuated", "limb3_motor"],
+        ),
+        Case(
+            "over-constrained closed chain",
+            Alone(delta(
+                Option::None,
+                Some("\"limb1_act\", \"limb2_act\", \"limb3_act\", \"limb3_elbow2\""),
+                Option::None,
+                "",
+            )),
+            &["fk", "{s}", "--q", "0,0,0,0"],
+            1,
+            &["parallel", "over-constrained"],
+        ),
+        Case(
+            "commanded coordinates not as many as actuators",
+            Alone(delta(Option::None, Option::None, Some("\"pose\""), "")),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["parallel.commanded"],
+        ),
+        Case(
+            "unknown parallel model",
+            Alone(
+                delta(Option::None, Option::None, Option::None, "")
+                    .replace("[parallel]\n", "[parallel]\nmodel = \"magic\"\n"),
+            ),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["parallel.model", "magic"],
+        ),
+        Case(
+            "tip_link on a closed chain",
+            Alone(
+                delta(Option::None, Option::None, Option::None, "")
+                    .replace("angle_unit = \"deg\"\n", "angle_unit = \"deg\"\ntip_link = \"limb1_tip\"\n"),
+            ),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["robot.tip_link"],
+        ),
+        Case(
+            "joint error on a passive joint",
+            Alone(delta(
+                Option::None,
+                Option::None,
+                Option::None,
+                "[joint_error.joint]\nlimb1_elbow1 = { normal = [0, 0.01] }\n",
+            )),
+            &["fk", "{s}", "--q", "0,0,0"],
+            1,
+            &["limb1_elbow1", "passive"],
+        ),
+        Case(
+            "closed chain fk with the wrong number of actuator values",
+            Alone(delta(Option::None, Option::None, Option::None, "")),
+            &["fk", "{s}", "--q", "0,0"],
+            1,
+            &["--q", "3 actuated"],
+        ),
+        Case(
+            "closed chain analysed at joint values",
+            Alone(delta(Option::None, Option::None, Option::None, "[limit]\ne_max = 0.1\n")),
+            &["analyze", "{s}", "--q", "0,0,0"],
+            1,
+            &["closed-chain", "position"],
+        ),
         Case("not TOML", Alone("this is [ not toml".into()), FK, 1, &["line 1"]),
         Case("include of a missing file", Alone("include = \"nowhere.toml\"\n".into()), FK, 1, &["nowhere.toml"]),
         Case("URDF file missing", Alone("[robot]\nurdf = \"none.urdf\"\n".into()), FK, 1, &["none.urdf"]),
@@ -611,6 +705,7 @@ fn every_bad_input_is_refused_naming_its_field() {
     let good = dir.join("good.toml");
     std::fs::write(&good, &base).unwrap();
     std::fs::copy(example("ur5.urdf"), dir.join("ur5.urdf")).unwrap();
+    std::fs::copy(example("delta.urdf"), dir.join("delta.urdf")).unwrap();
     let all = cases();
     assert!(all.len() >= 60, "the catalogue has {} cases", all.len());
     let mut failures = Vec::new();

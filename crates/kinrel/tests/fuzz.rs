@@ -194,7 +194,18 @@ fn read_study(text: &str, path: &Path) -> Result<(), String> {
     let chain = &robot.chain;
     let _ = chain.pose(&robot.home);
     let _ = chain.jacobian(&robot.home);
-    if study.scenario.parallel_manipulator().is_none() {
+    if let Some(mech) = study.scenario.closed_chain() {
+        // A closed chain: its error at home, and its IK a little away from home.
+        let _ = kinrel::analysis::pose::closed_error(
+            mech,
+            study.scenario.inputs(),
+            &mech.home,
+            ModelKind::Exact,
+            ErrorKind::Translation,
+        );
+        let p = mech.platform_pose(&mech.home).translation.vector + nalgebra::Vector3::repeat(0.01 * mech.size);
+        let _ = mech.inverse(&kinrel::mechanism::closed::PlatformTarget { position: p, rpy: None }, None);
+    } else if study.scenario.parallel_manipulator().is_none() {
         let _ = kinrel::analysis::pose::serial_error(
             chain,
             study.scenario.inputs(),

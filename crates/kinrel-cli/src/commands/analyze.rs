@@ -97,6 +97,9 @@ pub fn at_of(study: &Study, w: &Where) -> anyhow::Result<Target> {
             }
             Ok(Target::Position(Vector3::new(p.0[0], p.0[1], p.0[2])))
         }
+        (None, Some(_)) if study.scenario.closed_chain().is_some() => {
+            bail!("a closed-chain study is analysed at a platform --position x,y,z, not at --q")
+        }
         (None, Some(q)) => Ok(Target::Configuration(study.scenario.chain().q_from_file(&q.0).context("--q")?)),
         (None, None) => bail!("give --position x,y,z or --q"),
     }
