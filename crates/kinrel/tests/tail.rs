@@ -274,11 +274,13 @@ fn compare_with_mcs(name: &str, e_max_mm: f64, samples: u64) {
         let se = if pf < mcs.pf.unwrap() { (b - pf) / 1.96 } else { (pf - a) / 1.96 };
         eprintln!("  {m} {pf:e} [{a:e}, {b:e}] {} evaluations", x.evaluations);
         let z = (pf - mcs.pf.unwrap()).abs() / (se * se + se_mcs * se_mcs).sqrt();
-        if m.starts_with("is") && name.contains("arbitrary") {
+        if m == "is-ce" && name.contains("arbitrary") {
             // Known limit (docs/benchmarks.md): the arbitrary case's heavy-tailed (Johnson SU)
             // joint errors make a failure ridge along one joint's tail with no design point of
-            // its own; both Gaussian densities under-sample it (12 % of Pf) and at this seed come
-            // out 12–18 % low with intervals that miss. Reported, not asserted.
+            // its own; the single cross-entropy Gaussian under-samples it and at this seed comes
+            // out 18 % low with an interval that misses. Reported, not asserted. (`is`, with its
+            // curvature-fitted components, is asserted: z = 2.0 here; over seeds 1–20 its mean
+            // is 4 % low, docs/benchmarks.md.)
             eprintln!("    (not asserted: z = {z:.2})");
             continue;
         }
@@ -486,4 +488,31 @@ fn fuzzy_de_variants_are_checked_against_the_certified_maximum() {
     let s = Settings { verify: true, ..study.settings.clone() };
     let r = analyze(&study.scenario, &at, &[Method::Fuzzy], &s, &RunContext::new()).unwrap();
     assert!(r.results[0].verification.is_none());
+}
+
+// The budget for `is` at point A of the normal case, exact model, e_max = 22.51 mm:
+// CoV ≤ 0.1 in ≤ 3e3 model evaluations, FORM included. Reference: the 1e8-sample Monte Carlo
+// of docs/benchmarks.md, 1.06e-6 (106 failures, standard error 1.03e-7). Tolerance: the
+// two-sample z from `is`'s stated interval and that standard error is at most 3; the budget at
+// every seed checked (seeds 1–20 all take 1 673, docs/performance.md; four run here).
+#[test]
+fn importance_sampling_reaches_a_ten_percent_cov_at_1e_6_within_3e3_evaluations() {
+    let study = load_example("sofm-6dof-normal.toml");
+    let q: Vec<f64> = THETA_A.iter().map(|d| d.to_radians()).collect();
+    let (reference, se_ref) = (1.06e-6, 1.03e-7);
+    for seed in [1u64, 2, 5, 13] {
+        let mut s = Settings { e_max: Some(study.e_max_from_file(22.51).unwrap()), ..Settings::default() };
+        s.mcs.seed = seed;
+        s.is.target_cov = 0.1;
+        let r =
+            analyze(&study.scenario, &Target::Configuration(q.clone()), &[Method::Is], &s, &RunContext::new()).unwrap();
+        let x = by(&r.results, "is");
+        let (pf, [a, b]) = (x.pf.unwrap(), x.pf_ci95.unwrap());
+        let se = 0.5 * (b - a) / 1.96;
+        eprintln!("seed {seed}: is {pf:e} [{a:e}, {b:e}], {} evaluations", x.evaluations);
+        assert!(se / pf <= 0.1 + 1e-12, "seed {seed}: CoV {} above 0.1", se / pf);
+        assert!(x.evaluations <= 3000, "seed {seed}: {} evaluations", x.evaluations);
+        let z = (pf - reference).abs() / (se * se + se_ref * se_ref).sqrt();
+        assert!(z <= 3.0, "seed {seed}: {pf:e} vs {reference:e}: z = {z:.2}");
+    }
 }

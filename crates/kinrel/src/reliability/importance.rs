@@ -30,9 +30,6 @@ use crate::random::{Stream, standard_normal_block, unit_block};
 /// Samples per block (one random stream each).
 pub const BLOCK: usize = 256;
 
-/// Blocks per wave: the stopping rule is checked once a wave.
-const WAVE: usize = 4;
-
 /// Effective failed samples below which an importance-sampling estimate is flagged.
 pub const MIN_EFFECTIVE: f64 = 10.0;
 
@@ -226,7 +223,7 @@ pub struct IsOptions {
     /// Stop once the coefficient of variation is at most this (default 0.05), with at least
     /// [`IsOptions::min_failures`] failed samples and `min_samples` drawn.
     pub target_cov: f64,
-    /// Samples drawn before the stopping rule is first checked (default 2048).
+    /// Samples drawn before the stopping rule is first checked (default 1024).
     pub min_samples: u64,
     /// Failed samples needed before the variance estimate is believed (default 20).
     pub min_failures: u64,
@@ -236,7 +233,7 @@ pub struct IsOptions {
 
 impl Default for IsOptions {
     fn default() -> Self {
-        Self { max_samples: 1_000_000, target_cov: 0.05, min_samples: 2048, min_failures: 20, seed: 1 }
+        Self { max_samples: 1_000_000, target_cov: 0.05, min_samples: 1024, min_failures: 20, seed: 1 }
     }
 }
 
@@ -324,6 +321,26 @@ pub fn estimate(
     opts: &IsOptions,
     ctx: &RunContext,
 ) -> Result<IsEstimate> {
+    estimate_watching(g, threshold, density, opts, f64::INFINITY, ctx)
+}
+
+/// [`estimate`], but it returns early, before the target CoV, once one failed sample carries
+/// more than `stop_share` of the estimate after at least `min_samples` samples: the density
+/// is then thin where that sample lies (a design point it is not centred on), and sampling on
+/// until its CoV reaches the target only spends evaluations on an estimate `is` replaces by one
+/// from a density with a component there. Such an early result has
+/// [`IsEstimate::heaviest_share`] above `stop_share`; its CoV is usually above the target.
+///
+/// # Errors
+/// As [`estimate`].
+pub fn estimate_watching(
+    g: &dyn ResponseU,
+    threshold: f64,
+    density: &Mixture,
+    opts: &IsOptions,
+    stop_share: f64,
+    ctx: &RunContext,
+) -> Result<IsEstimate> {
     opts.check()?;
     let n = g.dim();
     if density.dim() != n {
@@ -360,8 +377,12 @@ pub fn estimate(
     let mut total = Sums::default();
     let mut next = 0u64;
     let mut done = 0u64;
+    // The first wave draws `min_samples`; each later one the blocks the CoV so far says are still
+    // needed (at most as many as are drawn already). The waves depend only on the sums in block
+    // order, never on the threads, so the bits do not either.
+    let mut wave = opts.min_samples.div_ceil(BLOCK as u64).max(1);
     while next < blocks_total {
-        let end = (next + WAVE as u64).min(blocks_total);
+        let end = (next + wave).min(blocks_total);
         let sums: Vec<Sums> = (next..end).into_par_iter().map(block).collect();
         for s in sums {
             total.w += s.w;
@@ -381,6 +402,10 @@ pub fn estimate(
         if done >= opts.min_samples && total.failures >= opts.min_failures && e.cov <= opts.target_cov {
             break;
         }
+        if done >= opts.min_samples && e.heaviest_share > stop_share {
+            break;
+        }
+        wave = next_wave(&e, opts, end);
     }
     if total.non_finite > 0 {
         return Err(Error::NotApplicable {
@@ -393,6 +418,19 @@ pub fn estimate(
         });
     }
     Ok(summarise(&total, done))
+}
+
+/// The blocks of the next wave after `blocks` blocks gave the estimate `e`: with enough failed
+/// samples, the samples the CoV's `1/√N` law predicts for the target (`N·(CoV/target)²`, 10 %
+/// over), else as many as are drawn; at least one block and at most as many as are drawn
+/// (doubling), so that a CoV estimated too low early costs at most one wave of overshoot.
+fn next_wave(e: &IsEstimate, opts: &IsOptions, blocks: u64) -> u64 {
+    if e.failures < opts.min_failures || !e.cov.is_finite() {
+        return blocks;
+    }
+    let needed = e.samples as f64 * (e.cov / opts.target_cov).powi(2) * 1.1;
+    let more = ((needed - e.samples as f64) / BLOCK as f64).ceil();
+    if more >= blocks as f64 { blocks } else { (more as u64).max(1) }
 }
 
 /// The estimate from the sums of `n` samples.
@@ -429,6 +467,21 @@ pub fn design_point_mixture(points: &[(f64, Vec<f64>)]) -> Result<Mixture> {
     let weights: Vec<f64> =
         points.iter().map(|(beta, _)| crate::special::norm_cdf(-beta).max(f64::MIN_POSITIVE)).collect();
     Mixture::new(points.iter().map(|(_, u)| Gaussian::shifted(u.clone())).collect(), &weights)
+}
+
+/// The mixture of `components` with weights `Φ(−β_k)` from their design points' `β_k`
+/// ([`design_point_mixture`] with any covariances, e.g. the curvature-fitted ones of
+/// [`super::sorm::tangent_covariance`]).
+///
+/// # Errors
+/// No component, or components of different dimensions.
+pub fn beta_weighted_mixture(components: Vec<(f64, Gaussian)>) -> Result<Mixture> {
+    if components.is_empty() {
+        return Err(invalid("importance sampling", "no design point to centre the sampling density on"));
+    }
+    let weights: Vec<f64> =
+        components.iter().map(|(beta, _)| crate::special::norm_cdf(-beta).max(f64::MIN_POSITIVE)).collect();
+    Mixture::new(components.into_iter().map(|(_, g)| g).collect(), &weights)
 }
 
 /// Settings of the cross-entropy adaptation.

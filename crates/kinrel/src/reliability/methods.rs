@@ -602,6 +602,8 @@ impl ReliabilityMethod for Is {
         let mut thresholds = Vec::new();
         // `is`: the design points the mixture is centred on (empty for `is-ce`).
         let mut points: Vec<(f64, Vec<f64>)> = Vec::new();
+        // Their components: curvature-fitted at FORM's points, unit at discovered ones.
+        let mut components: Vec<(f64, importance::Gaussian)> = Vec::new();
         let (density, mut evaluations) = if self.adaptive {
             let ce = importance::cross_entropy(&g, event.limit.e_max, &self.ce, self.options.seed, ctx)?;
             thresholds = ce.thresholds;
@@ -616,13 +618,19 @@ impl ReliabilityMethod for Is {
                 let (grad, hess) = u_hessian(event, &d.u);
                 wrap = sorm::curvatures(&grad, &hess).iter().fold(wrap, |m, k| m.min(d.beta * k));
                 points.push((d.beta, d.u.clone()));
+                let cov = sorm::tangent_covariance(&grad, &hess, d.beta, 1.0 + WRAP_LIMIT);
+                components.push((d.beta, importance::Gaussian::new(d.u.clone(), &cov)?));
             }
             let cost = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + (4 * n * points.len()) as u64;
-            (importance::design_point_mixture(&points)?, cost)
+            (importance::beta_weighted_mixture(components.clone())?, cost)
         };
         let with_defence =
             |d: importance::Mixture| if self.defensive > 0.0 { d.defensive(self.defensive) } else { Ok(d) };
-        let mut estimate = importance::estimate(&g, event.limit.e_max, &with_defence(density)?, &self.options, ctx)?;
+        // `is` stops a first estimate early when one failed sample carries more than
+        // DISCOVERY_SHARE of it (the discovery below then replaces it); the last one does not.
+        let watch = if self.adaptive { f64::INFINITY } else { DISCOVERY_SHARE };
+        let mut estimate =
+            importance::estimate_watching(&g, event.limit.e_max, &with_defence(density)?, &self.options, watch, ctx)?;
         evaluations += estimate.samples;
         let found_by_form = points.len();
         // Discovery (`is`): a failed sample that carries more than DISCOVERY_SHARE of the estimate
@@ -630,7 +638,7 @@ impl ReliabilityMethod for Is {
         // search from it adds that point and the estimate is made again, up to three times.
         if !self.adaptive {
             let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
-            for _ in 0..3 {
+            for round in 0..DISCOVERY_ROUNDS {
                 if estimate.heaviest_share <= DISCOVERY_SHARE || estimate.heaviest.is_empty() {
                     break;
                 }
@@ -642,9 +650,12 @@ impl ReliabilityMethod for Is {
                     // domain with no design point of its own; a component goes on the sample.
                     _ => estimate.heaviest.clone(),
                 };
-                points.push((centre.iter().map(|v| v * v).sum::<f64>().sqrt(), centre));
-                let mixture = with_defence(importance::design_point_mixture(&points)?)?;
-                estimate = importance::estimate(&g, event.limit.e_max, &mixture, &self.options, ctx)?;
+                let beta = centre.iter().map(|v| v * v).sum::<f64>().sqrt();
+                components.push((beta, importance::Gaussian::shifted(centre.clone())));
+                points.push((beta, centre));
+                let mixture = with_defence(importance::beta_weighted_mixture(components.clone())?)?;
+                let watch = if round + 1 < DISCOVERY_ROUNDS { DISCOVERY_SHARE } else { f64::INFINITY };
+                estimate = importance::estimate_watching(&g, event.limit.e_max, &mixture, &self.options, watch, ctx)?;
                 evaluations += estimate.samples;
             }
         }
@@ -689,6 +700,9 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
 /// The share of an importance-sampling estimate that one failed sample may carry before `is`
 /// searches for a design point from it.
 pub const DISCOVERY_SHARE: f64 = 0.05;
+
+/// The most design-point searches `is` starts from heavily weighted failed samples.
+pub const DISCOVERY_ROUNDS: usize = 3;
 
 /// Subset simulation (Au & Beck 2001) on the event's response in standard normal space.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -55,10 +55,48 @@ impl SormPoint {
 /// The main curvatures at a design point: eigenvalues of the Hessian projected on the tangent
 /// plane of `grad`, divided by `‖grad‖`, ascending.
 pub fn curvatures(grad: &[f64], hessian: &DMatrix<f64>) -> Vec<f64> {
-    let n = grad.len();
-    if n < 2 {
+    if grad.len() < 2 {
         return Vec::new();
     }
+    let (_, b) = curvature_matrix(grad, hessian);
+    let mut k: Vec<f64> = b.symmetric_eigen().eigenvalues.iter().copied().collect();
+    k.sort_by(f64::total_cmp);
+    k
+}
+
+/// The covariance of the failure domain's probability near a design point `u*` with index
+/// `beta`, to second order: on the paraboloid `G = β − u_n + ½ yᵀBy` the density `φ` restricted
+/// to the limit state is `∝ exp(−½ yᵀ(I + βB)y)` in the tangent coordinates `y` (the Laplace
+/// approximation behind Breitung's formula, Breitung 1984), so the tangent covariance is
+/// `(I + βB)⁻¹`; along `α` it is 1. Each eigenvalue `1 + βκ` of `I + βB` is clipped to
+/// `[floor, 1]`: never narrower than the unit Gaussian (a density narrower than the failure mass
+/// gives heavy weights), never wider than `1/floor`.
+///
+/// Importance sampling centres a component with this covariance on each design point: where the
+/// limit state curves round the origin (`κ < 0`, the exterior of the error ellipsoid
+/// `‖δp‖ > e`), the failure mass spreads `1/√(1 + βκ)` wider along the tangent than a unit
+/// component covers.
+pub fn tangent_covariance(grad: &[f64], hessian: &DMatrix<f64>, beta: f64, floor: f64) -> DMatrix<f64> {
+    let n = grad.len();
+    let gn = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+    let alpha = DVector::from_iterator(n, grad.iter().map(|g| g / gn));
+    let mut cov = &alpha * alpha.transpose();
+    if n < 2 {
+        return cov;
+    }
+    let (p, b) = curvature_matrix(grad, hessian);
+    let e = (DMatrix::identity(n - 1, n - 1) + b * beta).symmetric_eigen();
+    let v = &e.eigenvectors;
+    let inv = DMatrix::from_diagonal(&e.eigenvalues.map(|l| 1.0 / l.clamp(floor, 1.0)));
+    let t = &p * v;
+    cov += &t * inv * t.transpose();
+    (&cov + cov.transpose()) * 0.5
+}
+
+/// An orthonormal basis `P` (n × (n − 1)) of the tangent plane `α⊥` of `grad`, and the curvature
+/// matrix `B = Pᵀ ∇²G P / ‖∇G‖` (symmetrised).
+fn curvature_matrix(grad: &[f64], hessian: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = grad.len();
     let gn = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
     let alpha = DVector::from_iterator(n, grad.iter().map(|g| g / gn));
     // An orthonormal basis of α⊥: Gram–Schmidt on the unit vectors, skipping the one most
@@ -78,9 +116,7 @@ pub fn curvatures(grad: &[f64], hessian: &DMatrix<f64>) -> Vec<f64> {
     let p = DMatrix::from_columns(&basis[1..]);
     let b = p.transpose() * hessian * &p / gn;
     let b = (&b + b.transpose()) * 0.5;
-    let mut k: Vec<f64> = b.symmetric_eigen().eigenvalues.iter().copied().collect();
-    k.sort_by(f64::total_cmp);
-    k
+    (p, b)
 }
 
 /// `Π (1 + c κᵢ)^{−½}` if every factor is positive.
@@ -156,6 +192,24 @@ pub fn equivalent_beta(p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    // Reference: the paraboloid G = β − u₃ + ½(κ₁u₁² + κ₂u₂²) at its design point (0, 0, β),
+    // whose tangent covariance is diag(1/(1 + βκᵢ)) in closed form, clipped to [1, 1/floor];
+    // along α = e₃ it is 1. Tolerance 1e-12 (the eigen-decomposition's rounding). The basis is
+    // rotated by a random orthogonal Q (G(Qᵀu)) so that the tangent plane is not a coordinate one.
+    #[test]
+    fn tangent_covariance_of_a_paraboloid_is_the_closed_form() {
+        let beta = 3.0;
+        for (k, expect) in [([-0.1, 0.05], [1.0 / 0.7, 1.0]), ([-0.5, -0.2], [5.0, 1.0 / 0.4])] {
+            let q = DMatrix::from_row_slice(3, 3, &[0.6, 0.8, 0.0, -0.48, 0.36, 0.8, 0.64, -0.48, 0.6]);
+            let grad = &q * DVector::from_row_slice(&[0.0, 0.0, -1.0]);
+            let hess = &q * DMatrix::from_diagonal(&DVector::from_row_slice(&[k[0], k[1], 0.0])) * q.transpose();
+            let cov = tangent_covariance(grad.as_slice(), &hess, beta, 0.2);
+            let exact =
+                &q * DMatrix::from_diagonal(&DVector::from_row_slice(&[expect[0], expect[1], 1.0])) * q.transpose();
+            assert!((&cov - &exact).amax() < 1e-12, "{cov} vs {exact}");
+        }
+    }
 
     #[test]
     fn zero_curvature_is_form() {
