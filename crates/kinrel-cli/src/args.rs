@@ -198,6 +198,8 @@ pub struct MapArgs {
     #[arg(long)]
     pub allow_empty: bool,
     #[command(flatten)]
+    pub platform: PlatformOrientation,
+    #[command(flatten)]
     pub methods: MethodArgs,
 }
 
@@ -273,6 +275,8 @@ pub struct AnalyzeArgs {
     pub study: PathBuf,
     #[command(flatten)]
     pub at: Where,
+    #[command(flatten)]
+    pub platform: PlatformOrientation,
     /// Methods, comma-separated: mcs, fosm, fosm-scalar, form, sofm, sofm-paper, fuzzy
     /// (default: mcs,is,fosm,form,sofm for random inputs; fuzzy,mcs for fuzzy inputs).
     #[arg(long)]
@@ -293,6 +297,8 @@ pub struct SensitivityArgs {
     pub study: PathBuf,
     #[command(flatten)]
     pub at: Where,
+    #[command(flatten)]
+    pub platform: PlatformOrientation,
     /// Methods, comma-separated: sobol, score, form (default: the study's [sensitivity], else all
     /// three; sobol alone without a limit).
     #[arg(long)]
@@ -369,6 +375,15 @@ pub struct Where {
     pub q: Option<List>,
 }
 
+/// The platform orientation of a closed chain that commands platform angles.
+#[derive(Debug, Args)]
+pub struct PlatformOrientation {
+    /// Closed chains commanding platform angles: the platform's roll,pitch,yaw in the angle unit
+    /// (URDF order), held with --position (at every node of a map); home's when absent.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_list)]
+    pub orientation: Option<List>,
+}
+
 /// `kinrel error`.
 #[derive(Debug, Args)]
 pub struct ErrorArgs {
@@ -376,6 +391,8 @@ pub struct ErrorArgs {
     pub study: PathBuf,
     #[command(flatten)]
     pub at: Where,
+    #[command(flatten)]
+    pub platform: PlatformOrientation,
     /// Error model (default linear).
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,

@@ -80,12 +80,24 @@ where
     Ok(out)
 }
 
-/// The target of `position=` or `q=` (file units).
+/// The target of `position=` (with `orientation=`, a closed chain's commanded platform roll,
+/// pitch, yaw) or `q=` (file units).
 pub(crate) fn target(
     study: &kinrel::study::Study,
     position: Option<&Bound<'_, PyAny>>,
     q: Option<&Bound<'_, PyAny>>,
+    orientation: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Target> {
+    if let Some(o) = orientation {
+        let Some(p) = position else {
+            return Err(InputError::new_err("orientation= goes with position=[x, y, z]"));
+        };
+        let o = vector(o, "orientation", Some(3))?;
+        let p = vector(p, "position", Some(3))?;
+        let angle = study.scenario.chain().units.angle;
+        let rpy = [o[0], o[1], o[2]].map(|v| angle.to_rad(v));
+        return Ok(Target::Pose { position: Vector3::new(p[0], p[1], p[2]), rpy });
+    }
     match (position, q) {
         (Some(p), None) => {
             let p = vector(p, "position", Some(3))?;
@@ -158,6 +170,10 @@ impl Study {
             match &a.target {
                 Target::Position(p) => d.set_item("position", vec![p.x, p.y, p.z])?,
                 Target::Configuration(q) => d.set_item("q", chain.q_to_file(q))?,
+                Target::Pose { position: p, rpy } => {
+                    d.set_item("position", vec![p.x, p.y, p.z])?;
+                    d.set_item("orientation", rpy.map(|v| chain.units.angle.from_rad(v)).to_vec())?;
+                }
             }
             out.append((a.name.clone(), d))?;
         }
@@ -166,13 +182,15 @@ impl Study {
 
     /// Reliability at one pose by every requested method, as `kinrel analyze --json`.
     ///
-    /// Give `position=[x, y, z]` or `q=[…]` (file units). `methods` is a list of names (or
+    /// Give `position=[x, y, z]` (and, for a closed chain that commands platform angles,
+    /// `orientation=[roll, pitch, yaw]`) or `q=[…]` (file units). `methods` is a list of names (or
     /// "mcs,form"); the default is the study's. `samples`, `seed`, `e_max` (file units),
     /// `model` ("linear" | "exact"), `sample_fuzzy_as`, `target_cov` and `target_pf` override
     /// the study's `[methods]` as the CLI's options do. Returns an `AnalysisResult`; its
     /// `to_dict()` is the CLI's JSON document. The GIL is released while it runs.
     #[pyo3(signature = (position = None, q = None, methods = None, samples = None, seed = None, e_max = None,
-                        model = None, sample_fuzzy_as = None, target_cov = None, target_pf = None))]
+                        model = None, sample_fuzzy_as = None, target_cov = None, target_pf = None,
+                        orientation = None))]
     #[allow(clippy::too_many_arguments)]
     fn analyze<'py>(
         &self,
@@ -187,6 +205,7 @@ impl Study {
         sample_fuzzy_as: Option<&str>,
         target_cov: Option<f64>,
         target_pf: Option<f64>,
+        orientation: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let study = &self.study;
         let methods = match methods {
@@ -194,7 +213,7 @@ impl Study {
             None => study.methods_or_default(),
         };
         let s = settings(study, samples, seed, e_max, model, sample_fuzzy_as, target_cov, target_pf)?;
-        let at = target(study, position, q)?;
+        let at = target(study, position, q, orientation)?;
         let r = py.detach(|| reliability::analyze(&study.scenario, &at, &methods, &s, &RunContext::new())).or_py()?;
         let report = PoseAnalysisReport::new(&self.name(), &study.scenario, &r, s.sample_fuzzy_as);
         wrap(py, "AnalysisResult", to_py_value(py, &report)?)
@@ -311,18 +330,19 @@ impl Study {
         wrap(py, "MapResult", out.into_any())
     }
 
-    /// The pose-error model at one pose, for other tools' algorithms: `position=` or `q=`
-    /// (file units); the exact perturbed kinematics (`exact=True`, the default) or the linear
+    /// The pose-error model at one pose, for other tools' algorithms: `position=` (with
+    /// `orientation=` for a closed chain commanding platform angles) or `q=` (file units); the exact perturbed kinematics (`exact=True`, the default) or the linear
     /// adjoint model. Returns an `ErrorModel`.
-    #[pyo3(signature = (position = None, q = None, exact = true))]
+    #[pyo3(signature = (position = None, q = None, exact = true, orientation = None))]
     fn error_model(
         &self,
         position: Option<&Bound<'_, PyAny>>,
         q: Option<&Bound<'_, PyAny>>,
         exact: bool,
+        orientation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<ErrorModel> {
         let study = &self.study;
-        let at = target(study, position, q)?;
+        let at = target(study, position, q, orientation)?;
         let pose = reliability::resolve(&study.scenario, &at).or_py()?;
         let kind = if exact { ModelKind::Exact } else { ModelKind::Linear };
         let model = reliability::model_at(&study.scenario, &pose, kind).or_py()?;

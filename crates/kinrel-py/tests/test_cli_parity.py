@@ -116,3 +116,19 @@ def test_closed_chain_analyze_and_error_model_equal_cli():
     model = study.error_model(position=[100, 50, -900], exact=True)
     err = cli_json("error", "examples/delta.toml", "--position", "100,50,-900", "--exact")
     assert list(model.evaluate(model.nominal.reshape(1, -1))[0]) == err["dp"]
+
+
+def test_closed_chain_at_a_platform_orientation_equals_cli():
+    # The Stewart platform (examples/stewart.toml commands the whole pose) tilted by
+    # orientation=[roll, pitch, yaw]: the module's analysis and exact error model equal the CLI's
+    # `--orientation`; the study's "tilted" analysis lists its orientation in file units.
+    study = kinrel.Study.load("examples/stewart.toml")
+    r = study.analyze(position=[80, -40, 760], orientation=[4, -3, 6], methods=["mcs", "fosm"], samples=2000, seed=3)
+    ref = cli_json("analyze", "examples/stewart.toml", "--position", "80,-40,760", "--orientation", "4,-3,6",
+                   "--method", "mcs,fosm", "--samples", "2000", "--seed", "3")
+    assert without_timings(r.to_dict()) == without_timings(ref)
+    model = study.error_model(position=[80, -40, 760], orientation=[4, -3, 6], exact=True)
+    err = cli_json("error", "examples/stewart.toml", "--position", "80,-40,760", "--orientation", "4,-3,6", "--exact")
+    assert list(model.evaluate(model.nominal.reshape(1, -1))[0]) == err["dp"]
+    tilted = dict(study.analyses)["tilted"]
+    assert tilted["orientation"] == [4, -3, 6] or max(abs(a - b) for a, b in zip(tilted["orientation"], [4, -3, 6])) < 1e-12

@@ -130,6 +130,10 @@ pub struct AnalysisSpec {
     /// Joint values in file units (in place of `position`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q: Option<Vec<f64>>,
+    /// With `position`, for a closed chain that commands platform angles: the platform's roll,
+    /// pitch, yaw in the angle unit (URDF order); the home orientation when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact_array_opt::<_, 3>")]
+    pub orientation: Option<[f64; 3]>,
 }
 
 /// A whole study file as written.
@@ -333,6 +337,13 @@ impl Study {
         let mut analyses = Vec::new();
         for (i, a) in spec.analysis.iter().enumerate() {
             let field = format!("analysis[{i}]");
+            if a.orientation.is_some() {
+                return Err(invalid(
+                    format!("{field}.orientation"),
+                    "an analysis orientation is a closed chain's commanded platform orientation; a serial robot's \
+                     pose is given by `position` (the tool's orientation follows) or `q`",
+                ));
+            }
             let target = match (&a.position, &a.q) {
                 (Some(p), None) => {
                     for (k, &v) in p.iter().enumerate() {
@@ -372,7 +383,12 @@ impl Study {
         if let Some(l) = limit {
             scenario = scenario.with_limit(l);
         }
-        let maps = spec.map.iter().enumerate().map(|(i, m)| m.validate(i)).collect::<Result<Vec<_>>>()?;
+        let maps = spec
+            .map
+            .iter()
+            .enumerate()
+            .map(|(i, m)| m.validate(i, scenario.chain().units.angle, false))
+            .collect::<Result<Vec<_>>>()?;
         for (i, m) in maps.iter().enumerate() {
             if let Some(j) = maps[..i].iter().position(|o| o.name == m.name) {
                 return Err(invalid(
@@ -506,24 +522,50 @@ impl Study {
                     for (k, &v) in p.iter().enumerate() {
                         finite(&format!("{field}.position[{k}]"), v)?;
                     }
-                    Target::Position(Vector3::new(p[0], p[1], p[2]))
+                    let position = Vector3::new(p[0], p[1], p[2]);
+                    match a.orientation {
+                        None => Target::Position(position),
+                        Some(o) => {
+                            let field = format!("{field}.orientation");
+                            for (k, &v) in o.iter().enumerate() {
+                                finite(&format!("{field}[{k}]"), v)?;
+                            }
+                            if !mech.commands_orientation() {
+                                return Err(invalid(
+                                    field,
+                                    "the mechanism commands no platform angle (`[parallel] commanded`): its \
+                                     orientation is what the mechanism makes it; leave `orientation` out",
+                                ));
+                            }
+                            Target::Pose { position, rpy: o.map(|v| mech.units.angle.to_rad(v)) }
+                        }
+                    }
                 }
                 _ => return Err(invalid(&field, "a closed-chain study is analysed at a platform `position`")),
             };
             analyses.push(Analysis { name: a.name.clone().unwrap_or_else(|| format!("analysis {}", i + 1)), target });
         }
         let limit = spec.limit.as_ref().map(|l| inputs::validate_limit(l, mech.units)).transpose()?;
+        let mech_commands_orientation = mech.commands_orientation();
         let mut scenario = Scenario::closed(mech, inputs)?;
         if let Some(l) = limit {
             scenario = scenario.with_limit(l);
         }
         let tool_path = match &spec.path {
             None => None,
-            Some(p) if p.orientation.is_some() || p.start.is_some() => {
+            Some(p) if p.start.is_some() || p.orientation.as_ref().is_some_and(|o| o.q.is_some()) => {
                 return Err(invalid(
                     "path",
                     "a closed chain's path is a list of platform positions (`points` or `curve`), continued from the \
-                     home configuration: leave `orientation` and `start` out",
+                     home configuration, with the platform orientation `{ rpy = [...] }` where the mechanism \
+                     commands angles: leave `start` and `orientation.q` out",
+                ));
+            }
+            Some(p) if p.orientation.is_some() && !mech_commands_orientation => {
+                return Err(invalid(
+                    "path.orientation",
+                    "the mechanism commands no platform angle (`[parallel] commanded`): its orientation is what \
+                     the mechanism makes it; leave `orientation` out",
                 ));
             }
             Some(p) => Some(path::validate_path(p, scenario.chain(), &scenario.robot().home)?),
@@ -531,7 +573,12 @@ impl Study {
         if spec.iso9283.is_some() {
             return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));
         }
-        let maps = spec.map.iter().enumerate().map(|(i, m)| m.validate(i)).collect::<Result<Vec<_>>>()?;
+        let maps = spec
+            .map
+            .iter()
+            .enumerate()
+            .map(|(i, m)| m.validate(i, scenario.chain().units.angle, mech_commands_orientation))
+            .collect::<Result<Vec<_>>>()?;
         let methods_spec = spec.methods.clone().unwrap_or_default();
         let settings = methods_spec.settings()?;
         let methods = methods_spec.method_list()?;

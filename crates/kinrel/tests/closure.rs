@@ -19,11 +19,19 @@ fn example(name: &str) -> Study {
     Study::load(&dir().join(name)).unwrap()
 }
 
-/// The two examples with a pose away from home each.
-fn cases() -> [(Study, Vector3<f64>); 2] {
+/// The Stewart platform's tilted pose of [`cases`]: roll, pitch, yaw of 4°, −3° and 6°.
+const STEWART_RPY: [f64; 3] = [4.0, -3.0, 6.0];
+
+/// The two examples with a pose away from home each: the Delta's platform position (it
+/// commands translation only), the Stewart platform's position and a tilted orientation (it
+/// commands the whole pose).
+fn cases() -> [(Study, Target); 2] {
     [
-        (example("delta.toml"), Vector3::new(100.0, 50.0, -900.0)),
-        (example("stewart.toml"), Vector3::new(80.0, -40.0, 760.0)),
+        (example("delta.toml"), Target::Position(Vector3::new(100.0, 50.0, -900.0))),
+        (
+            example("stewart.toml"),
+            Target::Pose { position: Vector3::new(80.0, -40.0, 760.0), rpy: STEWART_RPY.map(f64::to_radians) },
+        ),
     ]
 }
 
@@ -53,7 +61,7 @@ fn zero_inputs_give_zero_error() {
     // exactly, exact to the closure's rounding floor (1e-12 mm, 1e-14 rad).
     for (study, p) in cases() {
         let sc = &study.scenario;
-        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let pose = resolve(sc, &p).unwrap();
         let x = vec![0.0; sc.parameters().len()];
         for kind in [ModelKind::Linear, ModelKind::Exact] {
             let m = model_at(sc, &pose, kind).unwrap();
@@ -153,7 +161,7 @@ fn linear_against_exact_falls_as_s_squared() {
     // O(s²): a ratio of 50–200 per decade of s.
     for (study, p) in cases() {
         let sc = &study.scenario;
-        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let pose = resolve(sc, &p).unwrap();
         let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
         let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
         let diff = |s: f64| {
@@ -179,7 +187,7 @@ fn linear_columns_equal_central_differences_of_the_exact_closure() {
     // column, plus 1e-7 of the largest column: the rounding of the closure solve over the step.
     for (study, p) in cases() {
         let sc = &study.scenario;
-        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let pose = resolve(sc, &p).unwrap();
         let lin = model_at(sc, &pose, ModelKind::Linear).unwrap();
         let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
         let n = sc.parameters().len();
@@ -215,7 +223,7 @@ fn exact_jacobian_equals_central_differences() {
     // the column plus the largest column (the derivative moves over the step).
     for (study, p) in cases() {
         let sc = &study.scenario;
-        let pose = resolve(sc, &Target::Position(p)).unwrap();
+        let pose = resolve(sc, &p).unwrap();
         let ex = model_at(sc, &pose, ModelKind::Exact).unwrap();
         let x0 = scaled_nominal(&study, 1.0);
         let j = ex.input_jacobian(&x0, &vec![1.0; x0.len()]);
@@ -241,7 +249,7 @@ fn limb_tips_at_the_ik_solution_agree_with_each_branch_read_alone() {
     for (study, p) in cases() {
         let sc = &study.scenario;
         let mech = sc.closed_chain().unwrap();
-        let theta = resolve(sc, &Target::Position(p)).unwrap().q.unwrap();
+        let theta = resolve(sc, &p).unwrap().q.unwrap();
         let urdf = if mech.limbs.len() == 3 { "delta.urdf" } else { "stewart.urdf" };
         let tol = 1e-12 * mech.size;
         let mut t1 = None;
@@ -255,8 +263,14 @@ fn limb_tips_at_the_ik_solution_agree_with_each_branch_read_alone() {
             let d = kinrel::se3::pose_difference(&t, &want);
             assert!(d.fixed_rows::<3>(3).norm() < tol && d.fixed_rows::<3>(0).norm() < 1e-12, "limb {i}: {d:?}");
         }
-        let at = t1.unwrap().translation.vector;
-        assert!((at - p).norm() < tol, "{at:?} against {p:?}");
+        let t1 = t1.unwrap();
+        let want = p.platform().unwrap();
+        let at = t1.translation.vector;
+        assert!((at - want.position).norm() < tol, "{at:?} against {p:?}");
+        if let Some([r, pi, y]) = want.rpy {
+            let d = (t1.rotation * kinrel::se3::rpy(r, pi, y).inverse()).angle();
+            assert!(d < 1e-12, "platform orientation {d} rad from the target");
+        }
     }
 }
 
@@ -372,4 +386,85 @@ fn the_delta_pick_cycle_as_a_series_system() {
     for (pt, want) in r.points.iter().zip(&path.points) {
         assert!((pt.pose.position - want).norm() < 1e-12 * mech.size, "{:?} against {want:?}", pt.pose.position);
     }
+}
+
+/// The Stewart study's text with `edit` applied.
+fn stewart_with(edit: impl Fn(String) -> String) -> kinrel::Result<Study> {
+    let text = std::fs::read_to_string(dir().join("stewart.toml")).unwrap();
+    Study::from_toml(&edit(text), &dir().join("stewart-edited.toml"))
+}
+
+#[test]
+fn platform_orientations_are_held_where_commanded_and_refused_elsewhere() {
+    // Reference: the commanded pose itself: the platform frame at the IK solution has the target's
+    // rotation R = Rz(yaw) Ry(pitch) Rx(roll) to 1e-12 rad, in an analysis, along a path and over
+    // a map's nodes; a mechanism that commands no angle, and a serial robot, refuse one naming
+    // the field.
+    let study = example("stewart.toml");
+    let mech = study.scenario.closed_chain().unwrap();
+    let tilted = study.analyses.iter().find(|a| a.name == "tilted").unwrap();
+    let want = kinrel::se3::rpy(4f64.to_radians(), -3f64.to_radians(), 6f64.to_radians());
+    let Target::Pose { rpy, .. } = tilted.target else { panic!("{:?}", tilted.target) };
+    assert_eq!(rpy, STEWART_RPY.map(f64::to_radians));
+    let theta = resolve(&study.scenario, &tilted.target).unwrap().q.unwrap();
+    assert!((mech.platform_pose(&theta).rotation * want.inverse()).angle() < 1e-12);
+    // The report of the analysis (as `run` writes it) at that pose.
+    let r =
+        kinrel::analysis::output::AnalysisReport::new(&study.scenario, "tilted", &tilted.target, &[], &study.settings)
+            .unwrap();
+    assert!(r.error.is_some_and(|e| e.e_t > 0.0));
+    // A path holding the orientation: every point's platform has it.
+    let path = stewart_with(|t| {
+        t + "[path]\npoints = [[0, 0, 700], [40, 0, 720], [80, -40, 760]]\norientation = { rpy = [4, -3, 6] }\n"
+    })
+    .unwrap();
+    for q in kinrel::analysis::reliability::path_poses(&path.scenario, path.tool_path.as_ref().unwrap()).unwrap() {
+        let rot = mech.platform_pose(q.q.as_ref().unwrap()).rotation;
+        assert!((rot * want.inverse()).angle() < 1e-12, "{q:?}");
+    }
+    // A map node at the orientation.
+    let node = Target::Pose { position: Vector3::new(50.0, 50.0, 700.0), rpy };
+    let m = kinrel::analysis::workspace::metrics_at_target(
+        &study.scenario,
+        0,
+        &node,
+        &[kinrel::analysis::workspace::Metric::Error],
+        &study.settings,
+    )
+    .unwrap()
+    .unwrap();
+    assert!(m[0] > 0.0 && m[0].is_finite());
+    let map = stewart_with(|t| {
+        t + "[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xy\"\noffset = 700\nrange = [-50, 50]\nstep = 50\n\
+             orientation = [0, 5, 0]\n"
+    })
+    .unwrap();
+    assert_eq!(map.maps[0].orientation, Some([0.0, 5f64.to_radians(), 0.0]));
+    // Refusals: the Delta commands translation only; a serial robot takes none.
+    let e = delta_with(|t| t.replace("position = [0, 0, -900]", "position = [0, 0, -900]\norientation = [0, 0, 5]"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("analysis[0].orientation") && e.contains("commands no platform angle"), "{e}");
+    let delta = example("delta.toml");
+    let e = resolve(&delta.scenario, &Target::Pose { position: Vector3::new(0.0, 0.0, -800.0), rpy: [0.0; 3] })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("orientation") && e.contains("x, y, z only"), "{e}");
+    let e = delta_with(|t| t + "[[map]]\nname = \"m\"\nmetrics = [\"error\"]\nplane = \"xy\"\noffset = -800\nrange = [-50, 50]\nstep = 50\norientation = [0, 0, 5]\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("map[2].orientation") && e.contains("commands platform angles"), "{e}");
+    let ur5 = example("ur5.toml");
+    let e = resolve(&ur5.scenario, &Target::Pose { position: Vector3::new(300.0, 100.0, 300.0), rpy: [0.0; 3] })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("orientation") && e.contains("closed-chain"), "{e}");
+    let e = Study::from_toml(
+        &(std::fs::read_to_string(dir().join("ur5.toml")).unwrap()
+            + "[[analysis]]\nposition = [300, 100, 300]\norientation = [0, 0, 0]\n"),
+        &dir().join("ur5-edited.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains(".orientation"), "{e}");
 }

@@ -13,7 +13,7 @@ use kinrel::reliability::context::RunContext;
 use kinrel::study::Study;
 use nalgebra::Vector3;
 
-use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, Where};
+use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, PlatformOrientation, Where};
 use crate::output::{fmt_list, fmt_num, print_json, print_json_streamed};
 
 /// Parses a comma-separated list of names (`--method a,b`, `--metric a,b`), dropping repeats.
@@ -88,14 +88,43 @@ pub fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
     pb
 }
 
-/// The target of `--position` or `--q`.
-pub fn at_of(study: &Study, w: &Where) -> anyhow::Result<Target> {
+/// `--orientation` (roll, pitch, yaw in the study's angle unit) in radians, checked against the
+/// mechanism: only a closed chain that commands platform angles takes one.
+pub fn platform_rpy(study: &Study, o: &PlatformOrientation) -> anyhow::Result<Option<[f64; 3]>> {
+    let Some(list) = &o.orientation else { return Ok(None) };
+    let [r, p, y] = list.0[..] else {
+        bail!("--orientation takes roll,pitch,yaw (three numbers), found {}", list.0.len())
+    };
+    match study.scenario.closed_chain() {
+        Some(m) if m.commands_orientation() => {}
+        Some(m) => bail!(
+            "--orientation: the mechanism commands {} only; its platform's orientation is what the mechanism \
+             makes it: leave --orientation out",
+            m.commanded.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+        ),
+        None => bail!(
+            "--orientation is a closed chain's commanded platform orientation; a serial robot is analysed at \
+             --position (its tool orientation follows) or --q (`kinrel ik --orientation` finds the q of a pose)"
+        ),
+    }
+    let angle = study.scenario.chain().units.angle;
+    Ok(Some([r, p, y].map(|v| angle.to_rad(v))))
+}
+
+/// The target of `--position` (with `--orientation` for a closed chain commanding platform
+/// angles) or `--q`.
+pub fn at_of(study: &Study, w: &Where, o: &PlatformOrientation) -> anyhow::Result<Target> {
+    let rpy = platform_rpy(study, o)?;
+    if rpy.is_some() && w.position.is_none() {
+        bail!("--orientation goes with --position x,y,z");
+    }
     match (&w.position, &w.q) {
         (Some(p), _) => {
             if p.0.len() != 3 {
                 bail!("--position takes three numbers x,y,z, found {}", p.0.len());
             }
-            Ok(Target::Position(Vector3::new(p.0[0], p.0[1], p.0[2])))
+            let position = Vector3::new(p.0[0], p.0[1], p.0[2]);
+            Ok(rpy.map_or(Target::Position(position), |rpy| Target::Pose { position, rpy }))
         }
         (None, Some(_)) if study.scenario.closed_chain().is_some() => {
             bail!("a closed-chain study is analysed at a platform --position x,y,z, not at --q")
@@ -183,7 +212,7 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<()> {
     let methods = a.method.as_deref().map_or_else(|| Ok(study.methods_or_default()), parse_methods)?;
     let mut settings = settings(&study, &a.methods)?;
     settings.mcs.keep_samples = a.export_samples.is_some();
-    let at = at_of(&study, &a.at)?;
+    let at = at_of(&study, &a.at, &a.platform)?;
     let pb = progress_bar(a.methods.quiet || settings.mcs.samples < 1_000_000, "Monte Carlo");
     let progress = |done: u64, total: u64| {
         pb.set_length(total);

@@ -41,6 +41,9 @@ struct ErrorOut {
     #[serde(skip_serializing_if = "Option::is_none")]
     readings: Option<Readings>,
     position: [f64; 3],
+    /// Closed chains: the platform's roll, pitch, yaw (angle unit, URDF order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    orientation: Option<[f64; 3]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     ik_residual: Option<f64>,
     dp: [f64; 6],
@@ -82,6 +85,7 @@ fn finish(
         limbs: None,
         readings: None,
         position,
+        orientation: None,
         ik_residual: None,
         dp: e.dp,
         e_t: e.e_t,
@@ -102,6 +106,9 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
     let response = study.scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
     let chain = study.scenario.chain();
     let units = chain.units;
+    if study.scenario.closed_chain().is_none() {
+        crate::commands::analyze::platform_rpy(&study, &a.platform)?;
+    }
     let out = if let Some(mech) = study.scenario.closed_chain() {
         let Some(p) = &a.at.position else {
             bail!("a closed-chain study is evaluated at a platform --position x,y,z, not at --q")
@@ -109,14 +116,17 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         if p.0.len() != 3 {
             bail!("--position takes three numbers x,y,z, found {}", p.0.len());
         }
-        let target =
-            kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy: None };
+        let rpy = crate::commands::analyze::platform_rpy(&study, &a.platform)?;
+        let target = kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy };
         let theta = mech.inverse(&target, None)?;
         let inputs = study.scenario.inputs();
         let r = kinrel::analysis::pose::closed_error(mech, inputs, &theta, model, response)?;
-        let pos = mech.platform_pose(&theta).translation.vector;
+        let pose = mech.platform_pose(&theta);
+        let pos = pose.translation.vector;
         let mut out = finish(model, &r, units, &inputs.parameters, [pos.x, pos.y, pos.z]);
         out.q = Some(chain.q_to_file(&theta));
+        let (roll, pitch, yaw) = pose.rotation.euler_angles();
+        out.orientation = Some([roll, pitch, yaw].map(|v| units.angle.from_rad(v)));
         out
     } else if let Some(par) = study.scenario.parallel_manipulator() {
         let Some(p) = &a.at.position else {
@@ -167,6 +177,9 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
         }
     }
     crate::outln!("position = {} {}", fmt_list(&out.position), out.length_unit);
+    if let Some(o) = &out.orientation {
+        crate::outln!("rpy      = {} {}", fmt_list(o), out.angle_unit);
+    }
     crate::outln!("model    = {:?}", out.model);
     crate::outln!("dp       = {} ([δr] {}, [δt] {})", fmt_list(&out.dp), out.angle_unit, out.length_unit);
     crate::outln!("e_t      = {} {}", fmt_num(out.e_t), out.length_unit);

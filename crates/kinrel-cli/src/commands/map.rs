@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use kinrel::analysis::reliability::Settings;
+use kinrel::analysis::scenario::Target;
 use kinrel::analysis::workspace::{self, Grid, GridValue, Metric, Plane, Shard};
 use kinrel::study::Study;
 
@@ -65,13 +66,15 @@ pub struct MapResult {
     pub values: Vec<GridValue>,
 }
 
-/// Computes a map.
+/// Computes a map; a closed chain's platform holds `orientation` (roll, pitch, yaw in radians)
+/// at every node where given.
 pub fn compute(
     study: &Study,
     grid: Grid,
     metrics: Vec<Metric>,
     shard: Shard,
     settings: &Settings,
+    orientation: Option<[f64; 3]>,
     quiet: bool,
 ) -> anyhow::Result<MapResult> {
     let pb = progress_bar(quiet, "map");
@@ -82,7 +85,13 @@ pub fn compute(
     let values = workspace::evaluate(
         &grid,
         shard,
-        |k, p| workspace::metrics_at(&study.scenario, k, p, &metrics, settings),
+        |k, p| {
+            let target = match orientation {
+                None => Target::Position(*p),
+                Some(rpy) => Target::Pose { position: *p, rpy },
+            };
+            workspace::metrics_at_target(&study.scenario, k, &target, &metrics, settings)
+        },
         &progress,
     )?;
     pb.finish_and_clear();
@@ -186,8 +195,9 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
     for file in a.csv.iter().chain(&a.output) {
         check_writable(file)?;
     }
+    let rpy = crate::commands::analyze::platform_rpy(&study, &a.platform)?;
     let s = settings(&study, &a.methods)?;
-    let map = compute(&study, grid, metrics, shard, &s, a.methods.quiet)?;
+    let map = compute(&study, grid, metrics, shard, &s, rpy, a.methods.quiet)?;
     if map.values.is_empty() && !a.allow_empty {
         bail!(
             "no node of the grid is reachable: the {} plane at offset {} with range {:?} misses the workspace \

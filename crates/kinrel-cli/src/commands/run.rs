@@ -310,7 +310,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         if let Some(n) = m.samples {
             s.mcs.samples = n;
         }
-        let result = compute(&study, grid, metrics.clone(), Shard::WHOLE, &s, true)
+        let result = compute(&study, grid, metrics.clone(), Shard::WHOLE, &s, m.orientation, true)
             .with_context(|| format!("[[map]] `{}`", m.name))?;
         let csv = format!("{}.csv", m.name);
         write_atomic(&dir.file(&csv), csv_text(plane, &metrics, &result.values).as_bytes())?;

@@ -148,7 +148,7 @@ pub fn run(a: &SensitivityArgs) -> anyhow::Result<()> {
     };
     let settings = settings(&study, &method_args)?;
     let request = request(&study, a)?;
-    let at = at_of(&study, &a.at)?;
+    let at = at_of(&study, &a.at, &a.platform)?;
     let pb = progress_bar(a.quiet, "sensitivity");
     let progress = |done: u64, total: u64| {
         pb.set_length(total);

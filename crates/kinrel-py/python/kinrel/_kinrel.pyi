@@ -166,6 +166,7 @@ class Study:
         sample_fuzzy_as: Optional[str] = None,
         target_cov: Optional[float] = None,
         target_pf: Optional[float] = None,
+        orientation: Optional[_Vec] = None,
     ) -> AnalysisResult:
         """Reliability at one pose (kinrel analyze --json)."""
     def path(
@@ -199,5 +200,11 @@ class Study:
         """A metric over a workspace grid (kinrel map)."""
     def run(self, out_dir: Optional[_Path] = None, force: bool = False) -> Path:
         """Everything the study asks for, written to out_dir as `kinrel run` writes it."""
-    def error_model(self, position: Optional[_Vec] = None, q: Optional[_Vec] = None, exact: bool = True) -> ErrorModel:
+    def error_model(
+        self,
+        position: Optional[_Vec] = None,
+        q: Optional[_Vec] = None,
+        exact: bool = True,
+        orientation: Optional[_Vec] = None,
+    ) -> ErrorModel:
         """The pose-error model at one pose."""

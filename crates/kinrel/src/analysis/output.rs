@@ -436,12 +436,12 @@ impl AnalysisReport {
         let response = scenario.limit().map_or(ErrorKind::Translation, |l| l.error);
         let mut report = Self { name: name.to_owned(), ..Self::default() };
         let at = if let Some(mech) = scenario.closed_chain() {
-            let Target::Position(p) = target else {
+            if target.platform().is_none() {
                 return Err(crate::error::invalid(
                     "analysis",
                     "a closed-chain study's analyses give a platform `position`, not `q`",
                 ));
-            };
+            }
             let theta = super::reliability::resolve(scenario, target)?
                 .q
                 .ok_or_else(|| crate::error::invalid("analysis", "the closed chain's pose has no configuration"))?;
@@ -453,12 +453,12 @@ impl AnalysisReport {
                 let e = super::pose::closed_error(mech, inputs, &theta, ModelKind::Linear, response)?;
                 report.error = Some(ErrorReport::new(&e, units));
             }
-            Target::Position(*p)
+            target.clone()
         } else if let Some(par) = scenario.parallel_manipulator() {
             let Target::Position(p) = target else {
                 return Err(crate::error::invalid(
                     "analysis",
-                    "a parallel study's analyses give a platform `position`, not `q`",
+                    "a parallel study's analyses give a platform `position` (neither `q` nor an orientation)",
                 ));
             };
             let (r, m) = parallel_error(par, p, ModelKind::Linear, response)?;
@@ -469,6 +469,14 @@ impl AnalysisReport {
         } else {
             let q = match target {
                 Target::Configuration(q) => q.clone(),
+                Target::Pose { .. } => {
+                    // Refused with its message.
+                    super::reliability::resolve(scenario, target)?;
+                    return Err(crate::error::invalid(
+                        "orientation",
+                        "a serial robot is analysed at a position or at q",
+                    ));
+                }
                 Target::Position(p) => {
                     let opts = IkOptions { from: Some(scenario.robot().home.clone()), ..IkOptions::default() };
                     let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;

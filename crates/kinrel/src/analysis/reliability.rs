@@ -246,13 +246,22 @@ pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
     let robot = scenario.robot();
     let chain = &robot.chain;
     if let Some(mech) = scenario.closed_chain() {
-        let Target::Position(p) = at else {
+        let Some(target) = at.platform() else {
             return Err(invalid("q", "a closed-chain study is evaluated at a platform position, not at joint values"));
         };
-        let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy: None };
         let theta = mech.inverse(&target, None)?;
         let position = mech.platform_pose(&theta).translation.vector;
         return Ok(Pose { position, q: Some(theta), ik_residual: None, limbs: None });
+    }
+    let no_orientation = || {
+        invalid(
+            "orientation",
+            "a platform orientation is taken by closed-chain mechanisms that command it; give a position \
+             (serial robots: inverse kinematics with an orientation is `ik --orientation`, then analyse at its `q`)",
+        )
+    };
+    if let Target::Pose { .. } = at {
+        return Err(no_orientation());
     }
     if let Some(par) = scenario.parallel_manipulator() {
         let Target::Position(p) = at else {
@@ -281,6 +290,7 @@ pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
             chain.check_limits(q)?;
             Ok(Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None })
         }
+        Target::Pose { .. } => Err(no_orientation()),
     }
 }
 
@@ -311,8 +321,15 @@ pub fn path_poses(scenario: &Scenario, path: &Path) -> Result<Vec<Pose>> {
 fn path_thetas(scenario: &Scenario, path: &Path) -> Result<Vec<Vec<f64>>> {
     let Some(mech) = scenario.closed_chain() else { return path_configurations(scenario.chain(), path) };
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(path.points.len());
+    let rpy = match &path.orientation {
+        None => None,
+        Some(o) => {
+            let (r, p, y) = o.euler_angles();
+            Some([r, p, y])
+        }
+    };
     for (i, p) in path.points.iter().enumerate() {
-        let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy: None };
+        let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy };
         let theta = mech.inverse(&target, out.last().map(Vec::as_slice)).map_err(|e| match e {
             Error::Unreachable { message, .. } => Error::Unreachable {
                 target: format!("path point {} of {} at [{}, {}, {}]", i + 1, path.points.len(), p.x, p.y, p.z),

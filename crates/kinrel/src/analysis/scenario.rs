@@ -51,6 +51,31 @@ pub enum Target {
     Position(Vector3<f64>),
     /// A configuration, internal units (serial robots).
     Configuration(Vec<f64>),
+    /// A platform pose of a closed chain that commands orientation coordinates (see
+    /// [`crate::mechanism::closed`]): the platform origin in the length unit and its roll, pitch, yaw in
+    /// radians (URDF order, `R = Rz(yaw) Ry(pitch) Rx(roll)`); the coordinates the mechanism does
+    /// not command are whatever it makes them.
+    Pose {
+        /// The platform origin.
+        position: Vector3<f64>,
+        /// Roll, pitch, yaw (radians).
+        rpy: [f64; 3],
+    },
+}
+
+impl Target {
+    /// The platform target of a closed chain: the position, with the orientation of a
+    /// [`Target::Pose`] (`None` for joint values).
+    #[must_use]
+    pub fn platform(&self) -> Option<crate::mechanism::closed::PlatformTarget> {
+        match self {
+            Self::Position(p) => Some(crate::mechanism::closed::PlatformTarget { position: *p, rpy: None }),
+            Self::Pose { position, rpy } => {
+                Some(crate::mechanism::closed::PlatformTarget { position: *position, rpy: Some(*rpy) })
+            }
+            Self::Configuration(_) => None,
+        }
+    }
 }
 
 /// The mechanism of a scenario.

@@ -217,6 +217,9 @@ pub struct MapRequest {
     pub samples: Option<u64>,
     /// Colour scale of the figures: logarithmic (for small probabilities).
     pub log_scale: bool,
+    /// The platform orientation (roll, pitch, yaw, radians) held at every node of a closed
+    /// chain's map ([`Target::Pose`]); `None`: positions only.
+    pub orientation: Option<[f64; 3]>,
 }
 
 /// Part `index` (1-based) of `count` interleaved parts of a grid.
@@ -416,7 +419,23 @@ pub fn metrics_at(
     metrics: &[Metric],
     settings: &Settings,
 ) -> Result<Option<Vec<f64>>> {
-    let pose = match resolve(scenario, &Target::Position(*p)) {
+    metrics_at_target(scenario, k, &Target::Position(*p), metrics, settings)
+}
+
+/// [`metrics_at`] at any target: a position, or a closed chain's platform pose
+/// ([`Target::Pose`], the platform held at one orientation over the map).
+///
+/// # Errors
+/// As [`metrics_at`]; a target the scenario does not take (an orientation of a mechanism that
+/// commands none).
+pub fn metrics_at_target(
+    scenario: &Scenario,
+    k: usize,
+    target: &Target,
+    metrics: &[Metric],
+    settings: &Settings,
+) -> Result<Option<Vec<f64>>> {
+    let pose = match resolve(scenario, target) {
         Ok(pose) => pose,
         Err(Error::Unreachable { .. }) => return Ok(None),
         Err(e) => return Err(e),

@@ -20,7 +20,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, Joint, JointKind};
-use crate::error::{Error, Result, input};
+use crate::error::{Error, Result, input, invalid};
 use crate::se3::{Iso3, Twist, log_so3, rpy};
 use crate::units::Units;
 
@@ -567,6 +567,12 @@ impl ClosedChain {
         if norm <= tol { Ok(norm) } else { Err(norm) }
     }
 
+    /// Whether an angle of the platform (roll, pitch or yaw) is among the commanded coordinates.
+    #[must_use]
+    pub fn commands_orientation(&self) -> bool {
+        self.commanded.iter().any(|c| c.is_angle())
+    }
+
     /// The commanded coordinates' values at `theta`.
     fn goal_at(&self, theta: &[f64]) -> Goal {
         let p = self.platform_pose(theta);
@@ -583,6 +589,19 @@ impl ClosedChain {
     /// [`Error::Unreachable`] naming the limb that cannot close (out of reach, or a singularity on
     /// the way), or a solution outside a joint's limits (named).
     pub fn inverse(&self, target: &PlatformTarget, start: Option<&[f64]>) -> Result<Vec<f64>> {
+        if target.rpy.is_some() && !self.commands_orientation() {
+            return Err(invalid(
+                "orientation",
+                format!(
+                    "the mechanism commands {} only: its platform's orientation is what the mechanism makes it; \
+                     leave the orientation out (or command angles in `[parallel] commanded`)",
+                    self.commanded.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+        if let Some(a) = target.rpy.filter(|a| a.iter().any(|v| !v.is_finite())) {
+            return Err(invalid("orientation", format!("roll, pitch, yaw must be finite, found {a:?}")));
+        }
         let mut theta = start.map_or_else(|| self.home.clone(), <[f64]>::to_vec);
         let from = self.goal_at(&theta);
         let rotation = match target.rpy {

@@ -151,12 +151,21 @@ pub struct MapSpec {
     /// Colour scale of the figures: logarithmic (for small probabilities).
     #[serde(default)]
     pub log_scale: bool,
+    /// A closed chain that commands platform angles: the orientation (roll, pitch, yaw in the
+    /// angle unit, URDF order) the platform holds at every node; home's when absent.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::study::value::exact_array_opt::<_, 3>"
+    )]
+    pub orientation: Option<[f64; 3]>,
 }
 
 impl MapSpec {
     /// Validates the map (`i`: its index in the file): a usable file name, known metrics, a
-    /// valid plane and grid.
-    pub fn validate(&self, i: usize) -> Result<MapRequest> {
+    /// valid plane and grid, a finite orientation (converted from the `angle` unit) where the
+    /// mechanism takes one (`takes_orientation`: a closed chain commanding platform angles).
+    pub fn validate(&self, i: usize, angle: crate::units::AngleUnit, takes_orientation: bool) -> Result<MapRequest> {
         let field = |f: &str| format!("map[{i}].{f}");
         let wrap = |f: &str, e: crate::error::Error| invalid(field(f), e.to_string());
         if self.metrics.is_empty() {
@@ -173,7 +182,28 @@ impl MapSpec {
                 format!("`{}` must be a non-empty file name of letters, digits, - and _", self.name),
             ));
         }
-        Ok(MapRequest { name: self.name.clone(), grid, metrics, samples: self.samples, log_scale: self.log_scale })
+        let orientation = match self.orientation {
+            None => None,
+            Some(_) if !takes_orientation => {
+                return Err(invalid(
+                    field("orientation"),
+                    "a map's orientation is the platform orientation of a closed chain that commands platform \
+                     angles (`[parallel] commanded`); leave it out",
+                ));
+            }
+            Some(o) if o.iter().any(|v| !v.is_finite()) => {
+                return Err(invalid(field("orientation"), format!("roll, pitch, yaw must be finite, found {o:?}")));
+            }
+            Some(o) => Some(o.map(|v| angle.to_rad(v))),
+        };
+        Ok(MapRequest {
+            name: self.name.clone(),
+            grid,
+            metrics,
+            samples: self.samples,
+            log_scale: self.log_scale,
+            orientation,
+        })
     }
 }
 
