@@ -468,3 +468,38 @@ fn platform_orientations_are_held_where_commanded_and_refused_elsewhere() {
     .to_string();
     assert!(e.contains(".orientation"), "{e}");
 }
+
+#[test]
+fn form_is_and_subset_on_the_exact_closure() {
+    // Reference: a 1e5-sample Monte Carlo of the exact closure (standard error from its count);
+    // importance sampling and subset simulation lie within 3 combined standard errors of it (their
+    // own from their stated 95 % intervals). FORM on the exact closure converges (the closure is
+    // solved iteratively, smooth only to its residual: the search stops at that noise floor) to
+    // the β of FORM on the linear closure within 1 % (the models differ at second order).
+    // Reproducer: FORM on the exact closure stalled at ‖u − (α·u)α‖ ≈ 1.8e-6 against a tolerance
+    // of 1e-6 and no start converged.
+    let study = example("delta.toml");
+    let at = Target::Position(Vector3::new(0.0, 0.0, -900.0));
+    let mut s = study.settings.clone();
+    s.e_max = Some(0.08);
+    s.mcs.samples = 100_000;
+    s.subset.samples_per_level = 2000;
+    let methods = [Method::Mcs, Method::Form, Method::Is, Method::Subset];
+    let r = analyze(&study.scenario, &at, &methods, &s, &RunContext::new()).unwrap();
+    let by = |m: &str| r.results.iter().find(|x| x.method == m).unwrap().clone();
+    let mcs = by("mcs");
+    let p0 = mcs.pf.unwrap();
+    let se0 = (p0 * (1.0 - p0) / 100_000.0).sqrt();
+    for m in ["is", "subset"] {
+        let x = by(m);
+        let (pf, [a, b]) = (x.pf.unwrap(), x.pf_ci95.unwrap());
+        let se = 0.5 * (b - a) / 1.96;
+        assert!((pf - p0).abs() <= 3.0 * (se * se + se0 * se0).sqrt(), "{m}: {pf} [{a}, {b}] against mcs {p0} ± {se0}");
+    }
+    let form = by("form");
+    let mut lin = s.clone();
+    lin.model = Some(ModelKind::Linear);
+    let rl = analyze(&study.scenario, &at, &[Method::Form], &lin, &RunContext::new()).unwrap();
+    let (b_ex, b_lin) = (form.beta.unwrap(), rl.results[0].beta.unwrap());
+    assert!((b_ex - b_lin).abs() <= 1e-2 * b_lin, "exact β {b_ex} against linear {b_lin}");
+}

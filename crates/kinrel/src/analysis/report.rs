@@ -384,6 +384,14 @@ impl From<&FormResult> for MethodResult {
             ));
         }
         notes.push(format!("{} of {} starts converged", r.starts_converged, r.starts));
+        if r.starts_at_noise_floor > 0 {
+            notes.push(format!(
+                "{} of them at the limit state's noise floor (within {}× the tolerance: an iteratively solved \
+                 model is smooth only to its residual; β is stationary there)",
+                r.starts_at_noise_floor,
+                crate::reliability::form::NOISE_FLOOR_FACTOR
+            ));
+        }
         Self {
             method: "form".into(),
             pf: Some(r.pf),

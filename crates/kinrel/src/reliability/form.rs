@@ -102,6 +102,9 @@ pub struct FormSolution {
     pub evaluations: usize,
     /// Starts that converged (to any design point, duplicates included).
     pub starts_converged: usize,
+    /// Of those, starts that converged at the limit state's noise floor
+    /// ([`NOISE_FLOOR_FACTOR`]).
+    pub starts_at_noise_floor: usize,
     /// Starts tried.
     pub starts: usize,
 }
@@ -129,7 +132,22 @@ struct Outcome {
     converged: bool,
     iterations: usize,
     evaluations: usize,
+    /// Converged at the limit state's noise floor (see [`NOISE_FLOOR_FACTOR`]).
+    noise_floor: bool,
 }
+
+/// How much looser than the tolerance a point may be when the search stalls at the limit state's
+/// noise floor and is still taken as converged: a limit state evaluated by an iterative solve
+/// (the exact loop closure of a closed chain, converged to a residual of 1e-14 of its size) is
+/// smooth only to that residual, so near the design point the merit function's decrease along the
+/// HL-RF direction (of the order of the squared distance to it) drowns in the noise of `c·|G|`
+/// and only vanishing steps are accepted. β is stationary at the design point, so a point within
+/// `100·tol` of its conditions carries an error of the order of `(100·tol)²` in β.
+pub const NOISE_FLOOR_FACTOR: f64 = 100.0;
+
+/// An accepted iHLRF step shorter than this fraction of the full one counts as no progress; two
+/// in a row end the search (see [`NOISE_FLOOR_FACTOR`]).
+const STALL_LAMBDA: f64 = 1e-6;
 
 /// iHLRF from `scratch.u` (Zhang & Der Kiureghian 1995): HL-RF direction
 /// `d = [(∇G·u − G)/‖∇G‖²] ∇G − u`, merit `m(u) = ½‖u‖² + c|G(u)|` with
@@ -140,9 +158,11 @@ fn ihlrf(g: &dyn LimitStateU, opts: &FormOptions, s: &mut Scratch) -> (Outcome, 
     let mut value = g.value_gradient(&s.u, &mut s.grad);
     let usable = |v: f64, grad: &[f64]| v.is_finite() && grad.iter().all(|x| x.is_finite()) && dot(grad, grad) > 0.0;
     if !usable(value, &s.grad) {
-        return (Outcome { converged: false, iterations: 0, evaluations }, value);
+        return (Outcome { converged: false, iterations: 0, evaluations, noise_floor: false }, value);
     }
     let tol = opts.tolerance;
+    // Consecutive iterations whose accepted step was below STALL_LAMBDA (no progress).
+    let mut stalled = 0;
     for iterations in 0..=opts.max_iterations {
         let gn2 = dot(&s.grad, &s.grad);
         let gn = gn2.sqrt();
@@ -152,7 +172,14 @@ fn ihlrf(g: &dyn LimitStateU, opts: &FormOptions, s: &mut Scratch) -> (Outcome, 
         let au = -dot(&s.grad, &s.u) / gn; // α·u
         let perp2 = (un2 - au * au).max(0.0);
         if value.abs() <= tol * gn && perp2.sqrt() <= tol * un.max(1.0) {
-            return (Outcome { converged: true, iterations, evaluations }, value);
+            return (Outcome { converged: true, iterations, evaluations, noise_floor: false }, value);
+        }
+        if stalled >= 2 {
+            // The merit function no longer decreases at its resolution: converged at the noise
+            // floor if close enough, else the search is over.
+            let loose = NOISE_FLOOR_FACTOR * tol;
+            let close = value.abs() <= loose * gn && perp2.sqrt() <= loose * un.max(1.0);
+            return (Outcome { converged: close, iterations, evaluations, noise_floor: close }, value);
         }
         if iterations == opts.max_iterations {
             break;
@@ -177,6 +204,7 @@ fn ihlrf(g: &dyn LimitStateU, opts: &FormOptions, s: &mut Scratch) -> (Outcome, 
             if usable(vt, &s.grad_trial) {
                 let mt = 0.5 * dot(&s.trial, &s.trial) + c * vt.abs();
                 if mt <= merit + 1e-4 * lambda * slope.min(0.0) {
+                    stalled = if lambda < STALL_LAMBDA { stalled + 1 } else { 0 };
                     std::mem::swap(&mut s.u, &mut s.trial);
                     std::mem::swap(&mut s.grad, &mut s.grad_trial);
                     value = vt;
@@ -187,10 +215,10 @@ fn ihlrf(g: &dyn LimitStateU, opts: &FormOptions, s: &mut Scratch) -> (Outcome, 
             lambda *= 0.5;
         }
         if !accepted {
-            return (Outcome { converged: false, iterations: iterations + 1, evaluations }, value);
+            return (Outcome { converged: false, iterations: iterations + 1, evaluations, noise_floor: false }, value);
         }
     }
-    (Outcome { converged: false, iterations: opts.max_iterations, evaluations }, value)
+    (Outcome { converged: false, iterations: opts.max_iterations, evaluations, noise_floor: false }, value)
 }
 
 /// One iHLRF search from `u0` (the search of [`form`] from a given start): the design point it
@@ -243,7 +271,9 @@ fn random_direction(rng: &mut ChaCha8Rng, out: &mut [f64]) {
 /// series-system estimate `1 − Φ_m(β; R)`, `R_ij = αᵢ·αⱼ` (exact bivariate normal for m = 2 by
 /// Sheppard's 1-D integral; Ditlevsen 1979 bounds for m > 2).
 ///
-/// A start converges when `‖u − (α·u)α‖ ≤ tol·max(1, ‖u‖)` and `|G(u)| ≤ tol·‖∇G(u)‖`. A start that
+/// A start converges when `‖u − (α·u)α‖ ≤ tol·max(1, ‖u‖)` and `|G(u)| ≤ tol·‖∇G(u)‖`, or, where
+/// the search stalls at the limit state's noise floor, within [`NOISE_FLOOR_FACTOR`] times that
+/// (counted in [`FormSolution::starts_at_noise_floor`]). A start that
 /// stops without converging (iteration limit, failed line search, non-finite or zero gradient —
 /// e.g. the cusp of a pose-error limit state at u = 0) is counted, never reported.
 ///
@@ -283,6 +313,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
     let mut found: Vec<DesignPoint> = Vec::new();
     let mut evaluations = 0;
     let mut starts_converged = 0;
+    let mut starts_at_noise_floor = 0;
     for start in 0..opts.starts {
         if start == 0 {
             s.u.iter_mut().for_each(|x| *x = 0.0);
@@ -301,6 +332,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
             continue;
         }
         starts_converged += 1;
+        starts_at_noise_floor += usize::from(outcome.noise_floor);
         let gn = dot(&s.grad, &s.grad).sqrt();
         let alpha: Vec<f64> = s.grad.iter().map(|x| -x / gn).collect();
         let beta = dot(&alpha, &s.u);
@@ -341,6 +373,7 @@ pub fn form(g: &dyn LimitStateU, opts: &FormOptions) -> Result<FormSolution> {
         pf_series_bounds,
         evaluations,
         starts_converged,
+        starts_at_noise_floor,
         starts: opts.starts,
     })
 }

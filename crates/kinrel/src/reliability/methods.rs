@@ -311,6 +311,7 @@ fn run_form(p: &Event, opts: &FormOptions) -> Result<FormResult> {
         pf_series_bounds: [r.pf_series_bounds.0, r.pf_series_bounds.1],
         design_points: points,
         starts_converged: r.starts_converged,
+        starts_at_noise_floor: r.starts_at_noise_floor,
         starts: r.starts,
         evaluations: st.evaluations.load(std::sync::atomic::Ordering::Relaxed),
         seconds: t0.elapsed().as_secs_f64(),

@@ -103,6 +103,8 @@ pub struct FormResult {
     pub design_points: Vec<DesignPointReport>,
     /// Starts that converged.
     pub starts_converged: usize,
+    /// Of those, starts that converged at the limit state's noise floor.
+    pub starts_at_noise_floor: usize,
     /// Starts tried.
     pub starts: usize,
     /// Limit-state evaluations.

@@ -147,7 +147,9 @@ fn product_complex(beta: f64, kappa: &[f64]) -> f64 {
 /// The three estimates at a design point with reliability index `beta` and main `curvatures`.
 ///
 /// # Errors
-/// A curvature with `βκ ≤ −1`, where the second-order approximation has no meaning.
+/// A curvature with `βκ ≤ −1`, where the second-order approximation has no meaning, or a
+/// Breitung estimate of 1 or more (a small β with curvatures towards the origin: the formulas are
+/// asymptotic in β).
 pub fn sorm_point(beta: f64, curvatures: &[f64]) -> Result<SormPoint> {
     let Some(b1) = product(beta, curvatures) else {
         let k = curvatures.iter().copied().fold(f64::INFINITY, f64::min);
@@ -164,6 +166,19 @@ pub fn sorm_point(beta: f64, curvatures: &[f64]) -> Result<SormPoint> {
     let pb = norm_cdf(-beta);
     let phi_b = norm_pdf(beta);
     let breitung = pb * b1;
+    if !(breitung.is_finite() && breitung < 1.0) {
+        // Asymptotic in β: at a small β with curvatures towards the origin the product exceeds
+        // the probability's range.
+        let k = curvatures.iter().copied().fold(f64::INFINITY, f64::min);
+        return Err(Error::NotApplicable {
+            method: "sorm".into(),
+            message: format!(
+                "at the design point with β = {beta:.4} (smallest main curvature {k:.4e}) Breitung's formula gives \
+                 Pf = {breitung:.4}, not a probability: the second-order formulas are asymptotic in β and do not \
+                 hold this close to the mean; use mcs, is or subset"
+            ),
+        });
+    }
     let psi = phi_b / pb;
     let hohenbichler_rackwitz = product(psi, curvatures).map(|p| pb * p);
     let c = beta * pb - phi_b;
@@ -233,5 +248,15 @@ mod tests {
     fn refuses_beta_kappa_below_minus_one() {
         assert!(sorm_point(2.0, &[-0.5]).is_err());
         assert!(sorm_point(2.0, &[-0.49]).is_ok());
+    }
+
+    // Reproducer: the Delta's design point at β = 0.82 with curvatures down to −1.11 (βκ = −0.92,
+    // valid) gave Breitung's Pf = 1.05, whose generalized index is NaN, and the series system a
+    // non-finite Pf. Reference: Φ(−0.82)·Π(1 + βκ)^(−½) = 0.206 × 18.6 = 3.8 > 1 by hand.
+    #[test]
+    fn refuses_a_breitung_estimate_that_is_no_probability() {
+        let e = sorm_point(0.82, &[-1.11, -1.01, -0.99]).unwrap_err().to_string();
+        assert!(e.contains("not a probability") && e.contains("asymptotic"), "{e}");
+        assert!(sorm_point(3.0, &[-0.1, -0.1]).is_ok());
     }
 }
