@@ -503,3 +503,83 @@ fn form_is_and_subset_on_the_exact_closure() {
     let (b_ex, b_lin) = (form.beta.unwrap(), rl.results[0].beta.unwrap());
     assert!((b_ex - b_lin).abs() <= 1e-2 * b_lin, "exact β {b_ex} against linear {b_lin}");
 }
+
+#[test]
+fn the_certified_fuzzy_maximum_bounds_the_closure_error_over_the_support() {
+    // Reference: the linear closure error sampled over the α = 0 cut (every input in its
+    // support: magnitudes at their upper ends or uniform in them, directions γ uniform, signed
+    // errors at either end or uniform; 20 000 points by a fixed LCG). The certified maximum
+    // e_α0 is the linear model's supremum with a rigorous bound: no sample may exceed it (to
+    // 1e-9 relative), nor may a coordinate ascent from the best sample, which comes within 2 %
+    // of it.
+    let text = std::fs::read_to_string(dir().join("delta.toml")).unwrap();
+    let text = text
+        .replace("beta_xy = { uniform = [0, 0.01] }", "beta_xy = { triangular = [0, 0.005, 0.01] }")
+        .replace("gamma   = { uniform = [0, 360] }", "gamma   = { triangular = [0, 180, 360] }")
+        .replace("b_xy    = { uniform = [0, 0.005] }", "b_xy    = { triangular = [0, 0.0025, 0.005] }")
+        .replace("b_z     = { uniform = [0, 0.005] }", "b_z     = { triangular = [0, 0.0025, 0.005] }");
+    let study = Study::from_toml(&text, &dir().join("delta-fuzzy.toml")).unwrap();
+    let sc = &study.scenario;
+    let at = Target::Position(Vector3::new(100.0, 50.0, -900.0));
+    let r = analyze(sc, &at, &[Method::Fuzzy], &study.settings, &RunContext::new()).unwrap();
+    let fz = &r.results[0];
+    let e0 = fz.e_alpha0.unwrap();
+    assert!(fz.optimizer.as_deref().is_some_and(|o| o.contains("certified")), "{:?}", fz.optimizer);
+    let lin = model_at(sc, &resolve(sc, &at).unwrap(), ModelKind::Linear).unwrap();
+    let params = sc.parameters();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let error = |x: &[f64]| lin.pose_error(x).fixed_rows::<3>(3).norm();
+    let mut sampled: f64 = 0.0;
+    let mut best = Vec::new();
+    for k in 0..20_000 {
+        let x: Vec<f64> = params
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.value.support();
+                let u = next();
+                if p.name.ends_with("gamma") || k % 2 == 0 {
+                    lo + (hi - lo) * u
+                } else if u < 0.5 {
+                    if lo < 0.0 { lo } else { hi }
+                } else {
+                    hi
+                }
+            })
+            .collect();
+        let e = error(&x);
+        if e > sampled {
+            sampled = e;
+            best = x;
+        }
+    }
+    assert!(sampled <= e0 * (1.0 + 1e-9), "a sample {sampled} above the certified maximum {e0}");
+    // An independent local search from the best sample: coordinate ascent over each input's
+    // ends and, for the directions, 72 angles, until no coordinate improves.
+    let mut climbed = sampled;
+    for _ in 0..20 {
+        let before = climbed;
+        for (i, p) in params.iter().enumerate() {
+            let (lo, hi) = p.value.support();
+            let candidates: Vec<f64> = if p.name.ends_with("gamma") {
+                (0..72).map(|k| lo + (hi - lo) * f64::from(k) / 72.0).collect()
+            } else {
+                vec![lo, hi, 0.5 * (lo + hi)]
+            };
+            for c in candidates {
+                let old = best[i];
+                best[i] = c;
+                let e = error(&best);
+                if e > climbed { climbed = e } else { best[i] = old }
+            }
+        }
+        if climbed <= before * (1.0 + 1e-12) {
+            break;
+        }
+    }
+    assert!(climbed <= e0 * (1.0 + 1e-9), "the local search's {climbed} above the certified maximum {e0}");
+    assert!(climbed >= 0.98 * e0, "the local search's {climbed} far below the certified {e0} (sampled {sampled})");
+}
