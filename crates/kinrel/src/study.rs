@@ -222,6 +222,30 @@ pub struct Study {
 
 /// A value error (it names the field) placed in `path`; other errors unchanged (an
 /// [`Error::InFile`] already says its file).
+
+/// Validates every `[[map]]` ([`sections::MapSpec::validate`]) and that no two share a name (their files
+/// would overwrite each other).
+fn validate_maps(
+    specs: &[sections::MapSpec],
+    angle: crate::units::AngleUnit,
+    takes_orientation: bool,
+) -> Result<Vec<crate::analysis::workspace::MapRequest>> {
+    let maps =
+        specs.iter().enumerate().map(|(i, m)| m.validate(i, angle, takes_orientation)).collect::<Result<Vec<_>>>()?;
+    for (i, m) in maps.iter().enumerate() {
+        if let Some(j) = maps[..i].iter().position(|o| o.name == m.name) {
+            return Err(invalid(
+                format!("map[{i}].name"),
+                format!(
+                    "`{}` is also the name of map[{j}]: their files would overwrite each other; rename one",
+                    m.name
+                ),
+            ));
+        }
+    }
+    Ok(maps)
+}
+
 fn in_file(path: &Path, e: Error) -> Error {
     match e {
         Error::Invalid { .. } | Error::Input { .. } | Error::JointCount { .. } | Error::OutsideLimits { .. } => {
@@ -383,23 +407,7 @@ impl Study {
         if let Some(l) = limit {
             scenario = scenario.with_limit(l);
         }
-        let maps = spec
-            .map
-            .iter()
-            .enumerate()
-            .map(|(i, m)| m.validate(i, scenario.chain().units.angle, false))
-            .collect::<Result<Vec<_>>>()?;
-        for (i, m) in maps.iter().enumerate() {
-            if let Some(j) = maps[..i].iter().position(|o| o.name == m.name) {
-                return Err(invalid(
-                    format!("map[{i}].name"),
-                    format!(
-                        "`{}` is also the name of map[{j}]: their files would overwrite each other; rename one",
-                        m.name
-                    ),
-                ));
-            }
-        }
+        let maps = validate_maps(&spec.map, scenario.chain().units.angle, false)?;
         let robot = scenario.robot();
         let tool_path = spec.path.as_ref().map(|p| path::validate_path(p, &robot.chain, &robot.home)).transpose()?;
         if tool_path.is_some() && is_parallel {
@@ -573,12 +581,7 @@ impl Study {
         if spec.iso9283.is_some() {
             return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));
         }
-        let maps = spec
-            .map
-            .iter()
-            .enumerate()
-            .map(|(i, m)| m.validate(i, scenario.chain().units.angle, mech_commands_orientation))
-            .collect::<Result<Vec<_>>>()?;
+        let maps = validate_maps(&spec.map, scenario.chain().units.angle, mech_commands_orientation)?;
         let methods_spec = spec.methods.clone().unwrap_or_default();
         let settings = methods_spec.settings()?;
         let methods = methods_spec.method_list()?;

@@ -318,6 +318,9 @@ fn bad_descriptions_are_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("parallel.commanded") && e.contains("`w`"), "{e}");
+    // Two maps of one name (their files would overwrite each other).
+    let e = delta_with(|t| t.replace("name = \"pf-xy\"", "name = \"error-xy\"")).unwrap_err().to_string();
+    assert!(e.contains("map[1].name") && e.contains("overwrite"), "{e}");
     // The fuzzy paper's CPM in the closure model: over-constrained, pointing to the paper's model.
     let text = std::fs::read_to_string(dir().join("fuzzy-cpm.toml")).unwrap();
     let text = text.replace("[parallel]\n", "[parallel]\nmodel = \"closure\"\n");
