@@ -220,9 +220,6 @@ pub struct Study {
     pub spec: StudySpec,
 }
 
-/// A value error (it names the field) placed in `path`; other errors unchanged (an
-/// [`Error::InFile`] already says its file).
-
 /// Validates every `[[map]]` ([`sections::MapSpec::validate`]) and that no two share a name (their files
 /// would overwrite each other).
 fn validate_maps(
@@ -246,6 +243,8 @@ fn validate_maps(
     Ok(maps)
 }
 
+/// A value error (it names the field) placed in `path`; other errors unchanged (an
+/// [`Error::InFile`] already says its file).
 fn in_file(path: &Path, e: Error) -> Error {
     match e {
         Error::Invalid { .. } | Error::Input { .. } | Error::JointCount { .. } | Error::OutsideLimits { .. } => {
