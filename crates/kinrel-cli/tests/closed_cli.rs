@@ -87,3 +87,18 @@ fn an_orientation_is_refused_where_the_mechanism_does_not_command_one() {
     let s = example("stewart.toml");
     fails_with(&["error", s.to_str().unwrap(), "--position", "0,0,700", "--orientation", "1,2"], &["roll,pitch,yaw"]);
 }
+
+// Reference: ISO 9283's own relations between the reported figures (RP_l = l̄ + 3 S_l, to 1e-9
+// relative, the printed digits): the Delta's [[analysis]] poses through `kinrel iso9283`, from its exact closure.
+#[test]
+fn iso9283_of_the_delta() {
+    let d = example("delta.toml");
+    let v = json(&["iso9283", d.to_str().unwrap(), "--robots", "3", "--cycles", "5", "--quiet", "--json"]);
+    let poses = v["poses"].as_array().unwrap();
+    let names: Vec<&str> = poses.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["centre", "edge"]);
+    for p in poses {
+        let (rp, l, s) = (p["RP_l"].as_f64().unwrap(), p["l_mean"].as_f64().unwrap(), p["S_l"].as_f64().unwrap());
+        assert!(rp > 0.0 && (rp - (l + 3.0 * s)).abs() <= 1e-9 * rp, "{p}");
+    }
+}

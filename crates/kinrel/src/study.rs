@@ -577,12 +577,15 @@ impl Study {
             }
             Some(p) => Some(path::validate_path(p, scenario.chain(), &scenario.robot().home)?),
         };
-        if spec.iso9283.is_some() {
-            return Err(invalid("iso9283", "ISO 9283 from simulation is for serial robots"));
-        }
         let maps = validate_maps(&spec.map, scenario.chain().units.angle, mech_commands_orientation)?;
         let methods_spec = spec.methods.clone().unwrap_or_default();
         let settings = methods_spec.settings()?;
+        let named: Vec<(String, Target)> = analyses.iter().map(|a| (a.name.clone(), a.target.clone())).collect();
+        let iso9283 = spec
+            .iso9283
+            .as_ref()
+            .map(|s| iso9283::validate(s, scenario.chain(), &named, &settings, false))
+            .transpose()?;
         let methods = methods_spec.method_list()?;
         let has_limit = scenario.limit().is_some();
         let sensitivity = spec.sensitivity.as_ref().map(|s| s.validate(has_limit)).transpose()?;
@@ -594,7 +597,7 @@ impl Study {
             methods,
             settings,
             maps,
-            iso9283: None,
+            iso9283,
             sensitivity,
             spec: spec.clone(),
         })

@@ -586,3 +586,62 @@ fn the_certified_fuzzy_maximum_bounds_the_closure_error_over_the_support() {
     assert!(climbed <= e0 * (1.0 + 1e-9), "the local search's {climbed} above the certified maximum {e0}");
     assert!(climbed >= 0.98 * e0, "the local search's {climbed} far below the certified {e0} (sampled {sampled})");
 }
+
+#[test]
+fn iso9283_of_a_closed_chain_from_its_exact_closure() {
+    use kinrel::analysis::iso9283::{IsoOptions, PoseSet, TestCube, ToolOrientation, cube_poses, simulate};
+    // Reference 1, link tolerances only (clearances and actuator errors removed): every cycle of a
+    // built robot attains the same pose, so RP_l = 0 exactly, and robot 1's AP_P is the exact
+    // closure's ‖δp‖ at its as-built deviations (1e-12 relative).
+    let study = delta_with(|t| {
+        let t = t.replace("actuator_error = { triangular = [-0.005, 0, 0.005] }\n", "");
+        let start = t.find("[clearance]").unwrap();
+        let end = t[start..].find("[link_error]").unwrap() + start;
+        format!("{}{}", &t[..start], &t[end..])
+    })
+    .unwrap();
+    let sc = &study.scenario;
+    let opts = IsoOptions { robots: 4, cycles: 5, ..IsoOptions::default() };
+    let poses = PoseSet::Targets(study.named_analyses()).resolve(sc).unwrap();
+    let r = simulate(sc, &poses, &opts, &RunContext::new()).unwrap();
+    for (pose, res) in poses.iter().zip(&r.poses) {
+        let ex = model_at(
+            sc,
+            &resolve(sc, &study.analyses.iter().find(|a| a.name == pose.name).unwrap().target).unwrap(),
+            ModelKind::Exact,
+        )
+        .unwrap();
+        let mut x = vec![0.0; sc.parameters().len()];
+        for &(i, v) in &r.as_built {
+            x[i] = v;
+        }
+        let dp = ex.pose_error(&x).fixed_rows::<3>(3).norm();
+        let robot1 = &res.robots[0];
+        assert!(robot1.rp_l == 0.0, "{}: RP_l {}", pose.name, robot1.rp_l);
+        assert!((robot1.ap_p - dp).abs() <= 1e-12 * dp, "{}: AP_P {} against ‖δp‖ {dp}", pose.name, robot1.ap_p);
+    }
+    // Reference 2, the test cube of a Stewart platform held at a tilted orientation: P1–P5 are
+    // the cube's points at that orientation (the IK's residual bound, 1e-12 of the mechanism's
+    // size in mm and 1e-12 rad, with a factor 2 for the two parts of the residual), and the clearances make every
+    // pose's repeatability positive and finite.
+    let study = example("stewart.toml");
+    let sc = &study.scenario;
+    let mech = sc.closed_chain().unwrap();
+    let o = kinrel::se3::rpy(0.02, -0.03, 0.05);
+    let cube = TestCube::new(Vector3::new(0.0, 0.0, 720.0), 60.0, kinrel::se3::rpy(0.0, 0.0, 0.1)).unwrap();
+    let poses = cube_poses(sc, &cube, &ToolOrientation::Given(o)).unwrap();
+    for (p, want) in poses.iter().zip(cube.positions()) {
+        let t = mech.platform_pose(&p.q);
+        let tol = 2e-12 * mech.size;
+        assert!((t.translation.vector - want).norm() < tol, "{}: {:?} want {want:?}", p.name, t.translation.vector);
+        assert!((t.rotation * o.inverse()).angle() < 2e-12, "{}", p.name);
+    }
+    let r = simulate(sc, &poses, &opts, &RunContext::new()).unwrap();
+    assert!(r.poses.iter().all(|p| p.robots.iter().all(|c| c.rp_l > 0.0 && c.rp_l.is_finite())));
+    // The Delta commands no angle: a command orientation is refused.
+    let delta = example("delta.toml");
+    let cube = TestCube::new(Vector3::new(0.0, 0.0, -900.0), 100.0, kinrel::se3::rpy(0.0, 0.0, 0.0)).unwrap();
+    let e = cube_poses(&delta.scenario, &cube, &ToolOrientation::Given(o)).unwrap_err().to_string();
+    assert!(e.contains("tool_orientation"), "{e}");
+    assert_eq!(cube_poses(&delta.scenario, &cube, &ToolOrientation::ReachedAtP1).unwrap().len(), 5);
+}

@@ -22,7 +22,8 @@
 //! the Euler-rate matrix E), and it wraps at ±π and is singular at a pitch of ±90°.
 //!
 //! [`simulate`] builds the clouds from the scenario's inputs with the exact model
-//! ([`ExactModel::perturbed_pose`]): robot k of a population draws its link deviations once
+//! ([`ExactModel::perturbed_pose`]; a closed chain's platform pose from its exact loop closure,
+//! docs/theory.md "Closed chains"): robot k of a population draws its link deviations once
 //! ("as built") and its joint clearances and joint errors anew at every pose of every cycle
 //! ("repeated motions"); a cycle visits the poses in order, as the standard's test cycle does.
 //! Robot 1 is "the robot as built"; over the N robots each pose reports the mean and the 95 %
@@ -364,6 +365,9 @@ pub fn target_poses(scenario: &Scenario, targets: &[(String, Target)]) -> Result
 /// command orientation.
 pub fn cube_poses(scenario: &Scenario, cube: &TestCube, tool: &ToolOrientation) -> Result<Vec<IsoPose>> {
     serial_only(scenario)?;
+    if let Some(mech) = scenario.closed_chain() {
+        return closed_cube_poses(mech, cube, tool);
+    }
     let robot = scenario.robot();
     let chain: &Chain = &robot.chain;
     let positions = cube.positions();
@@ -395,6 +399,48 @@ pub fn cube_poses(scenario: &Scenario, cube: &TestCube, tool: &ToolOrientation) 
         }
         let sol = solve_nearest(chain, &target, &q1).map_err(|e| unreachable_at(&name(k), e))?;
         out.push(IsoPose { name: name(k), q: sol.q });
+    }
+    Ok(out)
+}
+
+/// The cube's poses of a closed chain: every pose by the closed chain's inverse kinematics, P1
+/// continued from home and P2–P5 from P1 (one assembly branch), the platform held at the command
+/// orientation where the mechanism commands platform angles (the home orientation for
+/// [`ToolOrientation::ReachedAtP1`]), else at whatever orientation it makes.
+fn closed_cube_poses(
+    mech: &crate::mechanism::closed::ClosedChain,
+    cube: &TestCube,
+    tool: &ToolOrientation,
+) -> Result<Vec<IsoPose>> {
+    use crate::mechanism::closed::PlatformTarget;
+    let rotation = match tool {
+        ToolOrientation::ReachedAtP1 => None,
+        ToolOrientation::Given(o) => Some(*o),
+        ToolOrientation::OfConfiguration(theta) => {
+            if theta.len() != mech.joints.len() {
+                return Err(Error::JointCount { expected: mech.joints.len(), found: theta.len() });
+            }
+            Some(mech.platform_pose(theta).rotation)
+        }
+    };
+    let rpy = rotation.map(|r| {
+        let (a, b, c) = r.euler_angles();
+        [a, b, c]
+    });
+    if rpy.is_some() && !mech.commands_orientation() {
+        return Err(input(
+            "cube tool_orientation",
+            "the mechanism commands no platform angle: its orientation is what the mechanism makes it; leave \
+             `tool_orientation` out",
+        ));
+    }
+    let mut out: Vec<IsoPose> = Vec::with_capacity(5);
+    for (k, p) in cube.positions().iter().enumerate() {
+        let from = out.first().map(|p1| p1.q.as_slice());
+        let q = mech
+            .inverse(&PlatformTarget { position: *p, rpy }, from)
+            .map_err(|e| unreachable_at(&format!("P{}", k + 1), e))?;
+        out.push(IsoPose { name: format!("P{}", k + 1), q });
     }
     Ok(out)
 }
@@ -500,6 +546,57 @@ pub struct Iso9283Result {
     pub as_built: Vec<(usize, f64)>,
 }
 
+/// The attained pose at one test pose: a serial chain's exact perturbed forward kinematics, or a
+/// closed chain's platform pose from its exact loop closure (`R′ = exp(δr) R`, `p′ = p + δp` of
+/// the closure's `δX = [log(R′Rᵀ); p′ − p]`).
+enum IsoModel {
+    /// A serial chain.
+    Serial(ExactModel),
+    /// A closed chain: its exact closure model and the nominal platform pose.
+    Closed(Box<crate::propagation::PointModel>, Iso3),
+}
+
+impl IsoModel {
+    fn new(scenario: &Scenario, q: &[f64]) -> Result<Self> {
+        match scenario.closed_chain() {
+            None => Ok(Self::Serial(ExactModel::new(scenario.chain(), scenario.inputs(), q)?)),
+            Some(mech) => {
+                let pose = super::reliability::Pose {
+                    position: mech.platform_pose(q).translation.vector,
+                    q: Some(q.to_vec()),
+                    ik_residual: None,
+                    limbs: None,
+                };
+                let model = super::reliability::model_at(scenario, &pose, crate::propagation::ModelKind::Exact)?;
+                Ok(Self::Closed(Box::new(model), mech.platform_pose(q)))
+            }
+        }
+    }
+
+    fn nominal_pose(&self) -> &Iso3 {
+        match self {
+            Self::Serial(m) => m.nominal_pose(),
+            Self::Closed(_, p) => p,
+        }
+    }
+
+    /// The attained pose at inputs `x`; a closed chain that cannot assemble gives a non-finite
+    /// pose (refused by [`characteristics`]).
+    fn perturbed_pose(&self, x: &[f64]) -> Iso3 {
+        match self {
+            Self::Serial(m) => m.perturbed_pose(x),
+            Self::Closed(m, p) => {
+                let d = crate::propagation::PoseErrorModel::pose_error(m.as_ref(), x);
+                let w = Vector3::new(d[0], d[1], d[2]);
+                Iso3::from_parts(
+                    (p.translation.vector + Vector3::new(d[3], d[4], d[5])).into(),
+                    UnitQuaternion::from_scaled_axis(w) * p.rotation,
+                )
+            }
+        }
+    }
+}
+
 /// What one robot of the population gives: its link deviations and its characteristics at each
 /// pose.
 type RobotRun = (Vec<(usize, f64)>, Vec<Characteristics>);
@@ -522,13 +619,13 @@ pub fn simulate(scenario: &Scenario, poses: &[IsoPose], opts: &IsoOptions, ctx: 
     if poses.is_empty() {
         return Err(input("poses", "there is no pose to test: give at least one"));
     }
-    let (chain, inputs, params) = (scenario.chain(), scenario.inputs(), scenario.parameters());
+    let (chain, params) = (scenario.chain(), scenario.parameters());
     let marginals = if params.is_empty() { &[][..] } else { scenario.marginals(opts.sample_fuzzy_as)? };
     let models = poses
         .iter()
         .map(|p| {
             chain.check_limits(&p.q)?;
-            ExactModel::new(chain, inputs, &p.q)
+            IsoModel::new(scenario, &p.q)
         })
         .collect::<Result<Vec<_>>>()?;
     let (built, per_cycle): (Vec<usize>, Vec<usize>) =
