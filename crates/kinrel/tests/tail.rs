@@ -117,6 +117,31 @@ fn design_point_mixture_says_when_it_misses_mass() {
     assert!((a <= exact && exact <= b) || r.notes.iter().any(|n| n.contains("wraps round")), "{r:?}");
 }
 
+// The verification check passes over `is` where its mixture cannot be believed: on the sphere
+// (χ²₃, e = 5, exact P(χ²₃ > 25) = 1.54e-5, closed form) the failure domain wraps round the
+// origin and the check falls back to is-ce, saying why; on a plane (1-D, ε = |x|, e = 4.8916,
+// exact 2Φ(−e) = 1.0e-6) it is `is`, nothing passed over. Tolerance: the check's 95 % interval
+// widened by `verify::MARGIN` contains the exact value (fixed seed).
+#[test]
+fn the_check_falls_back_from_is_where_its_mixture_cannot_be_believed() {
+    use kinrel::reliability::methods::check_event;
+    use kinrel::reliability::verify::{MARGIN, verdict};
+    for (dim, e, exact, method) in [(3usize, 5.0, chi2_3_sf(25.0), "is-ce"), (1, 4.8916, 2.0 * phi(-4.8916), "is")] {
+        let model = Axes(vec![1.0; dim]);
+        let params = normal_inputs(dim);
+        let event = Event::new(&model, &params, Limit::translation(e).unwrap(), SampleFuzzyAs::Triangular).unwrap();
+        let c = check_event(&event, 1, &RunContext::new()).unwrap();
+        eprintln!("dim {dim}: {c:?}");
+        assert_eq!(c.method, method, "{c:?}");
+        assert_eq!(c.skipped.len(), usize::from(method != "is"), "{c:?}");
+        if method != "is" {
+            assert!(c.skipped[0].starts_with("is: ") && c.skipped[0].contains("wraps round"), "{c:?}");
+        }
+        let v = verdict("exact", exact, &c);
+        assert_eq!(v.trust, Trust::Agrees, "{v:?} (margin {MARGIN})");
+    }
+}
+
 /// `G(u) = β − u_n + ½ Σ κᵢ uᵢ²`: the paraboloid whose curvatures SORM must find exactly.
 struct Paraboloid {
     beta: f64,
@@ -288,7 +313,7 @@ fn compare_with_mcs(name: &str, e_max_mm: f64, samples: u64) {
     }
 }
 
-// Reference: the check itself (is-ce, CoV ≤ 0.1) at point A of the normal case with e_max =
+// Reference: the check itself (is, CoV ≤ 0.05) at point A of the normal case with e_max =
 // 22.51 mm, Pf ≈ 1.0e-6 (docs/benchmarks.md). The verdicts: FOSM agrees (0.2 % off), FORM's
 // series estimate disagrees (about 1.7× low), SOFM's 0 disagrees and carries the tail note.
 #[test]
@@ -305,6 +330,9 @@ fn verification_flags_wrong_approximations_and_passes_right_ones() {
     )
     .unwrap();
     let v = |m: &str| by(&r.results, m).verification.clone().unwrap();
+    for m in ["fosm", "form", "sofm", "sorm"] {
+        eprintln!("{m}: {} ({} evaluations)", v(m).message, v(m).evaluations);
+    }
     assert_eq!(v("fosm").trust, Trust::Agrees, "{:?}", v("fosm"));
     assert_eq!(v("sorm").trust, Trust::Agrees, "{:?}", v("sorm"));
     let form = v("form");
@@ -312,6 +340,38 @@ fn verification_flags_wrong_approximations_and_passes_right_ones() {
     assert!(form.ratio.unwrap() < 0.8, "{form:?}");
     assert_eq!(v("sofm").trust, Trust::Disagrees);
     assert!(by(&r.results, "sofm").notes.iter().any(|n| n.contains("tail is not supported")));
+}
+
+// Reference: FOSM is right at point A of the normal case (a 1e8-sample Monte Carlo gives
+// 1.06e-6 ± 10 % at 22.51 mm, FOSM 1.004e-6; docs/benchmarks.md; at 15.5 mm FOSM 9.93e-4 against
+// the 2e6-sample Monte Carlo above), so the verdict on it must be `agrees` at every seed 1–12 at
+// both limits. Tolerance: the check's (`is`) 95 % interval widened by `verify::MARGIN` (10 %).
+// The earlier check (is-ce alone, no margin) flagged FOSM at seeds 3, 5, 7, 12 (22.51 mm) and 4,
+// 5, 12 (15.5 mm); `is`'s bare interval misses FOSM at seed 6 (22.51 mm, upper end 0.6 % below)
+// and 5 (15.5 mm, 1.3 % below), which the margin is for.
+#[test]
+fn verification_never_flags_fosm_at_point_a() {
+    let seeds: Vec<u64> = (1..=12).collect();
+    fosm_is_never_flagged(&[(22.51, &seeds), (15.5, &seeds)]);
+}
+
+fn fosm_is_never_flagged(cases: &[(f64, &[u64])]) {
+    let study = load_example("sofm-6dof-normal.toml");
+    let q: Vec<f64> = THETA_A.iter().map(|d| d.to_radians()).collect();
+    for &(e_mm, seeds) in cases {
+        for &seed in seeds {
+            let mut s =
+                Settings { e_max: Some(study.e_max_from_file(e_mm).unwrap()), verify: true, ..Settings::default() };
+            s.mcs.seed = seed;
+            let r =
+                analyze(&study.scenario, &Target::Configuration(q.clone()), &[Method::Fosm], &s, &RunContext::new())
+                    .unwrap();
+            let v = by(&r.results, "fosm").verification.clone().unwrap();
+            eprintln!("{e_mm} mm seed {seed}: {} {} evaluations: {}", v.trust.name(), v.evaluations, v.message);
+            assert_eq!(v.method, "is", "{e_mm} mm seed {seed}: {v:?}");
+            assert_eq!(v.trust, Trust::Agrees, "{e_mm} mm seed {seed}: {v:?}");
+        }
+    }
 }
 
 // Same seed, same bits, whatever the number of threads.
@@ -394,6 +454,7 @@ fn verification_flags_the_sofm_tail_and_forms_one_sigma_underestimate() {
         )
         .unwrap();
         let v = by(&r.results, wrong).verification.clone().unwrap();
+        eprintln!("{e_mm} mm {wrong}: {}", v.message);
         assert_eq!(v.trust, Trust::Disagrees, "{e_mm} mm {wrong}: {v:?}");
         assert!(v.ratio.unwrap() < 0.6, "{e_mm} mm {wrong}: {v:?}");
         let fosm = by(&r.results, "fosm").verification.clone().unwrap();

@@ -394,6 +394,23 @@ pub fn run_method(
     settings: &Settings,
     ctx: &RunContext,
 ) -> Result<(MethodResult, Option<Vec<f64>>)> {
+    run_method_sharing(method, scenario, model, limit, settings, ctx, &mut None)
+}
+
+/// The verification check of one event, once run: the check or why it failed.
+type SharedCheck = Option<std::result::Result<crate::reliability::verify::Check, String>>;
+
+/// [`run_method`], with the verification check of this event kept in `shared` and reused: it
+/// depends only on the event (pose, model, limit, inputs) and the seed, not on the method.
+fn run_method_sharing(
+    method: Method,
+    scenario: &Scenario,
+    model: &PointModel,
+    limit: Limit,
+    settings: &Settings,
+    ctx: &RunContext,
+    shared: &mut SharedCheck,
+) -> Result<(MethodResult, Option<Vec<f64>>)> {
     let params = scenario.parameters();
     if method == Method::Fuzzy {
         return Ok((run_fuzzy(scenario, model, limit, settings)?, None));
@@ -482,10 +499,16 @@ pub fn run_method(
         && method.is_approximate()
         && let Some(pf) = r.checked_pf()
     {
-        r.verification = Some(match crate::reliability::methods::check_event(&p, settings.mcs.seed, ctx) {
-            Ok(check) => crate::reliability::verify::verdict(method.name(), pf, &check),
-            Err(e @ Error::Cancelled { .. }) => return Err(e),
-            Err(e) => crate::reliability::verify::failed("is-ce and subset", &e.to_string()),
+        if shared.is_none() {
+            *shared = Some(match crate::reliability::methods::check_event(&p, settings.mcs.seed, ctx) {
+                Ok(check) => Ok(check),
+                Err(e @ Error::Cancelled { .. }) => return Err(e),
+                Err(e) => Err(e.to_string()),
+            });
+        }
+        r.verification = shared.as_ref().map(|check| match check {
+            Ok(check) => crate::reliability::verify::verdict(method.name(), pf, check),
+            Err(e) => crate::reliability::verify::failed("is, is-ce and subset", e),
         });
     }
     Ok((r, None))
@@ -617,6 +640,8 @@ pub fn analyze_pose(
 ) -> Result<PoseReliability> {
     let limit = scenario.limit_or(settings.e_max)?;
     let mut models: [Option<PointModel>; 2] = [None, None];
+    // One verification check per model (the event the approximate methods share).
+    let mut checks: [SharedCheck; 2] = [None, None];
     let mut results = Vec::with_capacity(methods.len());
     let mut samples = None;
     for &m in methods {
@@ -626,7 +651,7 @@ pub fn analyze_pose(
             models[slot] = Some(model_at(scenario, &pose, kind)?);
         }
         let Some(model) = models[slot].as_ref() else { continue }; // set just above
-        let (mut r, s) = run_method(m, scenario, model, limit, settings, ctx)?;
+        let (mut r, s) = run_method_sharing(m, scenario, model, limit, settings, ctx, &mut checks[slot])?;
         r.model = Some(kind);
         if let Some(field) = r.non_finite() {
             // A non-finite result is an error, never a `null` in a report.

@@ -683,6 +683,7 @@ impl ReliabilityMethod for Is {
             design_points: points.len(),
             thresholds,
             notes,
+            wraps: wrap < WRAP_LIMIT,
             seconds: t0.elapsed().as_secs_f64(),
         })
     }
@@ -818,42 +819,75 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
     (grad, h)
 }
 
-/// An unbiased check of an event's failure probability on a small budget: importance sampling
-/// with the cross-entropy adapted density (target CoV 0.05 — a 95 % interval of about ±10 %, the
-/// resolution of the verdict — at most 1e5 samples after an adaptation of 1000 samples a level), or subset simulation (2000 samples a level) where the
-/// adaptation fails. The seed is the caller's plus 7, apart from the checked method's streams.
+/// An unbiased check of an event's failure probability on a small budget, the first of these
+/// that can be believed (target CoV 0.05 — a 95 % interval of about ±10 % — and at most 1e5
+/// samples for both importance samplers):
+///
+/// 1. `is`: FORM's design points (21 starts), the mixture of curvature-fitted components with
+///    a defensive standard normal component of weight 0.1 ([`Is`]); at point A of the SOFM
+///    arm (Pf ≈ 1e-6) its interval covers the 1e8-sample Monte Carlo at 20 of 20 seeds, where
+///    the cross-entropy Gaussian's covers too seldom;
+/// 2. `is-ce`, the cross-entropy adapted Gaussian (1000 samples a level), when FORM finds no
+///    design point, `is` fails, its estimate rests on too few effective failed samples, or
+///    the failure domain wraps round the origin at a design point (the mixture then misses
+///    mass without its weights showing it);
+/// 3. subset simulation (2000 samples a level) when `is-ce` fails or warns too.
+///
+/// The check's [`Check::skipped`] says why an earlier one was passed over. The seed is the
+/// caller's plus 7, apart from the checked method's streams.
 ///
 /// # Errors
-/// Both checks failing, or a cancelled run.
+/// Subset simulation failing after both importance samplers, or a cancelled run.
 pub fn check_event(event: &Event, seed: u64, ctx: &RunContext) -> Result<super::verify::Check> {
     let seed = seed.wrapping_add(7);
-    let is = Is {
-        adaptive: true,
-        options: IsOptions { max_samples: 100_000, target_cov: 0.05, seed, ..IsOptions::default() },
-        ce: CeOptions { samples_per_level: 1000, ..CeOptions::default() },
-        form: FormOptions::default(),
-        defensive: 0.0,
-    };
-    match is.run(event, ctx) {
-        Ok(r) => Ok(super::verify::Check {
-            method: "is-ce".into(),
-            pf: r.estimate.pf,
-            pf_ci95: r.estimate.pf_ci95,
-            cov: r.estimate.cov,
-            evaluations: r.evaluations,
-            warning: r.estimate.warning(),
-        }),
-        Err(e @ Error::Cancelled { .. }) => Err(e),
-        Err(_) => {
-            let s = Subset { options: SubsetOptions { seed, ..SubsetOptions::default() } }.run(event, ctx)?;
-            Ok(super::verify::Check {
-                method: "subset".into(),
-                pf: s.estimate.pf,
-                pf_ci95: s.estimate.pf_ci95,
-                cov: s.estimate.cov,
-                evaluations: s.estimate.evaluations,
-                warning: None,
-            })
+    let options = IsOptions { max_samples: 100_000, target_cov: 0.05, seed, ..IsOptions::default() };
+    let mut skipped = Vec::new();
+    // Evaluations of the checks passed over count too.
+    let mut spent = 0;
+    for adaptive in [false, true] {
+        let is = Is {
+            adaptive,
+            options,
+            ce: CeOptions { samples_per_level: 1000, ..CeOptions::default() },
+            form: FormOptions { starts: 21, ..FormOptions::default() },
+            defensive: if adaptive { 0.0 } else { 0.1 },
+        };
+        let name = is.name();
+        match is.run(event, ctx) {
+            Ok(r) => {
+                let reason = r.estimate.warning().or_else(|| {
+                    r.wraps.then(|| "the failure domain wraps round the origin at a design point".to_owned())
+                });
+                match reason {
+                    None => {
+                        return Ok(super::verify::Check {
+                            method: name.into(),
+                            pf: r.estimate.pf,
+                            pf_ci95: r.estimate.pf_ci95,
+                            cov: r.estimate.cov,
+                            evaluations: spent + r.evaluations,
+                            warning: None,
+                            skipped,
+                        });
+                    }
+                    Some(w) => {
+                        spent += r.evaluations;
+                        skipped.push(format!("{name}: {w}"));
+                    }
+                }
+            }
+            Err(e @ Error::Cancelled { .. }) => return Err(e),
+            Err(e) => skipped.push(format!("{name}: {e}")),
         }
     }
+    let s = Subset { options: SubsetOptions { seed, ..SubsetOptions::default() } }.run(event, ctx)?;
+    Ok(super::verify::Check {
+        method: "subset".into(),
+        pf: s.estimate.pf,
+        pf_ci95: s.estimate.pf_ci95,
+        cov: s.estimate.cov,
+        evaluations: spent + s.estimate.evaluations,
+        warning: None,
+        skipped,
+    })
 }

@@ -159,6 +159,9 @@ pub struct IsResult {
     pub evaluations: u64,
     /// Remarks (a weak estimate, …).
     pub notes: Vec<String>,
+    /// `is`: at a design point the failure domain wraps round the origin (`βκ` below
+    /// `WRAP_LIMIT` of the methods module), so the mixture may miss mass without its weights showing it.
+    pub wraps: bool,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
