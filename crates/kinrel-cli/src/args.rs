@@ -167,7 +167,9 @@ pub struct Iso9283Args {
 pub struct MapArgs {
     /// The study file.
     pub study: PathBuf,
-    /// Metrics, comma-separated: error (e_t, e_r), dexterity (1/κ), pf (MCS), alpha_f (alpha_f, alpha_f_linear, e_alpha0).
+    /// Metrics, comma-separated: error (e_t, e_r), dexterity (1/κ), pf (MCS), pf_is (importance sampling: pf_is,
+    /// pf_is_cov), pf_subset (subset simulation: pf_subset, pf_subset_cov), alpha_f (alpha_f, alpha_f_linear,
+    /// e_alpha0), e_at_pf (with --target-pf).
     #[arg(long)]
     pub metric: String,
     /// The plane: xy, xz, yz, or xyz for a 3-D box.
@@ -197,6 +199,10 @@ pub struct MapArgs {
     /// Write an empty map instead of failing when no node is reachable.
     #[arg(long)]
     pub allow_empty: bool,
+    /// Colour the figures of the probability columns (pf, pf_is, pf_subset) on a log10 scale
+    /// (as `[[map]] log_scale` in `kinrel run`); other columns stay linear.
+    #[arg(long)]
+    pub log_scale: bool,
     #[command(flatten)]
     pub platform: PlatformOrientation,
     #[command(flatten)]

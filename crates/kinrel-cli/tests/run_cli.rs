@@ -226,3 +226,33 @@ fn mcs_lines_of_a_fuzzy_study_name_the_sampling_and_the_bound() {
         }
     }
 }
+
+// `kinrel run` checks the approximate methods (verify is on by default) and now says so where it
+// is read, not only in results.json. Reference: tests/data/rel-ppp-one.toml, where FOSM and FORM's
+// series estimate are exact (2Φ(−4) = 6.334e-5, tests/reliability_cli.rs): both `agrees`, on
+// stdout as `analyze` prints it and in index.md, with the message of results.json.
+#[test]
+fn run_shows_each_approximate_methods_verdict() {
+    let d = tmp("verdicts");
+    let study = d.join("study.toml");
+    let text = std::fs::read_to_string(data("rel-ppp-one.toml")).unwrap().replace(
+        "[methods]\n",
+        "[[analysis]]\nname = \"one pose\"\nq = [10, 20, 30]\n\n[methods]\nmethods = [\"fosm\", \"form\"]\n",
+    );
+    std::fs::write(&study, text).unwrap();
+    let out = d.join("out");
+    let r = ok(&["run", study.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&r.stdout).into_owned();
+    let index = std::fs::read_to_string(out.join("index.md")).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    for (k, m) in ["fosm", "form"].iter().enumerate() {
+        let ver = &v["analyses"][0]["results"][k]["verification"];
+        assert_eq!(ver["trust"], "agrees", "{m}: {ver}");
+        let message = ver["message"].as_str().unwrap();
+        let line = format!("check (is): agrees: {message}");
+        assert!(stdout.lines().any(|l| l.trim() == line), "{m}: no `{line}` in {stdout}");
+        let md = format!("check (is): **agrees**: {message}");
+        assert!(index.lines().any(|l| l.starts_with("- ") && l.ends_with(&md)), "{m}: no `{md}` in {index}");
+    }
+}

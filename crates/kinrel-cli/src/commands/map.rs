@@ -227,7 +227,7 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
         eprintln!("wrote {} ({} of {} nodes reachable)", csv.display(), map.values.len(), map.grid.len());
     }
     if let Some(out) = &a.output {
-        for f in figures(&study, &map, out, false)? {
+        for f in figures(&study, &map, out, a.log_scale)? {
             eprintln!("wrote {}", f.display());
         }
     }

@@ -449,6 +449,22 @@ fn index(r: &Results, figs: &[Figure], extras: &[Extra]) -> String {
                     fmt_num(res.seconds)
                 );
             }
+            // The verdicts of the approximate methods' checks, as `analyze` prints them (a list:
+            // a message may hold a `|`).
+            let checked: Vec<_> = results.iter().filter_map(|r| Some((r, r.verification.as_ref()?))).collect();
+            if !checked.is_empty() {
+                let _ = writeln!(s);
+            }
+            for (res, v) in checked {
+                let _ = writeln!(
+                    s,
+                    "- {} check ({}): **{}**: {}",
+                    crate::output::method_label(res),
+                    v.method,
+                    v.trust.name(),
+                    v.message
+                );
+            }
         }
     }
     for e in extras {
@@ -538,6 +554,9 @@ fn print_summary(results: &Results, sens: Option<&SensitivityFile>) {
                 }
             }
             crate::outln!("{line}");
+            if let Some(v) = &r.verification {
+                crate::outln!("      check ({}): {}: {}", v.method, v.trust.name(), v.message);
+            }
         }
     }
     for e in sens.map(|f| f.analyses.as_slice()).unwrap_or_default() {
