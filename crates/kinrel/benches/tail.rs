@@ -1,7 +1,8 @@
 //! Benchmarks of the small-probability methods at point A of the SOFM arm (normal case, exact
 //! model) with e_max = 22.51 mm, where Pf ≈ 1.0e-6: importance sampling on FORM's design points
 //! and cross-entropy importance sampling to a 10 % CoV, subset simulation (2000 samples a level),
-//! SORM, and the verification check; and a Pf map at that limit by importance sampling.
+//! SORM, and the verification check (`is` to a 5 % CoV); and a 5 × 5 Pf map round point A at that
+//! limit by importance sampling (the `pf_is` metric, 10 % CoV a node).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -9,11 +10,13 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinrel::analysis::reliability::{Method, Settings, model_at, resolve, run_method};
 use kinrel::analysis::scenario::Target;
+use kinrel::analysis::workspace::{Grid, Metric, Plane, Shard, evaluate, metrics_at};
 use kinrel::propagation::ModelKind;
 use kinrel::reliability::context::RunContext;
 use kinrel::reliability::event::Event;
 use kinrel::reliability::methods::check_event;
 use kinrel::study::Study;
+use nalgebra::Vector3;
 
 fn load(name: &str) -> Study {
     Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)).expect("example loads")
@@ -42,6 +45,19 @@ fn tail(c: &mut Criterion) {
     let marginals = s.scenario.marginals(settings.sample_fuzzy_as).expect("marginals");
     let event = Event::with_marginals(&exact, s.scenario.parameters(), marginals, limit).expect("event");
     g.bench_function("verification check", |b| b.iter(|| black_box(check_event(&event, 1, &RunContext::new()))));
+    g.finish();
+    // Point A is [350, 100, 645] mm: the xz plane through it, ±20 mm, 10 mm apart.
+    let grid = Grid::new(Plane::Xz, 100.0, &[330.0, 370.0, 625.0, 665.0], 10.0, false).expect("grid");
+    let mut g = c.benchmark_group("tail map");
+    g.sample_size(10);
+    g.bench_function("pf_is map 5 x 5 nodes", |b| {
+        b.iter(|| {
+            let f = |k, p: &Vector3<f64>| metrics_at(&s.scenario, k, p, &[Metric::PfIs], &settings);
+            let nodes = evaluate(&grid, Shard::WHOLE, f, &|_, _| {}).expect("map");
+            assert_eq!(nodes.len(), 25, "every node is reachable");
+            black_box(nodes)
+        });
+    });
     g.finish();
 }
 

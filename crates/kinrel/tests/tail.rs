@@ -261,7 +261,7 @@ fn sampling_methods_agree_with_monte_carlo_on_the_sofm_arm() {
 }
 
 #[test]
-#[ignore = "1e7-sample Monte Carlo references (about a minute on 2 cores)"]
+#[ignore = "1e7-sample Monte Carlo references (about 4 s on 2 cores)"]
 fn sampling_methods_agree_with_a_1e7_monte_carlo() {
     for (name, e_max) in
         [("sofm-6dof-normal.toml", 15.5), ("sofm-6dof-arbitrary.toml", 16.0), ("sofm-6dof-uniform.toml", 6.6)]
@@ -315,7 +315,7 @@ fn compare_with_mcs(name: &str, e_max_mm: f64, samples: u64) {
 
 // Reference: the check itself (is, CoV ≤ 0.05) at point A of the normal case with e_max =
 // 22.51 mm, Pf ≈ 1.0e-6 (docs/benchmarks.md). The verdicts: FOSM agrees (0.2 % off), FORM's
-// series estimate disagrees (about 1.7× low), SOFM's 0 disagrees and carries the tail note.
+// series estimate disagrees (1.5× low against the check), SOFM's 0 disagrees and carries the tail note.
 #[test]
 fn verification_flags_wrong_approximations_and_passes_right_ones() {
     let study = load_example("sofm-6dof-normal.toml");
@@ -555,7 +555,8 @@ fn fuzzy_de_variants_are_checked_against_the_certified_maximum() {
 // CoV ≤ 0.1 in ≤ 3e3 model evaluations, FORM included. Reference: the 1e8-sample Monte Carlo
 // of docs/benchmarks.md, 1.06e-6 (106 failures, standard error 1.03e-7). Tolerance: the
 // two-sample z from `is`'s stated interval and that standard error is at most 3; the budget at
-// every seed checked (seeds 1–20 all take 1 673, docs/performance.md; four run here).
+// every seed checked (1 673 at sampling seeds 1–20; 1 628–1 678 with `--seed`, which seeds FORM too,
+// docs/benchmarks.md; four run here).
 #[test]
 fn importance_sampling_reaches_a_ten_percent_cov_at_1e_6_within_3e3_evaluations() {
     let study = load_example("sofm-6dof-normal.toml");
