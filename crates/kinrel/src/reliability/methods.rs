@@ -825,8 +825,10 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
 ///
 /// 1. `is`: FORM's design points (21 starts), the mixture of curvature-fitted components with
 ///    a defensive standard normal component of weight 0.1 ([`Is`]); at point A of the SOFM
-///    arm (Pf ≈ 1e-6) its interval covers the 1e8-sample Monte Carlo at 20 of 20 seeds, where
-///    the cross-entropy Gaussian's covers too seldom;
+///    arm (e_max = 22.51 mm) over seeds 1–20 its estimates average 0.998e-6 with a spread
+///    (CoV 0.045) that matches the stated 0.05, and its interval holds FOSM's 1.004e-6 (exact
+///    for that nearly Gaussian error; the 1e8-sample Monte Carlo gives 1.06e-6 ± 10 %) at 19
+///    of 20 seeds, where the cross-entropy Gaussian's interval missed at 4 of 12;
 /// 2. `is-ce`, the cross-entropy adapted Gaussian (1000 samples a level), when FORM finds no
 ///    design point, `is` fails, its estimate rests on too few effective failed samples, or
 ///    the failure domain wraps round the origin at a design point (the mixture then misses
