@@ -354,3 +354,28 @@ const GOLDEN: &str = "\
     -0.01,0.25,0.0002794008482460055,0.05590169943749476\n\
     0.01,0.25,0.00027940084824600546,0.05590169943749476\n\
 ";
+
+// Reproducer: a Cartesian PPP robot without link offsets or limits has `Chain::reach()` ≈ 0, so
+// the position tolerance (1e-10 × reach) was 0 and a target such as [30, 20, 10] mm was refused
+// with a residual of 3.6e-15 mm. Reference: the closed form — the three joint values are the
+// target's coordinates along the joints' axes (z, y, x here), to 1e-12 mm.
+#[test]
+fn a_cartesian_robot_without_offsets_reaches_its_targets() {
+    let text = "[robot]\ndh = \"standard\"\nlength_unit = \"mm\"\nangle_unit = \"deg\"\njoints = [\n\
+        { kind = \"prismatic\", alpha = -90, a = 0, d = 0, theta = 0 },\n\
+        { kind = \"prismatic\", alpha = 90,  a = 0, d = 0, theta = 90 },\n\
+        { kind = \"prismatic\", alpha = 0,   a = 0, d = 0, theta = 0 },\n]\n";
+    let study = kinrel::study::Study::from_toml(text, std::path::Path::new("ppp.toml")).unwrap();
+    let chain = study.scenario.chain();
+    for p in [[30.0, 20.0, 10.0], [-400.0, 5.0, 1e-3], [0.0, 0.0, 0.0]] {
+        let target = Vector3::from(p);
+        let sols = kinrel::mechanism::ik::solve(
+            chain,
+            &kinrel::mechanism::ik::IkTarget::position(target),
+            &kinrel::mechanism::ik::IkOptions::default(),
+        )
+        .unwrap();
+        let reached = chain.pose(&sols[0].q).translation.vector;
+        assert!((reached - target).norm() < 1e-12, "{p:?}: {reached:?}");
+    }
+}

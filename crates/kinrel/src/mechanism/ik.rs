@@ -533,7 +533,8 @@ struct Outcome {
 struct Problem<'a> {
     chain: &'a Chain,
     target: IkTarget,
-    /// The chain's reach: weight of the rotation rows, scale of the position tolerance.
+    /// The chain's reach (with a prismatic joint without limits, at least the target's
+    /// distance from the base): weight of the rotation rows, scale of the position tolerance.
     reach: f64,
     /// First task row used: 0 for a full pose (`[ω; v]`), 3 for a position (`v`).
     row0: usize,
@@ -542,7 +543,16 @@ struct Problem<'a> {
 impl<'a> Problem<'a> {
     fn new(chain: &'a Chain, target: &IkTarget) -> Self {
         let row0 = if target.orientation.is_some() { 0 } else { 3 };
-        Self { chain, target: *target, reach: chain.reach(), row0 }
+        // A prismatic joint without limits has no reach of its own: the target's distance then
+        // sets the scale (a Cartesian robot without offsets has `reach()` ≈ 0, and a tolerance
+        // of 0 × reach accepted only an exactly zero residual).
+        let unbounded = chain.joints.iter().any(|j| j.kind == JointKind::Prismatic && j.limits.is_none());
+        let reach = if unbounded {
+            chain.reach().max((target.position - chain.base.translation.vector).norm())
+        } else {
+            chain.reach()
+        };
+        Self { chain, target: *target, reach, row0 }
     }
 
     /// The error `e = [reach · log(R_target Rᵀ); p_target − p]` at `q` (rotation rows zero for a
