@@ -578,3 +578,46 @@ fn importance_sampling_reaches_a_ten_percent_cov_at_1e_6_within_3e3_evaluations(
         assert!(z <= 3.0, "seed {seed}: {pf:e} vs {reference:e}: z = {z:.2}");
     }
 }
+
+// The Panda of the issue, from its URDF (examples/panda.toml): at e_max = 2.4 mm, about three times
+// the error's RMS, Monte Carlo (1e6 samples, seed 1) gives Pf = 1.49e-4 [1.27e-4, 1.75e-4] while
+// SOFM's maximum-entropy density gives 1e-13. Reference for the URDF: Franka's modified DH table
+// (d1 0.333, d3 0.316, a4 0.0825, a5 −0.0825, d5 0.384, a7 0.088, flange 0.107 m), whose forward
+// kinematics the URDF chain must equal at random configurations to 1e-12 m and 1e-12 rad. The
+// verdict must flag SOFM (tail note, `disagrees`) and pass FOSM (within the check's band).
+#[test]
+fn panda_from_its_urdf_flags_the_sofm_tail() {
+    let study = load_example("panda.toml");
+    let dh = kinrel::study::Study::from_toml(
+        "[robot]\ndh = \"modified\"\nlength_unit = \"mm\"\nangle_unit = \"deg\"\njoints = [\n\
+         { kind = \"revolute\", alpha = 0, a = 0, d = 333, theta = 0 },\n\
+         { kind = \"revolute\", alpha = -90, a = 0, d = 0, theta = 0 },\n\
+         { kind = \"revolute\", alpha = 90, a = 0, d = 316, theta = 0 },\n\
+         { kind = \"revolute\", alpha = 90, a = 82.5, d = 0, theta = 0 },\n\
+         { kind = \"revolute\", alpha = -90, a = -82.5, d = 384, theta = 0 },\n\
+         { kind = \"revolute\", alpha = 90, a = 0, d = 0, theta = 0 },\n\
+         { kind = \"revolute\", alpha = 90, a = 88, d = 0, theta = 0 },\n]\n\
+         tool = { alpha = 0, a = 0, d = 107, theta = 0 }\n",
+        std::path::Path::new("panda-dh.toml"),
+    )
+    .unwrap();
+    let (urdf, table) = (study.scenario.chain(), dh.scenario.chain());
+    for k in 0..20 {
+        let q: Vec<f64> = (0..7).map(|j| (1.3 * f64::from(k) + 0.7 * f64::from(j)).sin() * 2.5).collect();
+        let d = kinrel::se3::pose_difference(&urdf.pose(&q), &table.pose(&q));
+        assert!(d.fixed_rows::<3>(3).norm() < 1e-9 && d.fixed_rows::<3>(0).norm() < 1e-12, "{q:?}: {d:?}");
+    }
+    let q: Vec<f64> = [0.0f64, -45.0, 0.0, -135.0, 0.0, 90.0, 45.0].iter().map(|d| d.to_radians()).collect();
+    let s = Settings { e_max: Some(study.e_max_from_file(2.4).unwrap()), verify: true, ..Settings::default() };
+    let r = analyze(&study.scenario, &Target::Configuration(q), &[Method::Fosm, Method::Sofm], &s, &RunContext::new())
+        .unwrap();
+    let sofm = by(&r.results, "sofm");
+    assert!(sofm.pf.unwrap() < 1e-10, "{sofm:?}");
+    assert!(sofm.notes.iter().any(|n| n.contains("tail is not supported")), "{sofm:?}");
+    assert_eq!(sofm.verification.as_ref().unwrap().trust, Trust::Disagrees, "{sofm:?}");
+    let fosm = by(&r.results, "fosm");
+    assert_eq!(fosm.verification.as_ref().unwrap().trust, Trust::Agrees, "{fosm:?}");
+    let check = fosm.verification.as_ref().unwrap();
+    let [lo, hi] = check.pf_ci95.unwrap();
+    assert!(lo < 1.75e-4 && hi > 1.27e-4, "the check's interval [{lo:e}, {hi:e}] misses Monte Carlo's");
+}

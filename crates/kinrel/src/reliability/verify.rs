@@ -142,11 +142,11 @@ pub fn verdict(method: &str, pf: f64, check: &Check) -> Verification {
         let how = if pf > band[1] {
             let beyond = pf / band[1];
             v.beyond_band = Some(beyond);
-            format!("{ratio:.3}× too high, {beyond:.3}× above the interval and margin")
+            format!("{}× too high, {}× above the interval and margin", factor(ratio), factor(beyond))
         } else if pf > 0.0 {
             let beyond = band[0] / pf;
             v.beyond_band = Some(beyond);
-            format!("{:.3}× too low, {beyond:.3}× below the interval and margin", 1.0 / ratio)
+            format!("{}× too low, {}× below the interval and margin", factor(1.0 / ratio), factor(beyond))
         } else {
             "0 where failures occur".to_owned()
         };
@@ -211,6 +211,12 @@ pub fn failed(method: &str, reason: &str) -> Verification {
         beyond_band: None,
         message: format!("the check by {method} failed: {reason}"),
     }
+}
+
+/// A factor for a message: three decimals, or three significant digits in scientific form from
+/// 1e4 on (a tail estimate can be off by fifty orders of magnitude).
+fn factor(x: f64) -> String {
+    if x >= 1e4 { format!("{x:.3e}") } else { format!("{x:.3}") }
 }
 
 #[cfg(test)]
