@@ -13,6 +13,7 @@ use super::inputs::{Inputs, JointClearance, Slot};
 use crate::error::Result;
 use crate::mechanism::chain::{Chain, Frames};
 use crate::se3::{Iso3, Twist, sin_cos_lanes, skew};
+use crate::simd::Isa;
 
 /// The map `A_F` of a screw in frame `f` to the end-effector pose error at `p_e`, base frame.
 pub fn screw_map(f: &Iso3, p_e: &nalgebra::Vector3<f64>) -> Matrix6<f64> {
@@ -78,6 +79,125 @@ impl FoldedClearance {
     }
 }
 
+/// Six rows padded to eight: two 256-bit registers, or four 128-bit ones.
+type Rows = [f64; 8];
+
+/// `acc += col · v`, row by row.
+#[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+#[inline(always)]
+fn axpy(acc: &mut Rows, col: &Rows, v: f64) {
+    for r in 0..8 {
+        acc[r] += col[r] * v;
+    }
+}
+
+/// One uncertain clearance of a model of the general form, as its four columns that multiply
+/// `cos γ` and `sin γ`: the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` through the map
+/// `M` adds `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` (columns `M₂`, `M₅` are linear in `x`
+/// and join the model's linear columns).
+#[derive(Debug, Clone, Copy)]
+struct DenseClearance {
+    gamma: Slot,
+    beta_xy: Slot,
+    b_xy: Slot,
+    /// `M₀, M₁, M₃, M₄`.
+    cols: [Rows; 4],
+}
+
+impl DenseClearance {
+    /// `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` with `s = sin γ`, `c = cos γ`.
+    #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+    #[inline(always)]
+    fn term(&self, x: &[f64], s: f64, c: f64) -> Rows {
+        let (bxy, txy) = (self.beta_xy.get(x), self.b_xy.get(x));
+        let (u0, u1, w0, w1) = (bxy * c, bxy * s, txy * c, txy * s);
+        let m = &self.cols;
+        std::array::from_fn(|r| (m[0][r] * u0 + m[1][r] * u1) + (m[2][r] * w0 + m[3][r] * w1))
+    }
+}
+
+/// The evaluation form of a model built from its parts (a closed chain's loop-closure model,
+/// whose clearance maps `C_i A_F` are full 6×6): every column linear in `x` merged by input, the
+/// constant with every crisp part folded in, and the clearances' trigonometric columns.
+#[derive(Debug, Clone)]
+struct Dense {
+    constant: Rows,
+    linear: Vec<(usize, Rows)>,
+    clearances: Vec<DenseClearance>,
+}
+
+fn rows(t: &Twist) -> Rows {
+    [t[0], t[1], t[2], t[3], t[4], t[5], 0.0, 0.0]
+}
+
+impl Dense {
+    fn new(constant: &Twist, columns: &[(usize, Twist)], clearances: &[ClearanceMap]) -> Self {
+        let mut c = rows(constant);
+        let mut linear: Vec<(usize, Rows)> = Vec::new();
+        let mut add = |i: usize, col: Rows| match linear.iter_mut().find(|e| e.0 == i) {
+            Some(e) => (0..8).for_each(|r| e.1[r] += col[r]),
+            None => linear.push((i, col)),
+        };
+        for (i, col) in columns {
+            add(*i, rows(col));
+        }
+        let mut dense = Vec::new();
+        for m in clearances {
+            let col = |k: usize| rows(&m.map.column(k).into_owned());
+            let v = &m.clearance.slots;
+            for (slot, k) in [(v[0], 2), (v[4], 5)] {
+                match slot {
+                    Slot::Param(i) => add(i, col(k)),
+                    Slot::Const(x) => axpy(&mut c, &col(k), x),
+                }
+            }
+            dense.push(DenseClearance {
+                gamma: v[2],
+                beta_xy: v[1],
+                b_xy: v[3],
+                cols: [col(0), col(1), col(3), col(4)],
+            });
+        }
+        linear.sort_by_key(|e| e.0);
+        Self { constant: c, linear, clearances: dense }
+    }
+
+    /// `δp` at `x`: the same operations in the same order with either instruction set (no FMA,
+    /// see `crate::simd`), so the same bits.
+    #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+    #[inline(always)]
+    fn error(&self, x: &[f64]) -> Twist {
+        // Two accumulators, so that the additions of consecutive terms do not wait on each other.
+        let (mut acc0, mut acc1) = (self.constant, [0.0; 8]);
+        let mut pairs = self.linear.chunks_exact(2);
+        for p in &mut pairs {
+            axpy(&mut acc0, &p[0].1, x[p[0].0]);
+            axpy(&mut acc1, &p[1].1, x[p[1].0]);
+        }
+        for (i, col) in pairs.remainder() {
+            axpy(&mut acc0, col, x[*i]);
+        }
+        for chunk in self.clearances.chunks(4) {
+            let mut g = [0.0; 4];
+            for (gk, c) in g.iter_mut().zip(chunk) {
+                *gk = c.gamma.get(x);
+            }
+            let (sin, cos) = sin_cos_lanes(&g);
+            for (k, pair) in chunk.chunks(2).enumerate() {
+                let t = pair[0].term(x, sin[2 * k], cos[2 * k]);
+                (0..8).for_each(|r| acc0[r] += t[r]);
+                if let Some(c) = pair.get(1) {
+                    let t = c.term(x, sin[2 * k + 1], cos[2 * k + 1]);
+                    (0..8).for_each(|r| acc1[r] += t[r]);
+                }
+            }
+        }
+        let acc = [acc0, acc1];
+        let s: Rows = std::array::from_fn(|r| acc[0][r] + acc[1][r]);
+        Twist::new(s[0], s[1], s[2], s[3], s[4], s[5])
+    }
+}
+
 /// The linear pose-error model of a serial chain at one configuration.
 #[derive(Debug, Clone)]
 pub struct LinearModel {
@@ -86,6 +206,9 @@ pub struct LinearModel {
     columns: Vec<(usize, Twist)>,
     clearances: Vec<ClearanceMap>,
     folded: Vec<FoldedClearance>,
+    /// The evaluation form of a model built from its parts ([`LinearModel::from_parts`]).
+    dense: Option<Box<Dense>>,
+    isa: Isa,
 }
 
 impl LinearModel {
@@ -124,12 +247,14 @@ impl LinearModel {
             }
         }
         let folded = clearances.iter().map(FoldedClearance::new).collect();
-        Self { dim: inputs.dim(), constant, columns, clearances, folded }
+        Self { dim: inputs.dim(), constant, columns, clearances, folded, dense: None, isa: Isa::Portable }
     }
 
     /// A model from its parts: `δp = constant + Σ columns · x_i + Σ maps · screw_j(x)` over `dim`
     /// parameters (the loop-closure model of a closed chain is of this form, see
-    /// `propagation::closure`).
+    /// `propagation::closure`). It is evaluated in a dense form: the columns linear in `x`
+    /// merged by input, and four columns per clearance multiplying `β_xy cos γ`, `β_xy sin γ`,
+    /// `b_xy cos γ`, `b_xy sin γ`, in AVX2 registers where the CPU has them (the same bits).
     pub fn from_parts(
         dim: usize,
         constant: Twist,
@@ -137,7 +262,8 @@ impl LinearModel {
         clearances: Vec<ClearanceMap>,
     ) -> Self {
         let folded = clearances.iter().map(FoldedClearance::new).collect();
-        Self { dim, constant, columns, clearances, folded }
+        let dense = Some(Box::new(Dense::new(&constant, &columns, &clearances)));
+        Self { dim, constant, columns, clearances, folded, dense, isa: Isa::detect() }
     }
 
     /// The constant part of δp: every crisp input's contribution.
@@ -172,6 +298,16 @@ impl LinearModel {
             }
         }
         Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+    }
+
+    /// The dense form's `δp` at `x`, with the instruction set detected at construction.
+    #[inline(never)]
+    fn dense_error(&self, d: &Dense, x: &[f64]) -> Twist {
+        #[allow(clippy::inline_always)]
+        self.isa.run(
+            #[inline(always)]
+            || d.error(x),
+        )
     }
 
     /// The derivatives `∂δp/∂x` (6 × dim) at `x`.
@@ -209,10 +345,71 @@ impl PoseErrorModel for LinearModel {
     /// applied in their folded 3×3 form.
     #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {
+        if let Some(d) = &self.dense {
+            return self.dense_error(d, x);
+        }
         let mut dp = self.constant;
         for (i, col) in &self.columns {
             dp += col * x[*i];
         }
         if self.folded.is_empty() { dp } else { dp + self.clearance_error(x) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model of the general form: random 6×6 clearance maps on five joints (one with crisp
+    /// slots), random columns (two on one input).
+    fn general_model() -> (LinearModel, usize) {
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let dim = 22;
+        let columns = vec![
+            (0, Twist::from_fn(|_, _| next())),
+            (17, Twist::from_fn(|_, _| next())),
+            (0, Twist::from_fn(|_, _| next())),
+        ];
+        let mut clearances = Vec::new();
+        for j in 0..5 {
+            let b = 1 + 4 * j;
+            let slots = if j == 2 {
+                [Slot::Const(0.3), Slot::Param(b), Slot::Const(1.0), Slot::Const(-0.2), Slot::Param(b + 1)]
+            } else {
+                [Slot::Param(b), Slot::Param(b + 1), Slot::Param(b + 2), Slot::Param(b + 3), Slot::Const(0.1)]
+            };
+            clearances.push(ClearanceMap {
+                map: Matrix6::from_fn(|_, _| next()),
+                clearance: JointClearance { joint: j, slots },
+            });
+        }
+        (LinearModel::from_parts(dim, Twist::from_fn(|_, _| next()), columns, clearances), dim)
+    }
+
+    #[test]
+    fn dense_form_equals_the_maps_and_is_the_same_on_every_isa() {
+        // Reference: `c + Σ col_i x_i + Σ map_j · screw_j(x)` term by term (Eq. 1's screw);
+        // tolerance 1e-14 of the terms' size. The portable and AVX2 copies give the same bits.
+        let (m, dim) = general_model();
+        let d = m.dense.as_deref().unwrap();
+        for k in 0..16 {
+            let x: Vec<f64> = (0..dim).map(|i| ((k * 31 + i * 17) % 23) as f64 * 0.37 - 4.0).collect();
+            let mut want = *m.constant();
+            for (i, c) in m.columns() {
+                want += c * x[*i];
+            }
+            for c in m.clearance_maps() {
+                want += c.map * c.clearance.screw(&x);
+            }
+            let portable = Isa::Portable.run(|| d.error(&x));
+            let avx2 = Isa::Avx2.run(|| d.error(&x));
+            assert!((portable - want).amax() <= 1e-14 * (1.0 + want.amax()) * 10.0, "{portable} against {want}");
+            assert!(portable.iter().zip(avx2.iter()).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(m.pose_error(&x), portable);
+        }
     }
 }
