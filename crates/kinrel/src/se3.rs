@@ -332,6 +332,44 @@ pub fn exp_twist_matrix(xi: &Twist) -> (Matrix3<f64>, Vector3<f64>) {
     (exp_rotation_matrix(&w), t)
 }
 
+/// [`exp_twist_matrix`] without matrix products, by `[ω]×² = ωωᵀ − θ² I`:
+/// `R = (1 − bθ²) I + a [ω]× + b ωωᵀ` and `t = v + b (ω × v) + c (ω (ω·v) − θ² v)`, with
+/// `a = sin θ/θ`, `b = (1 − cos θ)/θ²`, `c = (θ − sin θ)/θ³` (Murray, Li & Sastry 1994,
+/// Eq. 2.14 and Prop. 2.9). The same motion to rounding.
+#[inline]
+pub fn exp_twist_matrix_direct(xi: &Twist) -> (Matrix3<f64>, Vector3<f64>) {
+    let w = Vector3::new(xi[0], xi[1], xi[2]);
+    let v = Vector3::new(xi[3], xi[4], xi[5]);
+    let theta2 = w.norm_squared();
+    let b = one_minus_cos_over_square(theta2);
+    let (a, c) = if theta2 < 1e-4 {
+        // Four terms of each series: the next are below θ⁸/9! < 3e-22.
+        let t = theta2;
+        (
+            1.0 - t * (1.0 / 6.0 - t * (1.0 / 120.0 - t / 5040.0)),
+            1.0 / 6.0 - t * (1.0 / 120.0 - t * (1.0 / 5040.0 - t / 362880.0)),
+        )
+    } else {
+        let theta = theta2.sqrt();
+        (theta.sin() / theta, theta_minus_sin_over_cube(theta2))
+    };
+    let d = 1.0 - b * theta2;
+    let (aw, bw) = (w * a, w * b);
+    let r = Matrix3::new(
+        d + bw.x * w.x,
+        bw.x * w.y - aw.z,
+        bw.x * w.z + aw.y,
+        bw.y * w.x + aw.z,
+        d + bw.y * w.y,
+        bw.y * w.z - aw.x,
+        bw.z * w.x - aw.y,
+        bw.z * w.y + aw.x,
+        d + bw.z * w.z,
+    );
+    let t = v + w.cross(&v) * b + (w * w.dot(&v) - v * theta2) * c;
+    (r, t)
+}
+
 /// `asin(s)/s` for `s² < 0.01`: the series `Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}` (Abramowitz &
 /// Stegun 4.4.40), nine terms (truncation < 1e-18), by Estrin's scheme (short dependency chains).
 #[inline]
@@ -606,6 +644,21 @@ mod tests {
             let q = exp_twist(&xi);
             assert_relative_eq!(r, q.rotation.to_rotation_matrix().into_inner(), epsilon = 1e-14);
             assert_relative_eq!(t, q.translation.vector, epsilon = 1e-14);
+        }
+    }
+
+    // Reference: `exp_twist_matrix` (Rodrigues with the matrix product [ω]×²); 1e-15 absolute on
+    // R and t, from tiny angles (the clearance screws) through the series switch to large ones.
+    #[test]
+    fn direct_exponential_equals_rodrigues() {
+        let mut twists = test_twists();
+        twists.push(Twist::new(1.2e-4, -0.7e-4, 0.0, 3e-3, 2e-3, -1e-3));
+        twists.push(Twist::new(0.0, 0.0, 0.0, 1.0, -2.0, 0.5));
+        for xi in twists {
+            let (r, t) = exp_twist_matrix(&xi);
+            let (r2, t2) = exp_twist_matrix_direct(&xi);
+            let scale = 1.0 + Vector3::new(xi[3], xi[4], xi[5]).norm();
+            assert!((r - r2).amax() <= 1e-15 && (t - t2).amax() <= 1e-15 * scale, "{xi}");
         }
     }
 

@@ -16,8 +16,13 @@
 //! ([`ExactModel`]: `exp(ξ)` after each joint, actuated values `q + Δq`) and the passive joints
 //! corrected by `δθ`: the closure `T_i′ = T₁′ O_i` (`i ≥ 2`) is solved for `δθ` by Newton's
 //! method with the closure Jacobian at the nominal pose (a chord iteration: the perturbation is
-//! small) from the linear closure's passive deviations, refreshed when progress stalls, to a
-//! scaled residual of 1e-14; then
+//! small; its inverse applied as a product), refreshed when progress stalls, to a scaled
+//! residual of 1e-14. Each limb's perturbed chain is evaluated once per sample, cut at its
+//! passive joints into segments `S₀ … S_m` ([`ExactModel::segments_with`]); an iteration then
+//! only inserts the corrections between them, `T_i′ = S₀ Rot_z(δθ_a) S₁ …` (from zero
+//! corrections: the first chord step is the linear closure's passive deviations, to the second
+//! order). Where another input acts at a passive joint's site the whole chains are evaluated at
+//! each iteration, from the linear closure's passive deviations. Then
 //! `δX = [log(R′Rᵀ); p′ − p]` of the platform. A perturbed mechanism that cannot be assembled is
 //! counted ([`ClosureExact::assembly_failures`]) and given an infinite error (a failure).
 
@@ -222,10 +227,62 @@ pub struct ClosureExact {
     offsets: Vec<(Matrix3<f64>, Vector3<f64>)>,
     nominal: (Matrix3<f64>, Vector3<f64>),
     chord: LU<f64, Dyn, Dyn>,
-    /// The linear closure's passive deviations, six per model: the Newton start.
+    /// The chord matrix's inverse, applied as a product (`None` if it cannot be inverted: the LU
+    /// solve then says so).
+    chord_inverse: Option<Vec<f64>>,
+    /// Per limb, its passive joints as `(joint of the limb, passive index, prismatic)`: where the
+    /// limb's chain is cut into segments ([`ExactModel::segments_with`]); `None` where a passive
+    /// joint's site carries another input too (the whole chain is then evaluated each time).
+    cuts: Option<Vec<Vec<(usize, usize, bool)>>>,
+    /// The limbs' joints the segments are cut at (the first entries of `cuts`).
+    cut_joints: Vec<Vec<usize>>,
+    /// The linear closure's passive deviations, six per model: the Newton start of the whole
+    /// chains' iteration (`cuts` is `None`).
     guess: Vec<LinearModel>,
     condition: f64,
     failures: AtomicU64,
+}
+
+/// The buffers of one solve, kept per thread (no allocation per sample).
+#[derive(Default)]
+struct Scratch {
+    xe: Vec<f64>,
+    r: DVector<f64>,
+    step: DVector<f64>,
+    factors: Vec<ClearanceFactors>,
+    segments: Vec<Vec<Frame>>,
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::default();
+}
+
+/// `a · b`, in four partial sums.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (u, v) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += u[k] * v[k];
+        }
+    }
+    for (u, v) in ra.iter().zip(rb) {
+        acc[0] += u * v;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// `r ← r · Rot_z(a)` given `s = sin a`, `c = cos a`: columns 0 and 1 rotated.
+#[inline]
+fn rotate_z(r: &mut Matrix3<f64>, s: f64, c: f64) {
+    let c0 = r.column(0).into_owned();
+    let c1 = r.column(1).into_owned();
+    r.set_column(0, &(c0 * c + c1 * s));
+    r.set_column(1, &(c1 * c - c0 * s));
 }
 
 impl Clone for ClosureExact {
@@ -238,6 +295,9 @@ impl Clone for ClosureExact {
             offsets: self.offsets.clone(),
             nominal: self.nominal,
             chord: self.chord.clone(),
+            chord_inverse: self.chord_inverse.clone(),
+            cuts: self.cuts.clone(),
+            cut_joints: self.cut_joints.clone(),
             guess: self.guess.clone(),
             condition: self.condition,
             failures: AtomicU64::new(0),
@@ -257,13 +317,25 @@ impl ClosureExact {
         inputs.check_for(&table)?;
         let (inv, condition) = closure_inverse(mech, theta)?;
         let dim = inputs.dim();
-        // The first-order passive deviations, six at a time: the Newton start.
-        let guess = (0..mech.passive.len().div_ceil(6))
-            .map(|c| assemble(mech, &table, inputs, theta, &inv, 6 + 6 * c))
-            .collect();
         let mut limbs = Vec::with_capacity(mech.limbs.len());
+        let mut cuts = Some(Vec::with_capacity(mech.limbs.len()));
         for (i, limb) in mech.limbs.iter().enumerate() {
             let mut li = limb_inputs(mech, &table, inputs, i);
+            let mut limb_cuts = Vec::new();
+            for (k, &g) in mech.passive.iter().enumerate() {
+                if let Some(a) = limb.joints.iter().position(|&h| h == g) {
+                    limb_cuts.push((a, k, limb.chain.joints[a].kind == crate::mechanism::JointKind::Prismatic));
+                }
+            }
+            limb_cuts.sort_unstable();
+            // A passive joint's correction is inserted between segments only where nothing else
+            // acts at its site (the site's displacement is then the correction alone).
+            let shared =
+                li.terms.iter().any(|t| matches!(t.site, Site::AfterMotion(a) if limb_cuts.iter().any(|c| c.0 == a)));
+            match (&mut cuts, shared) {
+                (Some(c), false) => c.push(limb_cuts),
+                _ => cuts = None,
+            }
             // The passive corrections δθ: parameters dim.. of the extended vector, right after
             // each passive joint's motion (M(q + δ) = M(q) exp(δ ẑ)).
             for (k, &g) in mech.passive.iter().enumerate() {
@@ -283,6 +355,20 @@ impl ClosureExact {
         let p = mech.platform_pose(theta);
         let nominal = (p.rotation.to_rotation_matrix().into_inner(), p.translation.vector);
         let chord = mech.passive_jacobian(theta).lu();
+        // Row by row, for the product.
+        let chord_inverse = chord.try_inverse().map(|m| m.transpose().as_slice().to_vec());
+        // The first-order passive deviations, six at a time: the start of the whole chains'
+        // iteration. The segments' iteration starts from zero corrections: its first chord step
+        // is the linear closure's (to the second order), at the price of one evaluation of
+        // the segments, cheaper than the linear models.
+        let guess = if cuts.is_some() {
+            Vec::new()
+        } else {
+            (0..mech.passive.len().div_ceil(6))
+                .map(|c| assemble(mech, &table, inputs, theta, &inv, 6 + 6 * c))
+                .collect()
+        };
+        let cut_joints = cuts.iter().flatten().map(|c| c.iter().map(|c| c.0).collect()).collect();
         Ok(Self {
             dim,
             mech: mech.clone(),
@@ -291,6 +377,9 @@ impl ClosureExact {
             offsets,
             nominal,
             chord,
+            chord_inverse,
+            cuts,
+            cut_joints,
             guess,
             condition,
             failures: AtomicU64::new(0),
@@ -312,13 +401,152 @@ impl ClosureExact {
         self.failures.swap(0, Ordering::Relaxed)
     }
 
-    /// The closure residual of the perturbed limbs with passive corrections in `xe[dim..]`, and
-    /// the platform pose; the residual's largest scaled entry.
-    fn residual(&self, xe: &[f64], f: &[ClearanceFactors], r: &mut DVector<f64>) -> (Frame, f64) {
-        let (r0, p0) = self.limbs[0].perturbed_matrix_with(xe, &f[0]);
+    /// Solves the perturbed closure at `x`: the platform pose, or `None` when the mechanism
+    /// cannot be assembled (no convergence in 40 iterations).
+    pub fn solve(&self, x: &[f64]) -> Option<(Matrix3<f64>, Vector3<f64>)> {
+        SCRATCH.with(|s| match s.try_borrow_mut() {
+            Ok(mut s) => self.solve_in(x, &mut s),
+            Err(_) => self.solve_in(x, &mut Scratch::default()),
+        })
+    }
+
+    /// [`ClosureExact::solve`], with the extended parameter vector `[x; δθ]` it reached.
+    fn solve_extended(&self, x: &[f64]) -> Option<(Frame, Vec<f64>)> {
+        let mut s = Scratch::default();
+        self.solve_in(x, &mut s).map(|p| (p, s.xe))
+    }
+
+    /// The solve in the buffers `s`; `s.xe` ends as `[x; δθ]`.
+    fn solve_in(&self, x: &[f64], s: &mut Scratch) -> Option<Frame> {
+        let np = self.mech.passive.len();
+        let rows = 6 * (self.limbs.len() - 1);
+        s.xe.clear();
+        s.xe.extend_from_slice(&x[..self.dim]);
+        s.xe.resize(self.dim + np, 0.0);
+        if s.r.len() != rows {
+            s.r = DVector::zeros(rows);
+        }
+        if s.step.len() != np {
+            s.step = DVector::zeros(np);
+        }
+        // The clearances' factors do not change with the passive corrections: computed once.
+        s.factors.resize_with(self.limbs.len(), ClearanceFactors::default);
+        for (m, f) in self.limbs.iter().zip(&mut s.factors) {
+            m.clearance_factors(&s.xe, f);
+        }
+        // With the corrections at zero, each limb cut at its passive joints: the corrections are
+        // then inserted between the segments at each iteration.
+        if self.cuts.is_some() {
+            s.segments.resize_with(self.limbs.len(), Vec::new);
+            for (((m, f), c), seg) in self.limbs.iter().zip(&s.factors).zip(&self.cut_joints).zip(&mut s.segments) {
+                m.segments_with(&s.xe, f, c, seg);
+            }
+        }
+        // The whole chains start from the linear closure's passive deviations: the first
+        // residual is then of the second order in the perturbation.
+        let mut at = self.dim;
+        for g in &self.guess {
+            let d = g.pose_error(x);
+            let room = (self.dim + np - at).min(6);
+            s.xe[at..at + room].copy_from_slice(&d.as_slice()[..room]);
+            at += room;
+        }
+        let mut fresh: Option<LU<f64, Dyn, Dyn>> = None;
+        let mut last = f64::INFINITY;
+        let mut slow = 0;
+        // 40 steps from the linear start; from zero, one more (its first step is the linear one).
+        for _ in 0..40 + usize::from(self.guess.is_empty()) {
+            let (pose, norm) = if self.cuts.is_some() { self.residual_segments(s) } else { self.residual_full(s) };
+            if !norm.is_finite() {
+                return None;
+            }
+            if norm <= EXACT_RESIDUAL {
+                return Some(pose);
+            }
+            // Where the chord iteration stalls (a large perturbation) the Jacobian is refreshed
+            // at the current joints.
+            if norm > 0.25 * last {
+                slow += 1;
+                if slow >= 2 {
+                    let mut theta = self.theta.clone();
+                    for (k, &g) in self.mech.passive.iter().enumerate() {
+                        theta[g] += s.xe[self.dim + k];
+                    }
+                    fresh = Some(self.mech.passive_jacobian(&theta).lu());
+                    slow = 0;
+                }
+            }
+            last = norm;
+            match (&fresh, &self.chord_inverse) {
+                (None, Some(inv)) => {
+                    for (k, row) in inv.chunks_exact(np).enumerate() {
+                        s.step[k] = dot(row, s.r.as_slice());
+                    }
+                }
+                (lu, _) => {
+                    s.step.copy_from(&s.r);
+                    if !lu.as_ref().unwrap_or(&self.chord).solve_mut(&mut s.step) {
+                        return None;
+                    }
+                }
+            }
+            for k in 0..np {
+                s.xe[self.dim + k] -= s.step[k];
+            }
+        }
+        None
+    }
+
+    /// The closure residual into `s.r` from the limbs' whole perturbed chains at `s.xe`, the
+    /// platform pose and the residual's largest scaled entry.
+    fn residual_full(&self, s: &mut Scratch) -> (Frame, f64) {
+        self.residual_with(&mut s.r, |i| self.limbs[i].perturbed_matrix_with(&s.xe, &s.factors[i]))
+    }
+
+    /// [`Self::residual_full`] from the limbs' segments with the passive corrections `s.xe[dim..]`
+    /// inserted between them (`Rot_z(δθ)` after a revolute joint's motion, `Tr_z(δθ)` after a
+    /// prismatic one's).
+    fn residual_segments(&self, s: &mut Scratch) -> (Frame, f64) {
+        let np = self.mech.passive.len();
+        let m = np.div_ceil(4) * 4;
+        s.sin.resize(m, 0.0);
+        s.cos.resize(m, 0.0);
+        for ((sin, cos), d) in s.sin.chunks_exact_mut(4).zip(s.cos.chunks_exact_mut(4)).zip(s.xe[self.dim..].chunks(4))
+        {
+            let mut a = [0.0; 4];
+            a[..d.len()].copy_from_slice(d);
+            let (sn, cs) = crate::se3::sin_cos_lanes(&a);
+            sin.copy_from_slice(&sn);
+            cos.copy_from_slice(&cs);
+        }
+        let cuts = self.cuts.as_deref().unwrap_or_default();
+        let (segments, xe, sin, cos) = (&s.segments, &s.xe, &s.sin, &s.cos);
+        let dim = self.dim;
+        self.residual_with(&mut s.r, |i| {
+            let seg = &segments[i];
+            let (mut r, mut p) = seg[0];
+            for (c, &(_, k, prismatic)) in cuts[i].iter().enumerate() {
+                if prismatic {
+                    p += r.column(2) * xe[dim + k];
+                } else {
+                    rotate_z(&mut r, sin[k], cos[k]);
+                }
+                let (sr, sp) = &seg[c + 1];
+                p += r * sp;
+                r *= sr;
+            }
+            (r, p)
+        })
+    }
+
+    /// The closure residual into `r` of the limbs' perturbed tips `tip(i)`, the platform pose and
+    /// the residual's largest scaled entry.
+    #[inline]
+    fn residual_with(&self, r: &mut DVector<f64>, tip: impl Fn(usize) -> Frame) -> (Frame, f64) {
+        let (r0, p0) = tip(0);
         let mut worst = 0.0f64;
-        for (i, ((limb, fi), (ro, po))) in self.limbs.iter().zip(f).zip(&self.offsets).enumerate().skip(1) {
-            let (ri, pi) = limb.perturbed_matrix_with(xe, fi);
+        for (i, (ro, po)) in self.offsets.iter().enumerate().skip(1) {
+            let (ri, pi) = tip(i);
             let rw = r0 * ro;
             let pw = p0 + r0 * po;
             let w = log_so3(&(ri * rw.transpose()));
@@ -331,72 +559,6 @@ impl ClosureExact {
             }
         }
         ((r0, p0), worst)
-    }
-
-    /// Solves the perturbed closure at `x`: the platform pose, or `None` when the mechanism
-    /// cannot be assembled (no convergence in 40 iterations).
-    pub fn solve(&self, x: &[f64]) -> Option<(Matrix3<f64>, Vector3<f64>)> {
-        self.solve_extended(x).map(|(p, _)| p)
-    }
-
-    /// [`ClosureExact::solve`], with the extended parameter vector `[x; δθ]` it reached.
-    fn solve_extended(&self, x: &[f64]) -> Option<(Frame, Vec<f64>)> {
-        let np = self.mech.passive.len();
-        let mut xe = Vec::with_capacity(self.dim + np);
-        xe.extend_from_slice(&x[..self.dim]);
-        // Start from the linear closure's passive deviations: the first residual is then of the
-        // second order in the perturbation.
-        for g in &self.guess {
-            let d = g.pose_error(x);
-            let room = (self.dim + np - xe.len()).min(6);
-            xe.extend_from_slice(&d.as_slice()[..room]);
-        }
-        let mut r = DVector::zeros(6 * (self.limbs.len() - 1));
-        let mut step = DVector::zeros(np);
-        // The clearances' factors do not change with the passive corrections: computed once.
-        let factors: Vec<ClearanceFactors> = self
-            .limbs
-            .iter()
-            .map(|m| {
-                let mut f = ClearanceFactors::default();
-                m.clearance_factors(&xe, &mut f);
-                f
-            })
-            .collect();
-        let mut fresh: Option<LU<f64, Dyn, Dyn>> = None;
-        let mut last = f64::INFINITY;
-        let mut slow = 0;
-        for _ in 0..40 {
-            let (pose, norm) = self.residual(&xe, &factors, &mut r);
-            if !norm.is_finite() {
-                return None;
-            }
-            if norm <= EXACT_RESIDUAL {
-                return Some((pose, xe));
-            }
-            // Where the chord iteration stalls (a large perturbation) the Jacobian is refreshed
-            // at the current joints.
-            if norm > 0.25 * last {
-                slow += 1;
-                if slow >= 2 {
-                    let mut theta = self.theta.clone();
-                    for (k, &g) in self.mech.passive.iter().enumerate() {
-                        theta[g] += xe[self.dim + k];
-                    }
-                    fresh = Some(self.mech.passive_jacobian(&theta).lu());
-                    slow = 0;
-                }
-            }
-            last = norm;
-            step.copy_from(&r);
-            if !fresh.as_ref().unwrap_or(&self.chord).solve_mut(&mut step) {
-                return None;
-            }
-            for k in 0..np {
-                xe[self.dim + k] -= step[k];
-            }
-        }
-        None
     }
 }
 

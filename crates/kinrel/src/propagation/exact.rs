@@ -565,7 +565,7 @@ impl ExactModel {
         out.0.clear();
         for s in &self.steps {
             if let ClearanceOp::Param(c) = &s.clearance {
-                let (r, t) = exp_twist_matrix(&c.screw(x));
+                let (r, t) = crate::se3::exp_twist_matrix_direct(&c.screw(x));
                 out.0.push(Rt { r, t });
             }
         }
@@ -586,6 +586,44 @@ impl ExactModel {
         (t.r, t.t)
     }
 
+    /// The perturbed chain at `x` (clearance factors of [`ExactModel::clearance_factors`]) cut
+    /// right after the motion and after-site displacement of each joint in `cuts` (ascending):
+    /// `out` receives the segments `S₀, …, S_m` (`m = cuts.len()`), each as a rotation matrix and
+    /// a translation, whose product is [`ExactModel::perturbed_matrix_with`] at `x`. A solver
+    /// that varies parameters acting only at those sites (the passive corrections of a closed
+    /// chain, zero in `x`) inserts their displacements between the segments instead of
+    /// evaluating the whole chain again.
+    pub fn segments_with(
+        &self,
+        x: &[f64],
+        factors: &ClearanceFactors,
+        cuts: &[usize],
+        out: &mut Vec<(Matrix3<f64>, Vector3<f64>)>,
+    ) {
+        out.clear();
+        let mut next = 0;
+        let mut hook = |j: usize, t: &mut Rt| {
+            if next < cuts.len() && cuts[next] == j {
+                out.push((t.r, t.t));
+                *t = Rt::IDENTITY;
+                next += 1;
+            }
+        };
+        let n = self.axis_angles.div_ceil(2) * 2;
+        let t = if n <= STACK_ANGLES {
+            let mut angles = [0.0; STACK_ANGLES];
+            let mut sin = [0.0; STACK_ANGLES];
+            let mut cos = [0.0; STACK_ANGLES];
+            self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
+            self.forward_hooked::<true, true>(x, &sin, &cos, Some(&factors.0), &mut hook)
+        } else {
+            let (mut angles, mut sin, mut cos) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            self.axis_sin_cos(x, &mut angles, &mut sin, &mut cos);
+            self.forward_hooked::<true, true>(x, &sin, &cos, Some(&factors.0), &mut hook)
+        };
+        out.push((t.r, t.t));
+    }
+
     #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
     #[inline(always)]
     fn forward_with<const ROT: bool, const TRANS: bool>(
@@ -594,6 +632,21 @@ impl ExactModel {
         sin: &[f64],
         cos: &[f64],
         factors: Option<&[Rt]>,
+    ) -> Rt {
+        self.forward_hooked::<ROT, TRANS>(x, sin, cos, factors, &mut |_, _| {})
+    }
+
+    /// [`Self::forward_with`], calling `hook(j, t)` with the product so far right after joint
+    /// `j`'s motion and after-site displacement (before its clearance).
+    #[allow(clippy::inline_always)] // measured: without it the hot path is not inlined
+    #[inline(always)]
+    fn forward_hooked<const ROT: bool, const TRANS: bool>(
+        &self,
+        x: &[f64],
+        sin: &[f64],
+        cos: &[f64],
+        factors: Option<&[Rt]>,
+        hook: &mut impl FnMut(usize, &mut Rt),
     ) -> Rt {
         let mut next_factor = 0;
         let sc = |op: &Op| match op {
@@ -655,6 +708,7 @@ impl ExactModel {
             } else {
                 s.after.apply::<TRANS>(&mut t, x, sc(&s.after));
             }
+            hook(k, &mut t);
             match &s.clearance {
                 ClearanceOp::None => {}
                 ClearanceOp::Const(c) => t = t.mul::<TRANS>(c),
