@@ -323,10 +323,13 @@ impl ClosedChain {
     /// A chain with the mechanism's joints (names, kinds, limits; no geometry), for the inputs'
     /// builder and unit conversions.
     pub fn joint_table(&self) -> Chain {
+        // First appearance of each name, in limb order (a set keeps this linear: a Stewart
+        // platform's limbs have ~100 parameters).
+        let mut seen = std::collections::HashSet::with_capacity_and_hasher(64, Fnv::default());
         let mut link_parameters = Vec::new();
         for l in &self.limbs {
             for p in &l.chain.link_parameters {
-                if !link_parameters.iter().any(|q: &super::chain::LinkParameter| q.name == p.name) {
+                if seen.insert(p.name.as_str()) {
                     link_parameters.push(p.clone());
                 }
             }
@@ -424,8 +427,8 @@ impl ClosedChain {
     /// passive joints (direct), in mechanism order; equations: the closure residuals, then (inverse)
     /// the commanded coordinates' residuals against `target`.
     fn system(&self, theta: &[f64], kind: Solve, target: Option<&Goal>) -> (DVector<f64>, DMatrix<f64>) {
-        let tips = self.tip_poses(theta);
-        let jacs = self.limb_jacobians(theta);
+        let (tips, jacs): (Vec<Iso3>, Vec<Matrix6xX<f64>>) =
+            (0..self.limbs.len()).map(|i| pose_and_jacobian(&self.limbs[i].chain, &self.limb_q(i, theta))).unzip();
         let unknown: Vec<Option<usize>> = match kind {
             Solve::Inverse => (0..self.dof()).map(Some).collect(),
             Solve::Direct => {
@@ -538,7 +541,7 @@ impl ClosedChain {
             if norm <= tol {
                 return Ok(norm);
             }
-            let Some(step) = jac.clone().lu().solve(&(-&f)) else { return Err(norm) };
+            let Some(step) = solve_square(&jac, &f) else { return Err(norm) };
             if step.iter().any(|v| !v.is_finite()) {
                 return Err(norm);
             }
@@ -678,14 +681,24 @@ impl ClosedChain {
         let mut steps = ((dp / 0.05).max(dr / 0.1).ceil() as usize).clamp(1, 400);
         let mut done = 0.0f64;
         let mut halvings = 0;
+        // The solution at the step before `done`: the next step starts from the secant through
+        // the last two (an Euler predictor, Allgower & Georg 1990, §2.2: its error is of the second
+        // order in the step, so Newton's corrector needs fewer iterations).
+        let mut previous: Option<(f64, Vec<f64>)> = None;
         while done < 1.0 {
             let t = (done + 1.0 / steps as f64).min(1.0);
             let goal = from.lerp(to, t);
             let tol = if t >= 1.0 { RESIDUAL } else { 1e-8 };
             let mut trial = theta.clone();
+            if let Some((tp, p)) = &previous {
+                let f = (t - done) / (done - tp);
+                for (v, (a, b)) in trial.iter_mut().zip(theta.iter().zip(p)) {
+                    *v = a + (a - b) * f;
+                }
+            }
             match self.newton(&mut trial, kind, Some(&goal), tol) {
                 Ok(_) => {
-                    *theta = trial;
+                    previous = Some((done, std::mem::replace(theta, trial)));
                     done = t;
                 }
                 Err(e) => {
@@ -719,9 +732,8 @@ impl ClosedChain {
         let mut a = DMatrix::zeros(6 * l, 6 + np);
         let pp = self.platform_pose(theta).translation.vector;
         for (i, limb) in self.limbs.iter().enumerate() {
-            let q = self.limb_q(i, theta);
-            let jac = limb.chain.jacobian(&q);
-            let d = pp - limb.chain.pose(&q).translation.vector;
+            let (tip, jac) = pose_and_jacobian(&limb.chain, &self.limb_q(i, theta));
+            let d = pp - tip.translation.vector;
             for k in 0..6 {
                 a[(6 * i + k, k)] = 1.0;
             }
@@ -837,6 +849,105 @@ fn rpy_rate_inverse(_r: f64, p: f64, y: f64) -> Option<Matrix3<f64>> {
     e.try_inverse()
 }
 
+/// The FNV-1a hash (Fowler, Noll & Vo), for the short names of [`ClosedChain::joint_table`].
+#[derive(Debug, Clone, Copy)]
+struct FnvHasher(u64);
+
+impl std::hash::Hasher for FnvHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+}
+
+impl Default for FnvHasher {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+type Fnv = std::hash::BuildHasherDefault<FnvHasher>;
+
+/// A chain's end-effector pose and geometric Jacobian ([`Chain::pose`], [`Chain::jacobian`])
+/// from one pass over its joints.
+fn pose_and_jacobian(chain: &Chain, q: &[f64]) -> (Iso3, Matrix6xX<f64>) {
+    let mut jac = Matrix6xX::zeros(q.len());
+    let mut t = chain.base;
+    for (c, (j, &v)) in chain.joints.iter().zip(q).enumerate() {
+        t *= j.transform(v);
+        let z = t.rotation * Vector3::z();
+        let mut col = jac.column_mut(c);
+        col.fixed_rows_mut::<3>(0).copy_from(&z);
+        col.fixed_rows_mut::<3>(3).copy_from(&t.translation.vector);
+    }
+    let tip = t * chain.tool;
+    let pe = tip.translation.vector;
+    for (c, j) in chain.joints.iter().enumerate() {
+        let mut col = jac.column_mut(c);
+        let z = Vector3::new(col[0], col[1], col[2]);
+        let p = Vector3::new(col[3], col[4], col[5]);
+        match j.kind {
+            JointKind::Revolute => col.fixed_rows_mut::<3>(3).copy_from(&z.cross(&(pe - p))),
+            JointKind::Prismatic => {
+                col.fixed_rows_mut::<3>(3).copy_from(&z);
+                col.fixed_rows_mut::<3>(0).fill(0.0);
+            }
+        }
+    }
+    (tip, jac)
+}
+
+/// The Newton step `−A⁻¹ f` of a square system by Gaussian elimination with partial pivoting
+/// (Golub & Van Loan 2013, Alg. 3.4.1) on a row-major copy; `None` at a zero pivot.
+fn solve_square(a: &DMatrix<f64>, f: &DVector<f64>) -> Option<DVector<f64>> {
+    let n = a.nrows();
+    if a.ncols() != n || f.len() != n {
+        return a.clone().lu().solve(&(-f));
+    }
+    // Rows of [A | −f].
+    let w = n + 1;
+    let mut m = vec![0.0; n * w];
+    for r in 0..n {
+        for c in 0..n {
+            m[r * w + c] = a[(r, c)];
+        }
+        m[r * w + n] = -f[r];
+    }
+    for k in 0..n {
+        let p = (k..n).max_by(|&i, &j| m[i * w + k].abs().total_cmp(&m[j * w + k].abs()))?;
+        if m[p * w + k] == 0.0 {
+            return None;
+        }
+        if p != k {
+            for c in k..w {
+                m.swap(k * w + c, p * w + c);
+            }
+        }
+        let (top, rest) = m.split_at_mut((k + 1) * w);
+        let pivot = &top[k * w..];
+        for row in rest.chunks_exact_mut(w) {
+            let l = row[k] / pivot[k];
+            if l != 0.0 {
+                for c in k..w {
+                    row[c] -= l * pivot[c];
+                }
+            }
+        }
+    }
+    let mut x = DVector::zeros(n);
+    for k in (0..n).rev() {
+        let row = &m[k * w..(k + 1) * w];
+        let s = ((k + 1)..n).fold(row[n], |s, c| s - row[c] * x[c]);
+        x[k] = s / row[k];
+    }
+    Some(x)
+}
+
 /// The twist of `actual` against `wanted` (rotation vector, then the difference of origins).
 pub fn residual_twist(actual: &Iso3, wanted: &Iso3) -> Twist {
     let ra = actual.rotation.to_rotation_matrix().into_inner();
@@ -872,4 +983,32 @@ fn scaled_singular_values(k: &DMatrix<f64>, size: f64, cols: &[usize], joints: &
     let mut s: Vec<f64> = m.singular_values().iter().copied().collect();
     s.sort_by(|a, b| b.total_cmp(a));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_elimination_solves_as_lu() {
+        // Reference: nalgebra's LU solve; tolerance 1e-12 relative to the solution, on systems
+        // of order 1 to 36 (a closure's Newton systems), one needing row exchanges at every step.
+        let mut seed = 11u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [1, 2, 6, 15, 36] {
+            let a = DMatrix::from_fn(n, n, |r, c| next() + if r == c { 0.1 } else { 0.0 });
+            let f = DVector::from_fn(n, |_, _| next());
+            let want = a.clone().lu().solve(&(-&f)).unwrap();
+            let got = solve_square(&a, &f).unwrap();
+            assert!((&got - &want).amax() <= 1e-12 * want.amax(), "order {n}");
+        }
+        let p = DMatrix::from_fn(5, 5, |r, c| if c == (r + 1) % 5 { 1.0 + r as f64 } else { 0.0 });
+        let f = DVector::from_fn(5, |r, _| r as f64);
+        let got = solve_square(&p, &f).unwrap();
+        assert!((&p * &got + &f).amax() <= 1e-15);
+        assert!(solve_square(&DMatrix::zeros(3, 3), &DVector::zeros(3)).is_none());
+    }
 }
