@@ -190,6 +190,46 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_TRIG_LIMIT { sin_cos_kernel(x) } else { x.sin_cos() }
 }
 
+/// [`sin_cos`] of four angles, operation by operation over the lanes (so that each is one SIMD
+/// instruction on four doubles where the target has them): the same reduction, kernels and
+/// quadrant selection as [`sin_cos`], so the same bits, lane by lane. Lanes beyond the fast
+/// reduction's limit (or NaN) take [`sin_cos`] one by one.
+#[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+#[inline(always)]
+pub fn sin_cos_x4(x: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    use fdlibm::{C, PIO2_1, PIO2_2, PIO2_2T, S};
+    const TO_INT: f64 = 6755399441055744.0;
+    if !x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
+        let r: [(f64, f64); 4] = std::array::from_fn(|l| sin_cos(x[l]));
+        return (std::array::from_fn(|l| r[l].0), std::array::from_fn(|l| r[l].1));
+    }
+    let shifted: [f64; 4] = std::array::from_fn(|l| x[l] * std::f64::consts::FRAC_2_PI + TO_INT);
+    let n: [f64; 4] = std::array::from_fn(|l| shifted[l] - TO_INT);
+    let r: [f64; 4] = std::array::from_fn(|l| x[l] - n[l] * PIO2_1 - n[l] * PIO2_2 - n[l] * PIO2_2T);
+    let z: [f64; 4] = std::array::from_fn(|l| r[l] * r[l]);
+    let w: [f64; 4] = std::array::from_fn(|l| z[l] * z[l]);
+    let s: [f64; 4] = std::array::from_fn(|l| {
+        let sr = S[1] + z[l] * (S[2] + z[l] * S[3]) + z[l] * w[l] * (S[4] + z[l] * S[5]);
+        r[l] + r[l] * z[l] * (S[0] + z[l] * sr)
+    });
+    let c: [f64; 4] = std::array::from_fn(|l| {
+        let cr = z[l] * (C[0] + z[l] * C[1] + w[l] * C[2]) + w[l] * w[l] * (C[3] + z[l] * C[4] + w[l] * C[5]);
+        1.0 - 0.5 * z[l] + z[l] * cr
+    });
+    let q: [u64; 4] = std::array::from_fn(|l| shifted[l].to_bits());
+    let mut sin = [0.0; 4];
+    let mut cos = [0.0; 4];
+    for l in 0..4 {
+        let swap = 0u64.wrapping_sub(q[l] & 1);
+        let (sb, cb) = (s[l].to_bits(), c[l].to_bits());
+        let first = (sb & !swap) | (cb & swap);
+        let second = (cb & !swap) | (sb & swap);
+        sin[l] = f64::from_bits(first ^ ((q[l] & 2) << 62));
+        cos[l] = f64::from_bits(second ^ ((q[l].wrapping_add(1) & 2) << 62));
+    }
+    (sin, cos)
+}
+
 /// Below this magnitude [`sin_cos_lanes`] uses the short Taylor polynomials.
 const SMALL_ANGLE: f64 = 0.125;
 
@@ -645,6 +685,21 @@ mod tests {
             assert_relative_eq!(r, q.rotation.to_rotation_matrix().into_inner(), epsilon = 1e-14);
             assert_relative_eq!(t, q.translation.vector, epsilon = 1e-14);
         }
+    }
+
+    // Reference: `sin_cos`, bit for bit, over the fast reduction's range and beyond it (NaN too).
+    #[test]
+    fn four_lane_sin_cos_is_sin_cos() {
+        for k in 0..4000 {
+            let x: [f64; 4] = std::array::from_fn(|l| ((k * 4 + l) as f64 * 0.7345 - 1400.0) * 0.37);
+            let (s, c) = sin_cos_x4(&x);
+            for l in 0..4 {
+                let (s0, c0) = sin_cos(x[l]);
+                assert!(s[l].to_bits() == s0.to_bits() && c[l].to_bits() == c0.to_bits(), "{}", x[l]);
+            }
+        }
+        let (s, c) = sin_cos_x4(&[3e5, f64::NAN, -2.0, 0.0]);
+        assert!(s[1].is_nan() && (s[0] - 3e5f64.sin()).abs() < 1e-15 && c[3] == 1.0 && s[2] == sin_cos(-2.0).0);
     }
 
     // Reference: `exp_twist_matrix` (Rodrigues with the matrix product [ω]×²); 1e-15 absolute on

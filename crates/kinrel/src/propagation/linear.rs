@@ -79,87 +79,92 @@ impl FoldedClearance {
     }
 }
 
-/// Six rows padded to eight: two 256-bit registers, or four 128-bit ones.
-type Rows = [f64; 8];
+/// Four lanes of each of the six rows: one group of four inputs or clearances.
+type Lanes = [[f64; 4]; 6];
 
-/// `acc += col · v`, row by row.
-#[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
-#[inline(always)]
-fn axpy(acc: &mut Rows, col: &Rows, v: f64) {
-    for r in 0..8 {
-        acc[r] += col[r] * v;
-    }
-}
-
-/// One uncertain clearance of a model of the general form, as its four columns that multiply
-/// `cos γ` and `sin γ`: the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` through the map
-/// `M` adds `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` (columns `M₂`, `M₅` are linear in `x`
-/// and join the model's linear columns).
+/// Four linear columns: the inputs' indices and their six rows, lane by lane.
 #[derive(Debug, Clone, Copy)]
-struct DenseClearance {
-    gamma: Slot,
-    beta_xy: Slot,
-    b_xy: Slot,
-    /// `M₀, M₁, M₃, M₄`.
-    cols: [Rows; 4],
+struct LinearGroup {
+    index: [usize; 4],
+    rows: Lanes,
 }
 
-impl DenseClearance {
-    /// `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` with `s = sin γ`, `c = cos γ`.
-    #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
-    #[inline(always)]
-    fn term(&self, x: &[f64], s: f64, c: f64) -> Rows {
-        let (bxy, txy) = (self.beta_xy.get(x), self.b_xy.get(x));
-        let (u0, u1, w0, w1) = (bxy * c, bxy * s, txy * c, txy * s);
-        let m = &self.cols;
-        std::array::from_fn(|r| (m[0][r] * u0 + m[1][r] * u1) + (m[2][r] * w0 + m[3][r] * w1))
-    }
+/// Four uncertain clearances of a model of the general form, each as its four columns that
+/// multiply `cos γ` and `sin γ`: the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` through
+/// the map `M` adds `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` (columns `M₂`, `M₅` are linear in
+/// `x` and join the linear columns).
+#[derive(Debug, Clone, Copy)]
+struct ClearanceGroup {
+    gamma: [Slot; 4],
+    beta_xy: [Slot; 4],
+    b_xy: [Slot; 4],
+    /// `M₀, M₁, M₃, M₄`: row, column, lane.
+    cols: [[[f64; 4]; 4]; 6],
 }
 
 /// The evaluation form of a model built from its parts (a closed chain's loop-closure model,
-/// whose clearance maps `C_i A_F` are full 6×6): every column linear in `x` merged by input, the
-/// constant with every crisp part folded in, and the clearances' trigonometric columns.
+/// whose clearance maps `C_i A_F` are full 6×6): the columns linear in `x` merged by input, the
+/// constant with every crisp part folded in, and the clearances' trigonometric columns; both in
+/// groups of four, one per SIMD lane (a group's rows accumulate lane by lane, the lanes are summed
+/// at the end). Padding lanes have zero columns (and crisp zero slots).
 #[derive(Debug, Clone)]
 struct Dense {
-    constant: Rows,
-    linear: Vec<(usize, Rows)>,
-    clearances: Vec<DenseClearance>,
-}
-
-fn rows(t: &Twist) -> Rows {
-    [t[0], t[1], t[2], t[3], t[4], t[5], 0.0, 0.0]
+    constant: [f64; 6],
+    linear: Vec<LinearGroup>,
+    clearances: Vec<ClearanceGroup>,
 }
 
 impl Dense {
     fn new(constant: &Twist, columns: &[(usize, Twist)], clearances: &[ClearanceMap]) -> Self {
-        let mut c = rows(constant);
-        let mut linear: Vec<(usize, Rows)> = Vec::new();
-        let mut add = |i: usize, col: Rows| match linear.iter_mut().find(|e| e.0 == i) {
-            Some(e) => (0..8).for_each(|r| e.1[r] += col[r]),
-            None => linear.push((i, col)),
+        let mut c: [f64; 6] = std::array::from_fn(|r| constant[r]);
+        let mut merged: Vec<(usize, Twist)> = Vec::new();
+        let mut add = |i: usize, col: Twist| match merged.iter_mut().find(|e| e.0 == i) {
+            Some(e) => e.1 += col,
+            None => merged.push((i, col)),
         };
         for (i, col) in columns {
-            add(*i, rows(col));
+            add(*i, *col);
         }
-        let mut dense = Vec::new();
         for m in clearances {
-            let col = |k: usize| rows(&m.map.column(k).into_owned());
             let v = &m.clearance.slots;
             for (slot, k) in [(v[0], 2), (v[4], 5)] {
+                let col: Twist = m.map.column(k).into_owned();
                 match slot {
-                    Slot::Param(i) => add(i, col(k)),
-                    Slot::Const(x) => axpy(&mut c, &col(k), x),
+                    Slot::Param(i) => add(i, col),
+                    Slot::Const(x) => (0..6).for_each(|r| c[r] += col[r] * x),
                 }
             }
-            dense.push(DenseClearance {
-                gamma: v[2],
-                beta_xy: v[1],
-                b_xy: v[3],
-                cols: [col(0), col(1), col(3), col(4)],
-            });
         }
-        linear.sort_by_key(|e| e.0);
-        Self { constant: c, linear, clearances: dense }
+        merged.sort_by_key(|e| e.0);
+        let linear = merged
+            .chunks(4)
+            .map(|chunk| {
+                // Padding lanes repeat the group's first input, with zero columns.
+                let index = std::array::from_fn(|l| chunk.get(l).unwrap_or(&chunk[0]).0);
+                let rows = std::array::from_fn(|r| std::array::from_fn(|l| chunk.get(l).map_or(0.0, |e| e.1[r])));
+                LinearGroup { index, rows }
+            })
+            .collect();
+        let zero = Slot::Const(0.0);
+        let clearances = clearances
+            .chunks(4)
+            .map(|chunk| {
+                let slot = |l: usize, k: usize| chunk.get(l).map_or(zero, |m| m.clearance.slots[k]);
+                let cols = std::array::from_fn(|r| {
+                    std::array::from_fn(|q| {
+                        let k = [0, 1, 3, 4][q];
+                        std::array::from_fn(|l| chunk.get(l).map_or(0.0, |m| m.map[(r, k)]))
+                    })
+                });
+                ClearanceGroup {
+                    gamma: std::array::from_fn(|l| slot(l, 2)),
+                    beta_xy: std::array::from_fn(|l| slot(l, 1)),
+                    b_xy: std::array::from_fn(|l| slot(l, 3)),
+                    cols,
+                }
+            })
+            .collect();
+        Self { constant: c, linear, clearances }
     }
 
     /// `δp` at `x`: the same operations in the same order with either instruction set (no FMA,
@@ -167,33 +172,33 @@ impl Dense {
     #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
     #[inline(always)]
     fn error(&self, x: &[f64]) -> Twist {
-        // Two accumulators, so that the additions of consecutive terms do not wait on each other.
-        let (mut acc0, mut acc1) = (self.constant, [0.0; 8]);
-        let mut pairs = self.linear.chunks_exact(2);
-        for p in &mut pairs {
-            axpy(&mut acc0, &p[0].1, x[p[0].0]);
-            axpy(&mut acc1, &p[1].1, x[p[1].0]);
-        }
-        for (i, col) in pairs.remainder() {
-            axpy(&mut acc0, col, x[*i]);
-        }
-        for chunk in self.clearances.chunks(4) {
-            let mut g = [0.0; 4];
-            for (gk, c) in g.iter_mut().zip(chunk) {
-                *gk = c.gamma.get(x);
-            }
-            let (sin, cos) = sin_cos_lanes(&g);
-            for (k, pair) in chunk.chunks(2).enumerate() {
-                let t = pair[0].term(x, sin[2 * k], cos[2 * k]);
-                (0..8).for_each(|r| acc0[r] += t[r]);
-                if let Some(c) = pair.get(1) {
-                    let t = c.term(x, sin[2 * k + 1], cos[2 * k + 1]);
-                    (0..8).for_each(|r| acc1[r] += t[r]);
+        let mut acc: Lanes = [[0.0; 4]; 6];
+        for g in &self.linear {
+            let v: [f64; 4] = std::array::from_fn(|l| x[g.index[l]]);
+            for r in 0..6 {
+                for l in 0..4 {
+                    acc[r][l] += g.rows[r][l] * v[l];
                 }
             }
         }
-        let acc = [acc0, acc1];
-        let s: Rows = std::array::from_fn(|r| acc[0][r] + acc[1][r]);
+        for g in &self.clearances {
+            let gamma: [f64; 4] = std::array::from_fn(|l| g.gamma[l].get(x));
+            let (sin, cos) = crate::se3::sin_cos_x4(&gamma);
+            let bxy: [f64; 4] = std::array::from_fn(|l| g.beta_xy[l].get(x));
+            let txy: [f64; 4] = std::array::from_fn(|l| g.b_xy[l].get(x));
+            let u0: [f64; 4] = std::array::from_fn(|l| bxy[l] * cos[l]);
+            let u1: [f64; 4] = std::array::from_fn(|l| bxy[l] * sin[l]);
+            let w0: [f64; 4] = std::array::from_fn(|l| txy[l] * cos[l]);
+            let w1: [f64; 4] = std::array::from_fn(|l| txy[l] * sin[l]);
+            for r in 0..6 {
+                let m = &g.cols[r];
+                for l in 0..4 {
+                    acc[r][l] += (m[0][l] * u0[l] + m[1][l] * u1[l]) + (m[2][l] * w0[l] + m[3][l] * w1[l]);
+                }
+            }
+        }
+        let s: [f64; 6] =
+            std::array::from_fn(|r| self.constant[r] + ((acc[r][0] + acc[r][1]) + (acc[r][2] + acc[r][3])));
         Twist::new(s[0], s[1], s[2], s[3], s[4], s[5])
     }
 }
@@ -254,7 +259,8 @@ impl LinearModel {
     /// parameters (the loop-closure model of a closed chain is of this form, see
     /// `propagation::closure`). It is evaluated in a dense form: the columns linear in `x`
     /// merged by input, and four columns per clearance multiplying `β_xy cos γ`, `β_xy sin γ`,
-    /// `b_xy cos γ`, `b_xy sin γ`, in AVX2 registers where the CPU has them (the same bits).
+    /// `b_xy cos γ`, `b_xy sin γ`, four inputs or clearances at a time in AVX2 registers where
+    /// the CPU has them (the same bits).
     pub fn from_parts(
         dim: usize,
         constant: Twist,
