@@ -1,5 +1,5 @@
 //! Benchmarks of closed chains by their loop closure, on the Delta of examples/delta.toml at the
-//! platform position (100, 50, −900) mm (63 inputs: clearances of its 15 joints, 3 actuator errors,
+//! platform position (100, 50, −900) mm (69 inputs: clearances of its 15 joints, 3 actuator errors,
 //! 6 arm-length tolerances) and the Stewart platform of examples/stewart.toml at (80, −40, 760) mm:
 //! the linear closure model's error of one sample, the exact closure solved for one sample, Monte
 //! Carlo of 1e5 exact samples (both cores), and an error map of 101 × 101 nodes over the Delta's
