@@ -170,6 +170,7 @@ impl Dense {
     /// `δp` at `x`: the same operations in the same order with either instruction set (no FMA,
     /// see `crate::simd`), so the same bits.
     #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+    #[allow(clippy::needless_range_loop)] // rows and lanes by index: one SIMD operation a line
     #[inline(always)]
     fn error(&self, x: &[f64]) -> Twist {
         let mut acc: Lanes = [[0.0; 4]; 6];
