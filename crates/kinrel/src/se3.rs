@@ -190,6 +190,46 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= FAST_TRIG_LIMIT { sin_cos_kernel(x) } else { x.sin_cos() }
 }
 
+/// [`sin_cos`] of four angles, operation by operation over the lanes (so that each is one SIMD
+/// instruction on four doubles where the target has them): the same reduction, kernels and
+/// quadrant selection as [`sin_cos`], so the same bits, lane by lane. Lanes beyond the fast
+/// reduction's limit (or NaN) take [`sin_cos`] one by one.
+#[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+#[inline(always)]
+pub fn sin_cos_x4(x: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    use fdlibm::{C, PIO2_1, PIO2_2, PIO2_2T, S};
+    const TO_INT: f64 = 6755399441055744.0;
+    if !x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
+        let r: [(f64, f64); 4] = std::array::from_fn(|l| sin_cos(x[l]));
+        return (std::array::from_fn(|l| r[l].0), std::array::from_fn(|l| r[l].1));
+    }
+    let shifted: [f64; 4] = std::array::from_fn(|l| x[l] * std::f64::consts::FRAC_2_PI + TO_INT);
+    let n: [f64; 4] = std::array::from_fn(|l| shifted[l] - TO_INT);
+    let r: [f64; 4] = std::array::from_fn(|l| x[l] - n[l] * PIO2_1 - n[l] * PIO2_2 - n[l] * PIO2_2T);
+    let z: [f64; 4] = std::array::from_fn(|l| r[l] * r[l]);
+    let w: [f64; 4] = std::array::from_fn(|l| z[l] * z[l]);
+    let s: [f64; 4] = std::array::from_fn(|l| {
+        let sr = S[1] + z[l] * (S[2] + z[l] * S[3]) + z[l] * w[l] * (S[4] + z[l] * S[5]);
+        r[l] + r[l] * z[l] * (S[0] + z[l] * sr)
+    });
+    let c: [f64; 4] = std::array::from_fn(|l| {
+        let cr = z[l] * (C[0] + z[l] * C[1] + w[l] * C[2]) + w[l] * w[l] * (C[3] + z[l] * C[4] + w[l] * C[5]);
+        1.0 - 0.5 * z[l] + z[l] * cr
+    });
+    let q: [u64; 4] = std::array::from_fn(|l| shifted[l].to_bits());
+    let mut sin = [0.0; 4];
+    let mut cos = [0.0; 4];
+    for l in 0..4 {
+        let swap = 0u64.wrapping_sub(q[l] & 1);
+        let (sb, cb) = (s[l].to_bits(), c[l].to_bits());
+        let first = (sb & !swap) | (cb & swap);
+        let second = (cb & !swap) | (sb & swap);
+        sin[l] = f64::from_bits(first ^ ((q[l] & 2) << 62));
+        cos[l] = f64::from_bits(second ^ ((q[l].wrapping_add(1) & 2) << 62));
+    }
+    (sin, cos)
+}
+
 /// Below this magnitude [`sin_cos_lanes`] uses the short Taylor polynomials.
 const SMALL_ANGLE: f64 = 0.125;
 
@@ -330,6 +370,44 @@ pub fn exp_twist_matrix(xi: &Twist) -> (Matrix3<f64>, Vector3<f64>) {
     let wxv = w.cross(&v);
     let t = v + wxv * c1 + w.cross(&wxv) * c2;
     (exp_rotation_matrix(&w), t)
+}
+
+/// [`exp_twist_matrix`] without matrix products, by `[ω]×² = ωωᵀ − θ² I`:
+/// `R = (1 − bθ²) I + a [ω]× + b ωωᵀ` and `t = v + b (ω × v) + c (ω (ω·v) − θ² v)`, with
+/// `a = sin θ/θ`, `b = (1 − cos θ)/θ²`, `c = (θ − sin θ)/θ³` (Murray, Li & Sastry 1994,
+/// Eq. 2.14 and Prop. 2.9). The same motion to rounding.
+#[inline]
+pub fn exp_twist_matrix_direct(xi: &Twist) -> (Matrix3<f64>, Vector3<f64>) {
+    let w = Vector3::new(xi[0], xi[1], xi[2]);
+    let v = Vector3::new(xi[3], xi[4], xi[5]);
+    let theta2 = w.norm_squared();
+    let b = one_minus_cos_over_square(theta2);
+    let (a, c) = if theta2 < 1e-4 {
+        // Four terms of each series: the next are below θ⁸/9! < 3e-22.
+        let t = theta2;
+        (
+            1.0 - t * (1.0 / 6.0 - t * (1.0 / 120.0 - t / 5040.0)),
+            1.0 / 6.0 - t * (1.0 / 120.0 - t * (1.0 / 5040.0 - t / 362880.0)),
+        )
+    } else {
+        let theta = theta2.sqrt();
+        (theta.sin() / theta, theta_minus_sin_over_cube(theta2))
+    };
+    let d = 1.0 - b * theta2;
+    let (aw, bw) = (w * a, w * b);
+    let r = Matrix3::new(
+        d + bw.x * w.x,
+        bw.x * w.y - aw.z,
+        bw.x * w.z + aw.y,
+        bw.y * w.x + aw.z,
+        d + bw.y * w.y,
+        bw.y * w.z - aw.x,
+        bw.z * w.x - aw.y,
+        bw.z * w.y + aw.x,
+        d + bw.z * w.z,
+    );
+    let t = v + w.cross(&v) * b + (w * w.dot(&v) - v * theta2) * c;
+    (r, t)
 }
 
 /// `asin(s)/s` for `s² < 0.01`: the series `Σ (2k)! / (4^k (k!)² (2k+1)) s^{2k}` (Abramowitz &
@@ -606,6 +684,36 @@ mod tests {
             let q = exp_twist(&xi);
             assert_relative_eq!(r, q.rotation.to_rotation_matrix().into_inner(), epsilon = 1e-14);
             assert_relative_eq!(t, q.translation.vector, epsilon = 1e-14);
+        }
+    }
+
+    // Reference: `sin_cos`, bit for bit, over the fast reduction's range and beyond it (NaN too).
+    #[test]
+    fn four_lane_sin_cos_is_sin_cos() {
+        for k in 0..4000 {
+            let x: [f64; 4] = std::array::from_fn(|l| ((k * 4 + l) as f64 * 0.7345 - 1400.0) * 0.37);
+            let (s, c) = sin_cos_x4(&x);
+            for l in 0..4 {
+                let (s0, c0) = sin_cos(x[l]);
+                assert!(s[l].to_bits() == s0.to_bits() && c[l].to_bits() == c0.to_bits(), "{}", x[l]);
+            }
+        }
+        let (s, c) = sin_cos_x4(&[3e5, f64::NAN, -2.0, 0.0]);
+        assert!(s[1].is_nan() && (s[0] - 3e5f64.sin()).abs() < 1e-15 && c[3] == 1.0 && s[2] == sin_cos(-2.0).0);
+    }
+
+    // Reference: `exp_twist_matrix` (Rodrigues with the matrix product [ω]×²); 1e-15 absolute on
+    // R and t, from tiny angles (the clearance screws) through the series switch to large ones.
+    #[test]
+    fn direct_exponential_equals_rodrigues() {
+        let mut twists = test_twists();
+        twists.push(Twist::new(1.2e-4, -0.7e-4, 0.0, 3e-3, 2e-3, -1e-3));
+        twists.push(Twist::new(0.0, 0.0, 0.0, 1.0, -2.0, 0.5));
+        for xi in twists {
+            let (r, t) = exp_twist_matrix(&xi);
+            let (r2, t2) = exp_twist_matrix_direct(&xi);
+            let scale = 1.0 + Vector3::new(xi[3], xi[4], xi[5]).norm();
+            assert!((r - r2).amax() <= 1e-15 && (t - t2).amax() <= 1e-15 * scale, "{xi}");
         }
     }
 

@@ -13,6 +13,7 @@ use super::inputs::{Inputs, JointClearance, Slot};
 use crate::error::Result;
 use crate::mechanism::chain::{Chain, Frames};
 use crate::se3::{Iso3, Twist, sin_cos_lanes, skew};
+use crate::simd::Isa;
 
 /// The map `A_F` of a screw in frame `f` to the end-effector pose error at `p_e`, base frame.
 pub fn screw_map(f: &Iso3, p_e: &nalgebra::Vector3<f64>) -> Matrix6<f64> {
@@ -78,6 +79,131 @@ impl FoldedClearance {
     }
 }
 
+/// Four lanes of each of the six rows: one group of four inputs or clearances.
+type Lanes = [[f64; 4]; 6];
+
+/// Four linear columns: the inputs' indices and their six rows, lane by lane.
+#[derive(Debug, Clone, Copy)]
+struct LinearGroup {
+    index: [usize; 4],
+    rows: Lanes,
+}
+
+/// Four uncertain clearances of a model of the general form, each as its four columns that
+/// multiply `cos γ` and `sin γ`: the screw `[β_xy c, β_xy s, β_z, b_xy c, b_xy s, b_z]` through
+/// the map `M` adds `β_xy (c M₀ + s M₁) + b_xy (c M₃ + s M₄)` (columns `M₂`, `M₅` are linear in
+/// `x` and join the linear columns).
+#[derive(Debug, Clone, Copy)]
+struct ClearanceGroup {
+    gamma: [Slot; 4],
+    beta_xy: [Slot; 4],
+    b_xy: [Slot; 4],
+    /// `M₀, M₁, M₃, M₄`: row, column, lane.
+    cols: [[[f64; 4]; 4]; 6],
+}
+
+/// The evaluation form of a model built from its parts (a closed chain's loop-closure model,
+/// whose clearance maps `C_i A_F` are full 6×6): the columns linear in `x` merged by input, the
+/// constant with every crisp part folded in, and the clearances' trigonometric columns; both in
+/// groups of four, one per SIMD lane (a group's rows accumulate lane by lane, the lanes are summed
+/// at the end). Padding lanes have zero columns (and crisp zero slots).
+#[derive(Debug, Clone)]
+struct Dense {
+    constant: [f64; 6],
+    linear: Vec<LinearGroup>,
+    clearances: Vec<ClearanceGroup>,
+}
+
+impl Dense {
+    fn new(constant: &Twist, columns: &[(usize, Twist)], clearances: &[ClearanceMap]) -> Self {
+        let mut c: [f64; 6] = std::array::from_fn(|r| constant[r]);
+        let mut merged: Vec<(usize, Twist)> = Vec::new();
+        let mut add = |i: usize, col: Twist| match merged.iter_mut().find(|e| e.0 == i) {
+            Some(e) => e.1 += col,
+            None => merged.push((i, col)),
+        };
+        for (i, col) in columns {
+            add(*i, *col);
+        }
+        for m in clearances {
+            let v = &m.clearance.slots;
+            for (slot, k) in [(v[0], 2), (v[4], 5)] {
+                let col: Twist = m.map.column(k).into_owned();
+                match slot {
+                    Slot::Param(i) => add(i, col),
+                    Slot::Const(x) => (0..6).for_each(|r| c[r] += col[r] * x),
+                }
+            }
+        }
+        merged.sort_by_key(|e| e.0);
+        let linear = merged
+            .chunks(4)
+            .map(|chunk| {
+                // Padding lanes repeat the group's first input, with zero columns.
+                let index = std::array::from_fn(|l| chunk.get(l).unwrap_or(&chunk[0]).0);
+                let rows = std::array::from_fn(|r| std::array::from_fn(|l| chunk.get(l).map_or(0.0, |e| e.1[r])));
+                LinearGroup { index, rows }
+            })
+            .collect();
+        let zero = Slot::Const(0.0);
+        let clearances = clearances
+            .chunks(4)
+            .map(|chunk| {
+                let slot = |l: usize, k: usize| chunk.get(l).map_or(zero, |m| m.clearance.slots[k]);
+                let cols = std::array::from_fn(|r| {
+                    std::array::from_fn(|q| {
+                        let k = [0, 1, 3, 4][q];
+                        std::array::from_fn(|l| chunk.get(l).map_or(0.0, |m| m.map[(r, k)]))
+                    })
+                });
+                ClearanceGroup {
+                    gamma: std::array::from_fn(|l| slot(l, 2)),
+                    beta_xy: std::array::from_fn(|l| slot(l, 1)),
+                    b_xy: std::array::from_fn(|l| slot(l, 3)),
+                    cols,
+                }
+            })
+            .collect();
+        Self { constant: c, linear, clearances }
+    }
+
+    /// `δp` at `x`: the same operations in the same order with either instruction set (no FMA,
+    /// see `crate::simd`), so the same bits.
+    #[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy
+    #[allow(clippy::needless_range_loop)] // rows and lanes by index: one SIMD operation a line
+    #[inline(always)]
+    fn error(&self, x: &[f64]) -> Twist {
+        let mut acc: Lanes = [[0.0; 4]; 6];
+        for g in &self.linear {
+            let v: [f64; 4] = std::array::from_fn(|l| x[g.index[l]]);
+            for r in 0..6 {
+                for l in 0..4 {
+                    acc[r][l] += g.rows[r][l] * v[l];
+                }
+            }
+        }
+        for g in &self.clearances {
+            let gamma: [f64; 4] = std::array::from_fn(|l| g.gamma[l].get(x));
+            let (sin, cos) = crate::se3::sin_cos_x4(&gamma);
+            let bxy: [f64; 4] = std::array::from_fn(|l| g.beta_xy[l].get(x));
+            let txy: [f64; 4] = std::array::from_fn(|l| g.b_xy[l].get(x));
+            let u0: [f64; 4] = std::array::from_fn(|l| bxy[l] * cos[l]);
+            let u1: [f64; 4] = std::array::from_fn(|l| bxy[l] * sin[l]);
+            let w0: [f64; 4] = std::array::from_fn(|l| txy[l] * cos[l]);
+            let w1: [f64; 4] = std::array::from_fn(|l| txy[l] * sin[l]);
+            for r in 0..6 {
+                let m = &g.cols[r];
+                for l in 0..4 {
+                    acc[r][l] += (m[0][l] * u0[l] + m[1][l] * u1[l]) + (m[2][l] * w0[l] + m[3][l] * w1[l]);
+                }
+            }
+        }
+        let s: [f64; 6] =
+            std::array::from_fn(|r| self.constant[r] + ((acc[r][0] + acc[r][1]) + (acc[r][2] + acc[r][3])));
+        Twist::new(s[0], s[1], s[2], s[3], s[4], s[5])
+    }
+}
+
 /// The linear pose-error model of a serial chain at one configuration.
 #[derive(Debug, Clone)]
 pub struct LinearModel {
@@ -86,6 +212,9 @@ pub struct LinearModel {
     columns: Vec<(usize, Twist)>,
     clearances: Vec<ClearanceMap>,
     folded: Vec<FoldedClearance>,
+    /// The evaluation form of a model built from its parts ([`LinearModel::from_parts`]).
+    dense: Option<Box<Dense>>,
+    isa: Isa,
 }
 
 impl LinearModel {
@@ -124,12 +253,15 @@ impl LinearModel {
             }
         }
         let folded = clearances.iter().map(FoldedClearance::new).collect();
-        Self { dim: inputs.dim(), constant, columns, clearances, folded }
+        Self { dim: inputs.dim(), constant, columns, clearances, folded, dense: None, isa: Isa::Portable }
     }
 
     /// A model from its parts: `δp = constant + Σ columns · x_i + Σ maps · screw_j(x)` over `dim`
     /// parameters (the loop-closure model of a closed chain is of this form, see
-    /// `propagation::closure`).
+    /// `propagation::closure`). It is evaluated in a dense form: the columns linear in `x`
+    /// merged by input, and four columns per clearance multiplying `β_xy cos γ`, `β_xy sin γ`,
+    /// `b_xy cos γ`, `b_xy sin γ`, four inputs or clearances at a time in AVX2 registers where
+    /// the CPU has them (the same bits).
     pub fn from_parts(
         dim: usize,
         constant: Twist,
@@ -137,7 +269,8 @@ impl LinearModel {
         clearances: Vec<ClearanceMap>,
     ) -> Self {
         let folded = clearances.iter().map(FoldedClearance::new).collect();
-        Self { dim, constant, columns, clearances, folded }
+        let dense = Some(Box::new(Dense::new(&constant, &columns, &clearances)));
+        Self { dim, constant, columns, clearances, folded, dense, isa: Isa::detect() }
     }
 
     /// The constant part of δp: every crisp input's contribution.
@@ -172,6 +305,16 @@ impl LinearModel {
             }
         }
         Twist::new(dr.x, dr.y, dr.z, dt.x, dt.y, dt.z)
+    }
+
+    /// The dense form's `δp` at `x`, with the instruction set detected at construction.
+    #[inline(never)]
+    fn dense_error(&self, d: &Dense, x: &[f64]) -> Twist {
+        #[allow(clippy::inline_always)]
+        self.isa.run(
+            #[inline(always)]
+            || d.error(x),
+        )
     }
 
     /// The derivatives `∂δp/∂x` (6 × dim) at `x`.
@@ -209,10 +352,71 @@ impl PoseErrorModel for LinearModel {
     /// applied in their folded 3×3 form.
     #[inline]
     fn pose_error(&self, x: &[f64]) -> Twist {
+        if let Some(d) = &self.dense {
+            return self.dense_error(d, x);
+        }
         let mut dp = self.constant;
         for (i, col) in &self.columns {
             dp += col * x[*i];
         }
         if self.folded.is_empty() { dp } else { dp + self.clearance_error(x) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model of the general form: random 6×6 clearance maps on five joints (one with crisp
+    /// slots), random columns (two on one input).
+    fn general_model() -> (LinearModel, usize) {
+        let mut seed = 3u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let dim = 22;
+        let columns = vec![
+            (0, Twist::from_fn(|_, _| next())),
+            (17, Twist::from_fn(|_, _| next())),
+            (0, Twist::from_fn(|_, _| next())),
+        ];
+        let mut clearances = Vec::new();
+        for j in 0..5 {
+            let b = 1 + 4 * j;
+            let slots = if j == 2 {
+                [Slot::Const(0.3), Slot::Param(b), Slot::Const(1.0), Slot::Const(-0.2), Slot::Param(b + 1)]
+            } else {
+                [Slot::Param(b), Slot::Param(b + 1), Slot::Param(b + 2), Slot::Param(b + 3), Slot::Const(0.1)]
+            };
+            clearances.push(ClearanceMap {
+                map: Matrix6::from_fn(|_, _| next()),
+                clearance: JointClearance { joint: j, slots },
+            });
+        }
+        (LinearModel::from_parts(dim, Twist::from_fn(|_, _| next()), columns, clearances), dim)
+    }
+
+    #[test]
+    fn dense_form_equals_the_maps_and_is_the_same_on_every_isa() {
+        // Reference: `c + Σ col_i x_i + Σ map_j · screw_j(x)` term by term (Eq. 1's screw);
+        // tolerance 1e-14 of the terms' size. The portable and AVX2 copies give the same bits.
+        let (m, dim) = general_model();
+        let d = m.dense.as_deref().unwrap();
+        for k in 0..16 {
+            let x: Vec<f64> = (0..dim).map(|i| ((k * 31 + i * 17) % 23) as f64 * 0.37 - 4.0).collect();
+            let mut want = *m.constant();
+            for (i, c) in m.columns() {
+                want += c * x[*i];
+            }
+            for c in m.clearance_maps() {
+                want += c.map * c.clearance.screw(&x);
+            }
+            let portable = Isa::Portable.run(|| d.error(&x));
+            let avx2 = Isa::Avx2.run(|| d.error(&x));
+            assert!((portable - want).amax() <= 1e-14 * (1.0 + want.amax()) * 10.0, "{portable} against {want}");
+            assert!(portable.iter().zip(avx2.iter()).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(m.pose_error(&x), portable);
+        }
     }
 }
