@@ -1,7 +1,8 @@
 //! Benchmarks of closed chains by their loop closure, on the Delta of examples/delta.toml at the
 //! platform position (100, 50, −900) mm (69 inputs: clearances of its 15 joints, 3 actuator errors,
 //! 6 arm-length tolerances) and the Stewart platform of examples/stewart.toml at (80, −40, 760) mm:
-//! the linear closure model's error of one sample, the exact closure solved for one sample, Monte
+//! the linear closure model's error of one sample, the exact closure solved for one sample (one
+//! core, and 65536 samples on all cores: the throughput a sample), Monte
 //! Carlo of 1e5 exact samples (both cores), and an error map of 101 × 101 nodes over the Delta's
 //! picking plane (all reachable).
 
@@ -52,6 +53,24 @@ fn closure(c: &mut Criterion) {
                 black_box(ex.pose_error(&xs[k]))
             });
         });
+        // The same evaluations on both cores (the goals are per sample on 2 cores): 65536
+        // samples a pass, one part a core (the spawns amortised); the figure divided by 65536 is the
+        // time a sample.
+        let many: Vec<&Vec<f64>> = (0..65536).map(|k| &xs[k % xs.len()]).collect();
+        for (what, m) in [("linear error", &lin), ("exact closure solve", &ex)] {
+            g.bench_function(format!("{name}: {what}, 65536 samples on all cores"), |b| {
+                let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+                b.iter(|| {
+                    std::thread::scope(|sc| {
+                        let parts: Vec<_> = many
+                            .chunks(many.len().div_ceil(cores))
+                            .map(|part| sc.spawn(move || part.iter().map(|x| m.pose_error(x)[5]).sum::<f64>()))
+                            .collect();
+                        black_box(parts.into_iter().map(|h| h.join().expect("joins")).sum::<f64>())
+                    })
+                });
+            });
+        }
         g.bench_function(format!("{name}: IK and both models at one pose"), |b| {
             b.iter(|| {
                 let pose = resolve(&s.scenario, &Target::Position(p)).expect("pose");
