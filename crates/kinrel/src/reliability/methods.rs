@@ -836,7 +836,7 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
 ///    mass without its weights showing it);
 /// 3. subset simulation (2000 samples a level) when `is-ce` fails or warns too.
 ///
-/// The check's [`Check::skipped`] says why an earlier one was passed over. The seed is the
+/// The check's [`Check::skipped`](super::verify::Check::skipped) says why an earlier one was passed over. The seed is the
 /// caller's plus 7, apart from the checked method's streams.
 ///
 /// # Errors
