@@ -415,6 +415,20 @@ impl Study {
                 "paths are supported for serial robots; give the platform positions as [[analysis]] entries",
             ));
         }
+        Self::finish(spec, path, scenario, analyses, tool_path, maps, is_parallel)
+    }
+
+    /// The sections every kind of study validates alike — `[methods]`, `[iso9283]` (against the
+    /// named poses), `[design]` and `[sensitivity]` — and the study.
+    fn finish(
+        spec: StudySpec,
+        path: &Path,
+        scenario: Scenario,
+        analyses: Vec<Analysis>,
+        tool_path: Option<ToolPath>,
+        maps: Vec<crate::analysis::workspace::MapRequest>,
+        is_parallel: bool,
+    ) -> Result<Self> {
         let methods_spec = spec.methods.clone().unwrap_or_default();
         let settings = methods_spec.settings()?;
         let methods = methods_spec.method_list()?;
@@ -422,7 +436,7 @@ impl Study {
         let iso9283 = spec
             .iso9283
             .as_ref()
-            .map(|s| iso9283::validate(s, &robot.chain, &named, &settings, is_parallel))
+            .map(|s| iso9283::validate(s, scenario.chain(), &named, &settings, is_parallel))
             .transpose()?;
         if let Some(d) = &spec.design {
             // Checked now (bad values named at load), the target may come later from the command line.
@@ -578,29 +592,7 @@ impl Study {
             Some(p) => Some(path::validate_path(p, scenario.chain(), &scenario.robot().home)?),
         };
         let maps = validate_maps(&spec.map, scenario.chain().units.angle, mech_commands_orientation)?;
-        let methods_spec = spec.methods.clone().unwrap_or_default();
-        let settings = methods_spec.settings()?;
-        let named: Vec<(String, Target)> = analyses.iter().map(|a| (a.name.clone(), a.target.clone())).collect();
-        let iso9283 = spec
-            .iso9283
-            .as_ref()
-            .map(|s| iso9283::validate(s, scenario.chain(), &named, &settings, false))
-            .transpose()?;
-        let methods = methods_spec.method_list()?;
-        let has_limit = scenario.limit().is_some();
-        let sensitivity = spec.sensitivity.as_ref().map(|s| s.validate(has_limit)).transpose()?;
-        Ok(Self {
-            path: path.to_owned(),
-            scenario,
-            analyses,
-            tool_path,
-            methods,
-            settings,
-            maps,
-            iso9283,
-            sensitivity,
-            spec: spec.clone(),
-        })
+        Self::finish(spec.clone(), path, scenario, analyses, tool_path, maps, false)
     }
 
     /// The `[[analysis]]` poses with their names.

@@ -318,6 +318,9 @@ fn bad_descriptions_are_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("parallel.commanded") && e.contains("`w`"), "{e}");
+    // A bad [design] section is named at load, as in a serial study (it was accepted before).
+    let e = delta_with(|t| t + "[design]\ntarget_pf = 1e-3\nbounds = [1, 0.5]\n").unwrap_err().to_string();
+    assert!(e.contains("design.bounds"), "{e}");
     // Two maps of one name (their files would overwrite each other).
     let e = delta_with(|t| t.replace("name = \"pf-xy\"", "name = \"error-xy\"")).unwrap_err().to_string();
     assert!(e.contains("map[1].name") && e.contains("overwrite"), "{e}");
