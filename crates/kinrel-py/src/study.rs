@@ -96,7 +96,7 @@ pub(crate) fn target(
         let p = vector(p, "position", Some(3))?;
         let angle = study.scenario.chain().units.angle;
         let rpy = [o[0], o[1], o[2]].map(|v| angle.to_rad(v));
-        return Ok(Target::Pose { position: Vector3::new(p[0], p[1], p[2]), rpy });
+        return Ok(Target::at(Vector3::new(p[0], p[1], p[2]), Some(rpy)));
     }
     match (position, q) {
         (Some(p), None) => {

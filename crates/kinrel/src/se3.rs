@@ -109,6 +109,12 @@ pub fn rpy(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_euler_angles(roll, pitch, yaw)
 }
 
+/// The roll, pitch, yaw of `r` (the inverse of [`rpy`]), as an array.
+pub fn rpy_angles(r: &UnitQuaternion<f64>) -> [f64; 3] {
+    let (roll, pitch, yaw) = r.euler_angles();
+    [roll, pitch, yaw]
+}
+
 /// The pose difference `[log(R′Rᵀ); p′ − p]` of `actual` against `nominal`, both in the base
 /// frame: the exact pose error of the end effector (rotation vector first).
 pub fn pose_difference(actual: &Iso3, nominal: &Iso3) -> Twist {

@@ -13,7 +13,7 @@ use kinrel::reliability::context::RunContext;
 use kinrel::study::Study;
 use nalgebra::Vector3;
 
-use crate::args::{AnalyzeArgs, MethodArgs, PathArgs, PlatformOrientation, Where};
+use crate::args::{AnalyzeArgs, List, MethodArgs, PathArgs, PlatformOrientation, Where};
 use crate::output::{fmt_list, fmt_num, print_json, print_json_streamed};
 
 /// Parses a comma-separated list of names (`--method a,b`, `--metric a,b`), dropping repeats.
@@ -90,8 +90,8 @@ pub fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
 
 /// `--orientation` (roll, pitch, yaw in the study's angle unit) in radians, checked against the
 /// mechanism: only a closed chain that commands platform angles takes one.
-pub fn platform_rpy(study: &Study, o: &PlatformOrientation) -> anyhow::Result<Option<[f64; 3]>> {
-    let Some(list) = &o.orientation else { return Ok(None) };
+pub fn platform_rpy(study: &Study, orientation: Option<&List>) -> anyhow::Result<Option<[f64; 3]>> {
+    let Some(list) = orientation else { return Ok(None) };
     let [r, p, y] = list.0[..] else {
         bail!("--orientation takes roll,pitch,yaw (three numbers), found {}", list.0.len())
     };
@@ -114,7 +114,7 @@ pub fn platform_rpy(study: &Study, o: &PlatformOrientation) -> anyhow::Result<Op
 /// The target of `--position` (with `--orientation` for a closed chain commanding platform
 /// angles) or `--q`.
 pub fn at_of(study: &Study, w: &Where, o: &PlatformOrientation) -> anyhow::Result<Target> {
-    let rpy = platform_rpy(study, o)?;
+    let rpy = platform_rpy(study, o.orientation.as_ref())?;
     if rpy.is_some() && w.position.is_none() {
         bail!("--orientation goes with --position x,y,z");
     }
@@ -123,8 +123,7 @@ pub fn at_of(study: &Study, w: &Where, o: &PlatformOrientation) -> anyhow::Resul
             if p.0.len() != 3 {
                 bail!("--position takes three numbers x,y,z, found {}", p.0.len());
             }
-            let position = Vector3::new(p.0[0], p.0[1], p.0[2]);
-            Ok(rpy.map_or(Target::Position(position), |rpy| Target::Pose { position, rpy }))
+            Ok(Target::at(Vector3::new(p.0[0], p.0[1], p.0[2]), rpy))
         }
         (None, Some(_)) if study.scenario.closed_chain().is_some() => {
             bail!("a closed-chain study is analysed at a platform --position x,y,z, not at --q")

@@ -107,26 +107,21 @@ pub fn run(a: &ErrorArgs) -> anyhow::Result<()> {
     let chain = study.scenario.chain();
     let units = chain.units;
     if study.scenario.closed_chain().is_none() {
-        crate::commands::analyze::platform_rpy(&study, &a.platform)?;
+        // refuses an orientation: only a closed chain takes one
+        crate::commands::analyze::platform_rpy(&study, a.platform.orientation.as_ref())?;
     }
     let out = if let Some(mech) = study.scenario.closed_chain() {
-        let Some(p) = &a.at.position else {
+        let at = crate::commands::analyze::at_of(&study, &a.at, &a.platform)?;
+        let Some(target) = at.platform() else {
             bail!("a closed-chain study is evaluated at a platform --position x,y,z, not at --q")
         };
-        if p.0.len() != 3 {
-            bail!("--position takes three numbers x,y,z, found {}", p.0.len());
-        }
-        let rpy = crate::commands::analyze::platform_rpy(&study, &a.platform)?;
-        let target = kinrel::mechanism::closed::PlatformTarget { position: Vector3::new(p.0[0], p.0[1], p.0[2]), rpy };
         let theta = mech.inverse(&target, None)?;
         let inputs = study.scenario.inputs();
         let r = kinrel::analysis::pose::closed_error(mech, inputs, &theta, model, response)?;
-        let pose = mech.platform_pose(&theta);
-        let pos = pose.translation.vector;
+        let pos = mech.platform_pose(&theta).translation.vector;
         let mut out = finish(model, &r, units, &inputs.parameters, [pos.x, pos.y, pos.z]);
         out.q = Some(chain.q_to_file(&theta));
-        let (roll, pitch, yaw) = pose.rotation.euler_angles();
-        out.orientation = Some([roll, pitch, yaw].map(|v| units.angle.from_rad(v)));
+        out.orientation = Some(mech.platform_rpy(&theta).map(|v| units.angle.from_rad(v)));
         out
     } else if let Some(par) = study.scenario.parallel_manipulator() {
         let Some(p) = &a.at.position else {

@@ -111,13 +111,7 @@ pub fn run(a: &IkArgs) -> anyhow::Result<()> {
     }
     if let Some(mech) = study.scenario.closed_chain() {
         // Every joint of the closed chain by continuation from home (one assembly branch).
-        let rpy = match a.orientation.as_ref().map(|o| o.0.as_slice()) {
-            None => None,
-            Some([r, p, y]) => Some([r, p, y].map(|v| chain.units.angle.to_rad(*v))),
-            Some(o) => {
-                bail!("--orientation of a closed chain's platform takes roll,pitch,yaw, found {} numbers", o.len())
-            }
-        };
+        let rpy = crate::commands::analyze::platform_rpy(&study, a.orientation.as_ref())?;
         let target =
             kinrel::mechanism::closed::PlatformTarget { position: nalgebra::Vector3::new(p[0], p[1], p[2]), rpy };
         let theta = mech.inverse(&target, None)?;

@@ -85,13 +85,7 @@ pub fn compute(
     let values = workspace::evaluate(
         &grid,
         shard,
-        |k, p| {
-            let target = match orientation {
-                None => Target::Position(*p),
-                Some(rpy) => Target::Pose { position: *p, rpy },
-            };
-            workspace::metrics_at_target(&study.scenario, k, &target, &metrics, settings)
-        },
+        |k, p| workspace::metrics_at_target(&study.scenario, k, &Target::at(*p, orientation), &metrics, settings),
         &progress,
     )?;
     pb.finish_and_clear();
@@ -195,7 +189,7 @@ pub fn run(a: &MapArgs) -> anyhow::Result<()> {
     for file in a.csv.iter().chain(&a.output) {
         check_writable(file)?;
     }
-    let rpy = crate::commands::analyze::platform_rpy(&study, &a.platform)?;
+    let rpy = crate::commands::analyze::platform_rpy(&study, a.platform.orientation.as_ref())?;
     let s = settings(&study, &a.methods)?;
     let map = compute(&study, grid, metrics, shard, &s, rpy, a.methods.quiet)?;
     if map.values.is_empty() && !a.allow_empty {

@@ -423,10 +423,7 @@ fn closed_cube_poses(
             Some(mech.platform_pose(theta).rotation)
         }
     };
-    let rpy = rotation.map(|r| {
-        let (a, b, c) = r.euler_angles();
-        [a, b, c]
-    });
+    let rpy = rotation.as_ref().map(crate::se3::rpy_angles);
     if rpy.is_some() && !mech.commands_orientation() {
         return Err(input(
             "cube tool_orientation",

@@ -469,14 +469,7 @@ impl AnalysisReport {
         } else {
             let q = match target {
                 Target::Configuration(q) => q.clone(),
-                Target::Pose { .. } => {
-                    // Refused with its message.
-                    super::reliability::resolve(scenario, target)?;
-                    return Err(crate::error::invalid(
-                        "orientation",
-                        "a serial robot is analysed at a position or at q",
-                    ));
-                }
+                Target::Pose { .. } => return Err(super::reliability::orientation_refused()),
                 Target::Position(p) => {
                     let opts = IkOptions { from: Some(scenario.robot().home.clone()), ..IkOptions::default() };
                     let sols = ik::solve(chain, &IkTarget::position(*p), &opts)?;

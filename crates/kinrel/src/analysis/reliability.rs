@@ -253,15 +253,8 @@ pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
         let position = mech.platform_pose(&theta).translation.vector;
         return Ok(Pose { position, q: Some(theta), ik_residual: None, limbs: None });
     }
-    let no_orientation = || {
-        invalid(
-            "orientation",
-            "a platform orientation is taken by closed-chain mechanisms that command it; give a position \
-             (serial robots: inverse kinematics with an orientation is `ik --orientation`, then analyse at its `q`)",
-        )
-    };
     if let Target::Pose { .. } = at {
-        return Err(no_orientation());
+        return Err(orientation_refused());
     }
     if let Some(par) = scenario.parallel_manipulator() {
         let Target::Position(p) = at else {
@@ -290,8 +283,17 @@ pub fn resolve(scenario: &Scenario, at: &Target) -> Result<Pose> {
             chain.check_limits(q)?;
             Ok(Pose { position: chain.pose(q).translation.vector, q: Some(q.clone()), ik_residual: None, limbs: None })
         }
-        Target::Pose { .. } => Err(no_orientation()),
+        Target::Pose { .. } => Err(orientation_refused()),
     }
+}
+
+/// The refusal of a [`Target::Pose`] by a mechanism that is not a closed chain.
+pub(crate) fn orientation_refused() -> Error {
+    invalid(
+        "orientation",
+        "a platform orientation is taken by closed-chain mechanisms that command it; give a position \
+         (serial robots: inverse kinematics with an orientation is `ik --orientation`, then analyse at its `q`)",
+    )
 }
 
 /// The resolved pose of every point of a serial robot's `path` (inverse kinematics on one
@@ -321,13 +323,7 @@ pub fn path_poses(scenario: &Scenario, path: &Path) -> Result<Vec<Pose>> {
 fn path_thetas(scenario: &Scenario, path: &Path) -> Result<Vec<Vec<f64>>> {
     let Some(mech) = scenario.closed_chain() else { return path_configurations(scenario.chain(), path) };
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(path.points.len());
-    let rpy = match &path.orientation {
-        None => None,
-        Some(o) => {
-            let (r, p, y) = o.euler_angles();
-            Some([r, p, y])
-        }
-    };
+    let rpy = path.orientation.as_ref().map(crate::se3::rpy_angles);
     for (i, p) in path.points.iter().enumerate() {
         let target = crate::mechanism::closed::PlatformTarget { position: *p, rpy };
         let theta = mech.inverse(&target, out.last().map(Vec::as_slice)).map_err(|e| match e {
@@ -397,6 +393,19 @@ pub fn run_method(
     run_method_sharing(method, scenario, model, limit, settings, ctx, &mut None)
 }
 
+/// The note on the perturbed mechanisms a closed chain's exact model could not assemble since
+/// it was last asked (`what`: "of the samples give", "evaluations found"), if there were any.
+fn assembly_failure_note(model: &PointModel, what: &str) -> Option<String> {
+    let PointModel::Closure(m) = model else { return None };
+    let n = m.take_assembly_failures();
+    (n > 0).then(|| {
+        format!(
+            "{n} {what} a perturbed mechanism that cannot be assembled (its loop closure has no solution near \
+             the nominal one); each is counted as a failure (an infinite error): check the inputs' sizes"
+        )
+    })
+}
+
 /// The verification check of one event, once run: the check or why it failed.
 type SharedCheck = Option<std::result::Result<crate::reliability::verify::Check, String>>;
 
@@ -427,15 +436,7 @@ fn run_method_sharing(
             let mut r = Mcs { options }.run(&p, ctx)?;
             let values = r.values.take();
             let mut report = MethodResult::from_mcs(&r, r.samples);
-            if let PointModel::Closure(m) = model {
-                let n = m.take_assembly_failures();
-                if n > 0 {
-                    report.notes.push(format!(
-                        "{n} of the samples give a perturbed mechanism that cannot be assembled (its loop closure \
-                         has no solution near the nominal one); each is counted as a failure (an infinite error)"
-                    ));
-                }
-            }
+            report.notes.extend(assembly_failure_note(model, "of the samples give"));
             report.sample_fuzzy_as = has_fuzzy.then_some(settings.sample_fuzzy_as);
             if let (Some(target), Some(v)) = (settings.target_pf, &values) {
                 let q = crate::reliability::result::sample_quantile(v, target)?;
@@ -485,16 +486,7 @@ fn run_method_sharing(
         Method::Fuzzy => unreachable!("handled above"),
     };
     let mut r = r;
-    if let PointModel::Closure(m) = model {
-        let n = m.take_assembly_failures();
-        if n > 0 {
-            r.notes.push(format!(
-                "{n} evaluations found a perturbed mechanism that cannot be assembled (its loop closure has no \
-                 solution near the nominal one); each is counted as a failure (an infinite error): check the \
-                 inputs' sizes"
-            ));
-        }
-    }
+    r.notes.extend(assembly_failure_note(model, "evaluations found"));
     if settings.verify
         && method.is_approximate()
         && let Some(pf) = r.checked_pf()

@@ -64,6 +64,15 @@ pub enum Target {
 }
 
 impl Target {
+    /// A position, held at platform orientation `rpy` (roll, pitch, yaw, radians) where given.
+    #[must_use]
+    pub fn at(position: Vector3<f64>, rpy: Option<[f64; 3]>) -> Self {
+        match rpy {
+            None => Self::Position(position),
+            Some(rpy) => Self::Pose { position, rpy },
+        }
+    }
+
     /// The platform target of a closed chain: the position, with the orientation of a
     /// [`Target::Pose`] (`None` for joint values).
     #[must_use]

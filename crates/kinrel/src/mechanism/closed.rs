@@ -21,7 +21,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, UnitQuaternion, Vector3};
 
 use super::chain::{Chain, Joint, JointKind};
 use crate::error::{Error, Result, input, invalid};
-use crate::se3::{Iso3, Twist, log_so3, rpy};
+use crate::se3::{Iso3, Twist, log_so3, rpy, rpy_angles};
 use crate::units::Units;
 
 /// The most limbs a mechanism may have (a hexapod has 6).
@@ -361,8 +361,7 @@ impl ClosedChain {
 
     /// The platform's roll, pitch and yaw at `theta`.
     pub fn platform_rpy(&self, theta: &[f64]) -> [f64; 3] {
-        let (r, p, y) = self.platform_pose(theta).rotation.euler_angles();
-        [r, p, y]
+        rpy_angles(&self.platform_pose(theta).rotation)
     }
 
     /// Checks a configuration: one finite value per joint, inside the limits.
@@ -579,8 +578,7 @@ impl ClosedChain {
     /// The commanded coordinates' values at `theta`.
     fn goal_at(&self, theta: &[f64]) -> Goal {
         let p = self.platform_pose(theta);
-        let (r, pi, y) = p.rotation.euler_angles();
-        Goal { position: p.translation.vector, rotation: p.rotation, rpy: [r, pi, y] }
+        Goal { position: p.translation.vector, rotation: p.rotation, rpy: rpy_angles(&p.rotation) }
     }
 
     /// Inverse kinematics: every joint's value with the platform at `target`'s commanded
@@ -611,8 +609,7 @@ impl ClosedChain {
             Some([r, p, y]) => rpy(r, p, y),
             None => self.goal_at(&self.home).rotation,
         };
-        let (r, p, y) = rotation.euler_angles();
-        let to = Goal { position: target.position, rotation, rpy: [r, p, y] };
+        let to = Goal { position: target.position, rotation, rpy: rpy_angles(&rotation) };
         let describe = || {
             let p = target.position;
             format!("platform position [{}, {}, {}]", p.x, p.y, p.z)
