@@ -45,6 +45,22 @@ fn propagation(c: &mut Criterion) {
     c.bench_function("exact dp and jacobian 6-DOF 12 inputs", |b| {
         b.iter(|| ex6.pose_error_and_jacobian(black_box(&x6)));
     });
+    // The exact Hessian (one second-order pass) against the 4n = 48 Jacobians of the
+    // Richardson-extrapolated differences it replaced.
+    let w = kinrel::se3::Twist::new(0.0, 0.0, 0.0, 1.0, -0.5, 0.25);
+    c.bench_function("exact hessian 6-DOF 12 inputs (second-order pass)", |b| {
+        b.iter(|| ex6.pose_error_hessian(black_box(&x6), &w));
+    });
+    let s6a = load("sofm-6dof-arbitrary.toml");
+    let x6a = s6a.scenario.inputs().nominal();
+    let ex6a = ExactModel::new(s6a.scenario.chain(), s6a.scenario.inputs(), &q6).unwrap();
+    c.bench_function("exact hessian 6-DOF arbitrary case (second-order pass)", |b| {
+        b.iter(|| ex6a.pose_error_hessian(black_box(&x6a), &w));
+    });
+    let s3x = ExactModel::new(s3.scenario.chain(), s3.scenario.inputs(), &q3).unwrap();
+    c.bench_function("exact hessian 3R 15 clearance params (second-order pass)", |b| {
+        b.iter(|| s3x.pose_error_hessian(black_box(&x3), &w));
+    });
 
     // A batch of 1024 samples spread over the inputs' scales: the per-sample cost of a Monte
     // Carlo run without the sampling.

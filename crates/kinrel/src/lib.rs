@@ -53,6 +53,7 @@
 
 pub mod analysis;
 pub mod error;
+mod jet;
 pub mod mechanism;
 pub mod optimize;
 mod par;

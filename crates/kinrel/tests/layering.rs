@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 /// The layer of a top-level module (higher may import lower).
 fn level(top: &str) -> Option<u8> {
     Some(match top {
-        "error" | "units" | "special" | "random" | "se3" | "par" => 0,
+        "error" | "units" | "special" | "random" | "se3" | "par" | "jet" => 0,
         "mechanism" | "uncertainty" => 1,
         "propagation" | "optimize" => 2,
         "reliability" => 3,

@@ -482,3 +482,114 @@ fn folded_linear_model_equals_the_full_maps() {
         }
     }
 }
+
+/// `∂J/∂x_i` (6 × dim, column j = `∂²δp/∂x_i∂x_j`) by the four-point central difference of an
+/// analytic Jacobian, `h = step · scale_i` (truncation O(h⁴)).
+fn jacobian_differences(jac: &dyn Fn(&[f64]) -> Matrix6xX<f64>, x: &[f64], i: usize, h: f64) -> Matrix6xX<f64> {
+    let at = |d: f64| {
+        let mut y = x.to_vec();
+        y[i] += d;
+        jac(&y)
+    };
+    ((at(h) - at(-h)) * 8.0 - (at(2.0 * h) - at(-2.0 * h))) / (12.0 * h)
+}
+
+/// Checks `model_hessian(x, e_k)` for every entry k of δp against differences of `jac`, scaled by
+/// the inputs' scales (entries in the unit of δp); returns the largest scaled entry.
+fn check_hessian(
+    name: &str,
+    model_hessian: &dyn Fn(&[f64], &Twist) -> nalgebra::DMatrix<f64>,
+    jac: &dyn Fn(&[f64]) -> Matrix6xX<f64>,
+    x: &[f64],
+    scale: &[f64],
+    floor: f64,
+) -> f64 {
+    let n = x.len();
+    let fd: Vec<Matrix6xX<f64>> = (0..n).map(|i| jacobian_differences(jac, x, i, 1e-3 * scale[i])).collect();
+    let mut big: f64 = 0.0;
+    let mut worst: f64 = 0.0;
+    for k in 0..6 {
+        let mut w = Twist::zeros();
+        w[k] = 1.0;
+        let h = model_hessian(x, &w);
+        assert_eq!(h, h.transpose(), "{name}: the Hessian of entry {k} is not symmetric");
+        for a in 0..n {
+            for b in 0..n {
+                let s = scale[a] * scale[b];
+                big = big.max(h[(a, b)].abs() * s);
+                worst = worst.max((h[(a, b)] - fd[a][(k, b)]).abs() * s);
+            }
+        }
+    }
+    assert!(
+        worst <= 1e-6 * big + floor,
+        "{name}: exact Hessian off the differences by {worst:e} (largest entry {big:e})"
+    );
+    big
+}
+
+// Reference: the exact Hessian of the pose error (one second-order forward-mode pass) against
+// four-point central differences of the analytic Jacobian (`pose_error_and_jacobian`, checked
+// against differences of the pose error above), steps 1e-3 of each input's scale: truncation
+// O(h⁴) ≈ 1e-12, rounding ≈ 1e-13 / 1e-3; tolerance 1e-6 of the largest entry scaled by the
+// inputs' scales, plus 1e-13 of the reach. The pass's values and gradients equal the pose error
+// and the analytic Jacobian to 1e-12. Cases: every chain of `cases()` (clearances, joint errors,
+// every DH deviation, prismatic joints, base and tool) and a URDF arm with origin tolerances
+// (general twists, the tool site split into non-commuting runs).
+#[test]
+fn exact_hessian_equals_differences_of_the_analytic_jacobian() {
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    let mut all = cases();
+    let su = load_example("ur5-urdf-tolerances.toml");
+    let chain = su.scenario.chain().clone();
+    let scale = scales(&chain, su.scenario.inputs(), 1e-3, 0.02);
+    all.push(Case {
+        name: "UR5 URDF with origin tolerances".into(),
+        chain,
+        inputs: su.scenario.inputs().clone(),
+        q: deg(&[10.0, -60.0, 80.0, -20.0, 90.0, 30.0]),
+        scale,
+    });
+    for case in all {
+        let model = ExactModel::new(&case.chain, &case.inputs, &case.q).unwrap();
+        let reach = case.chain.reach();
+        for _ in 0..2 {
+            let x = random_x(&case.inputs, &case.scale, &mut rng);
+            let (dp, jac) = model.pose_error_and_jacobian(&x);
+            let (dp2, jac2) = model.second_order_parts(&x).unwrap();
+            assert!((dp - dp2).norm() <= 1e-14 * reach.max(1.0), "{}: values {dp} vs {dp2}", case.name);
+            let jn = jac.norm();
+            assert!((&jac - &jac2).norm() <= 1e-12 * jn, "{}: gradients differ", case.name);
+            let big = check_hessian(
+                &case.name,
+                &|x, w| model.pose_error_hessian(x, w).unwrap(),
+                &|x| model.jacobian_x(x),
+                &x,
+                &case.scale,
+                1e-13 * reach,
+            );
+            assert!(big > 0.0, "{}: no curvature", case.name);
+        }
+    }
+}
+
+// Reference: as above for the linear model (fuzzy paper Eqs. 6–9), whose only curvature is the
+// clearance screws' (Eq. 1) in γ: the closed-form second derivatives against differences of
+// `LinearModel::jacobian_x`; and a model with no clearance has a zero Hessian.
+#[test]
+fn linear_model_hessian_equals_differences_of_its_jacobian() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for case in cases() {
+        let model = LinearModel::new(&case.chain, &case.inputs, &case.q).unwrap();
+        let x = random_x(&case.inputs, &case.scale, &mut rng);
+        let big = check_hessian(
+            &case.name,
+            &|x, w| model.pose_error_hessian(x, w).unwrap(),
+            &|x| model.jacobian_x(x),
+            &x,
+            &case.scale,
+            1e-13 * case.chain.reach(),
+        );
+        assert_eq!(big > 0.0, !case.inputs.clearances.is_empty(), "{}", case.name);
+    }
+}

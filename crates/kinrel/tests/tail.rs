@@ -12,7 +12,7 @@ use kinrel::reliability::context::RunContext;
 use kinrel::reliability::event::{Event, Limit, SampleFuzzyAs};
 use kinrel::reliability::form::{FormOptions, LimitStateU, form};
 use kinrel::reliability::importance::IsOptions;
-use kinrel::reliability::methods::{Is, ReliabilityMethod, Sorm, Subset};
+use kinrel::reliability::methods::{Form, Is, ReliabilityMethod, Sorm, Subset};
 use kinrel::reliability::sorm::{curvatures, sorm_point};
 use kinrel::reliability::subset::{Sampler, SubsetOptions};
 use kinrel::reliability::verify::Trust;
@@ -620,4 +620,70 @@ fn panda_from_its_urdf_flags_the_sofm_tail() {
     let check = fosm.verification.as_ref().unwrap();
     let [lo, hi] = check.pf_ci95.unwrap();
     assert!(lo < 1.75e-4 && hi > 1.27e-4, "the check's interval [{lo:e}, {hi:e}] misses Monte Carlo's");
+}
+
+// Reference: second differences of the limit state itself. At every design point of the SOFM
+// arm with non-normal inputs (uniform joint clearances ±0.5°; the four-moment "arbitrary" case,
+// a Johnson density; both with normal link tolerances) at Pf ≈ 1e-3, the main curvatures SORM
+// reports — from the exact Hessian of the error model pushed through the marginals' transforms
+// to u-space — equal those of the Hessian of `G(u) = e_max² − ε(x(u))²` by four-point central
+// differences of G (h = 1e-3 in u, truncation ≈ 1e-12, rounding ≈ 1e-16·e²/h² ≈ 1e-10 of G's
+// scale); tolerance 1e-5 of the largest |κ|. The Hessian is the exact one.
+#[test]
+fn sorm_curvatures_with_non_normal_inputs_equal_differences_of_the_limit_state() {
+    use kinrel::analysis::reliability::{model_at, resolve};
+    use kinrel::propagation::ModelKind;
+    use kinrel::reliability::result::HessianSource;
+    for (name, e_max_mm) in [("sofm-6dof-uniform.toml", 6.6), ("sofm-6dof-arbitrary.toml", 16.0)] {
+        let study = load_example(name);
+        let q: Vec<f64> = THETA_A.iter().map(|d| d.to_radians()).collect();
+        let pose = resolve(&study.scenario, &Target::Configuration(q)).unwrap();
+        let model = model_at(&study.scenario, &pose, ModelKind::Exact).unwrap();
+        let limit = Limit::translation(study.e_max_from_file(e_max_mm).unwrap()).unwrap();
+        let event = Event::new(&model, study.scenario.parameters(), limit, SampleFuzzyAs::Triangular).unwrap();
+        let opts = FormOptions { tolerance: 1e-10, ..FormOptions::default() };
+        let r = Sorm { form: opts.clone() }.run(&event, &RunContext::new()).unwrap();
+        assert_eq!(r.hessian, HessianSource::Exact, "{name}");
+        let f = Form { options: opts }.run(&event, &RunContext::new()).unwrap();
+        assert_eq!(f.design_points.len(), r.points.len(), "{name}");
+        let e2 = limit.e_max * limit.e_max;
+        let g = |u: &[f64]| {
+            let x: Vec<f64> = u.iter().zip(event.marginals()).map(|(&u, m)| m.from_standard_normal(u)).collect();
+            e2 - event.response_at(&x).powi(2)
+        };
+        for (d, s) in f.design_points.iter().zip(&r.points) {
+            let n = d.u.len();
+            let h = 1e-3;
+            let at = |i: usize, a: f64, j: usize, b: f64| {
+                let mut u = d.u.clone();
+                u[i] += a;
+                u[j] += b;
+                g(&u)
+            };
+            let grad: Vec<f64> = (0..n)
+                .map(|i| {
+                    (8.0 * (at(i, h, i, 0.0) - at(i, -h, i, 0.0)) - (at(i, 2.0 * h, i, 0.0) - at(i, -2.0 * h, i, 0.0)))
+                        / (12.0 * h)
+                })
+                .collect();
+            let hess = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+                // the four-point mixed stencil of the first-derivative one
+                let d1 = |b: f64| {
+                    (8.0 * (at(i, h, j, b) - at(i, -h, j, b)) - (at(i, 2.0 * h, j, b) - at(i, -2.0 * h, j, b)))
+                        / (12.0 * h)
+                };
+                (8.0 * (d1(h) - d1(-h)) - (d1(2.0 * h) - d1(-2.0 * h))) / (12.0 * h)
+            });
+            let hess = (&hess + hess.transpose()) * 0.5;
+            let mut want = curvatures(&grad, &hess);
+            let mut got = s.curvatures.clone();
+            want.sort_by(f64::total_cmp);
+            got.sort_by(f64::total_cmp);
+            let big = got.iter().fold(0.0f64, |m, k| m.max(k.abs()));
+            for (a, b) in got.iter().zip(&want) {
+                assert!((a - b).abs() <= 1e-5 * big, "{name} β = {}: κ {got:?} vs differences {want:?}", d.beta);
+            }
+            assert!(big > 1e-3, "{name}: the limit state is curved at its design points");
+        }
+    }
 }

@@ -328,7 +328,7 @@ impl From<&SormResult> for MethodResult {
             formula: Some(r.formula.into()),
             pf_breitung: Some(r.pf_breitung),
             sorm: Some(r.points.clone()),
-            performance: Some("Z = e_max² − ε², second order at every design point".into()),
+            performance: Some(format!("Z = e_max² − ε², second order at every design point; {}", r.hessian.describe())),
             z_unit: ZUnit::ResponseSquared,
             evaluations: r.evaluations,
             seconds: r.seconds,

@@ -42,6 +42,8 @@ use crate::se3::{
 };
 use crate::simd::Isa;
 
+mod second;
+
 /// A rigid transform as a rotation matrix and a translation: `x ↦ r x + t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Rt {
@@ -1239,6 +1241,11 @@ impl PoseErrorModel for ExactModel {
     /// The analytic derivative ([`ExactModel::jacobian_x`]).
     fn input_jacobian(&self, x: &[f64], _scales: &[f64]) -> Matrix6xX<f64> {
         self.jacobian_x(x)
+    }
+
+    /// Exact, by one second-order forward-mode pass ([`ExactModel::pose_error_hessian`]).
+    fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<nalgebra::DMatrix<f64>> {
+        ExactModel::pose_error_hessian(self, x, w)
     }
 
     /// Only the part asked for ([`ExactModel::translation_error`], [`ExactModel::rotation_error`]).

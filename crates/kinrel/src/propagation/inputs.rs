@@ -208,6 +208,20 @@ impl JointClearance {
             Twist::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
         ]
     }
+
+    /// The screw's non-zero second derivatives (Eq. 1 differentiated twice), as
+    /// `(slot a, slot b, ∂²δe/∂λ_a∂λ_b)` in slot order (`a ≤ b`): `(β_xy, γ)`, `(γ, γ)`,
+    /// `(γ, b_xy)`. The others vanish: the screw is linear in the four magnitudes.
+    pub fn screw_second_derivatives(&self, x: &[f64]) -> [(usize, usize, Twist); 3] {
+        let v = &self.slots;
+        let (bxy, g, txy) = (v[1].get(x), v[2].get(x), v[3].get(x));
+        let (s, c) = crate::se3::sin_cos(g);
+        [
+            (1, 2, Twist::new(-s, c, 0.0, 0.0, 0.0, 0.0)),
+            (2, 2, Twist::new(-bxy * c, -bxy * s, 0.0, -txy * c, -txy * s, 0.0)),
+            (2, 3, Twist::new(0.0, 0.0, 0.0, -s, c, 0.0)),
+        ]
+    }
 }
 
 /// A linear (in its value) displacement: `value · twist` inserted exactly as `exp(value·twist)`

@@ -348,6 +348,25 @@ impl PoseErrorModel for LinearModel {
         self.jacobian_x(x)
     }
 
+    /// Exact: the columns are linear in `x`, so only the clearance screws curve,
+    /// `Σ_j (A_jᵀ w) · ∂²δe_j/∂λ∂λ` ([`JointClearance::screw_second_derivatives`]).
+    fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<nalgebra::DMatrix<f64>> {
+        let mut h = nalgebra::DMatrix::zeros(self.dim, self.dim);
+        for c in &self.clearances {
+            let a = c.map.transpose() * w;
+            for (p, q, d) in c.clearance.screw_second_derivatives(x) {
+                if let (Slot::Param(i), Slot::Param(j)) = (c.clearance.slots[p], c.clearance.slots[q]) {
+                    let v = a.dot(&d);
+                    h[(i, j)] += v;
+                    if i != j {
+                        h[(j, i)] += v;
+                    }
+                }
+            }
+        }
+        Some(h)
+    }
+
     /// `δp = c + Σ_i col_i x_i + Σ_j A_j δe_j(λ_j)` (fuzzy paper Eqs. 6–9), the clearance maps
     /// applied in their folded 3×3 form.
     #[inline]

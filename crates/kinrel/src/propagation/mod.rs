@@ -59,6 +59,15 @@ pub trait PoseErrorModel: Sync {
         j
     }
 
+    /// The exact second derivatives of the pose error contracted with `w`,
+    /// `Σ_k w_k ∂²δp_k/∂x∂xᵀ` (dim × dim), when the model has them (the serial chains' exact
+    /// and linear models do); `None` otherwise, and callers then difference
+    /// [`PoseErrorModel::input_jacobian`] and say so.
+    fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<nalgebra::DMatrix<f64>> {
+        let _ = (x, w);
+        None
+    }
+
     /// The response `‖δp_t‖` or `‖δp_r‖` at `x`.
     #[inline]
     fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {

@@ -64,6 +64,17 @@ impl PoseErrorModel for PointModel {
         }
     }
 
+    /// Exact for serial chains and for the linear model of a closed chain; `None` (the caller
+    /// differences the Jacobian) for a parallel manipulator's piecewise Eq. 11 and for the
+    /// loop closure solved per sample.
+    fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<nalgebra::DMatrix<f64>> {
+        match self {
+            Self::Linear(m) => m.pose_error_hessian(x, w),
+            Self::Exact(m) => PoseErrorModel::pose_error_hessian(m, x, w),
+            Self::Parallel(_) | Self::Closure(_) => None,
+        }
+    }
+
     /// The exact model computes only the part asked for.
     #[inline]
     fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {

@@ -288,6 +288,19 @@ impl PoseErrorModel for ScaledModel<'_> {
         j
     }
 
+    /// The chain rule: the inner Hessian at the moved point, entry `(a, b)` multiplied by the
+    /// factors of inputs `a` and `b` (the map is affine).
+    fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<nalgebra::DMatrix<f64>> {
+        let f = |k: usize| if self.scaling.is_scaled(k) { self.factors[k] } else { 1.0 };
+        let mut h = self.inner.pose_error_hessian(&self.moved(x), w)?;
+        for a in 0..h.nrows() {
+            for b in 0..h.ncols() {
+                h[(a, b)] *= f(a) * f(b);
+            }
+        }
+        Some(h)
+    }
+
     fn response(&self, kind: ErrorKind, x: &[f64]) -> f64 {
         self.inner.response(kind, &self.moved(x))
     }

@@ -19,13 +19,14 @@ use super::importance::{self, CeOptions, IsOptions, ResponseU};
 use super::mcs::{self, McsOptions, McsResult, SampleBlock};
 use super::quadratic;
 use super::result::{
-    DesignPointReport, FormResult, FosmResult, FosmScalarResult, IsResult, Moments, Named, SofmResult, SormResult,
-    SubsetResult,
+    DesignPointReport, FormResult, FosmResult, FosmScalarResult, HessianSource, IsResult, Moments, Named, SofmResult,
+    SormResult, SubsetResult,
 };
 use super::sorm;
 use super::subset::{self, SubsetOptions};
 use crate::error::{Error, Result};
 use crate::random::Stream;
+use crate::se3::Twist;
 use crate::special::norm_cdf;
 use crate::uncertainty::distribution::{Distribution, MomentFamily};
 use crate::uncertainty::johnson::{Johnson, JohnsonKind};
@@ -355,13 +356,27 @@ pub fn form_pma_points(p: &Event, opts: &FormOptions, target: f64) -> Result<Vec
     Ok(points.into_iter().map(|(g, u)| ((e2 - g).max(0.0).sqrt(), st.x_of(&u))).collect())
 }
 
-/// The Hessian of δp's part, contracted with `w`: `Σ_k w_k ∇²δp_k`, by central differences of
-/// the analytic Jacobian (steps `DIFFERENCE_STEP⁰ᐧ⁵`-relative to the input scales).
-fn contracted_hessian(p: &Event, x: &[f64], w: &Vector3<f64>) -> DMatrix<f64> {
-    contracted_hessian_step(p, x, w, 1e-4)
+/// The Hessian of δp's part, contracted with `w`: `Σ_k w_k ∇²δp_k`, exact where the model has
+/// second derivatives ([`crate::propagation::PoseErrorModel::pose_error_hessian`]), else by
+/// Richardson-extrapolated
+/// central differences of the analytic Jacobian ([`HessianSource`]).
+fn contracted_hessian(p: &Event, x: &[f64], w: &Vector3<f64>) -> (DMatrix<f64>, HessianSource) {
+    let o = p.limit.error.offset();
+    let mut w6 = Twist::zeros();
+    for k in 0..3 {
+        w6[o + k] = w[k];
+    }
+    if let Some(h) = p.model.pose_error_hessian(x, &w6)
+        && h.iter().all(|v| v.is_finite())
+    {
+        return (h, HessianSource::Exact);
+    }
+    let h1 = contracted_hessian_step(p, x, w, 2e-3);
+    let h2 = contracted_hessian_step(p, x, w, 1e-3);
+    ((h2 * 4.0 - h1) / 3.0, HessianSource::JacobianDifferences)
 }
 
-/// [`contracted_hessian`] with steps `rel`·σ.
+/// Central differences of the analytic Jacobian contracted with `w`, steps `rel`·σ.
 fn contracted_hessian_step(p: &Event, x: &[f64], w: &Vector3<f64>, rel: f64) -> DMatrix<f64> {
     let n = p.dim();
     let scales = p.scales();
@@ -400,8 +415,9 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
     let d0 = p.part(&p.model.pose_error(&mu));
     let j = p.part_jacobian(&mu);
     let mut hd = DMatrix::zeros(n, n);
+    let mut source = HessianSource::Exact;
     if d0.norm() > 0.0 {
-        hd = contracted_hessian(p, &mu, &d0);
+        (hd, source) = contracted_hessian(p, &mu, &d0);
     }
     let jtj = DMatrix::from_fn(n, n, |a, b| j.column(a).dot(&j.column(b)));
     let (c, g, h, performance) = if paper {
@@ -447,6 +463,9 @@ fn run_sofm(p: &Event, paper: bool) -> Result<SofmResult> {
         });
     }
     let mut notes = Vec::new();
+    if source == HessianSource::JacobianDifferences {
+        notes.push(format!("the surrogate's {} (this model has no exact ones)", source.describe()));
+    }
     let mut pf_johnson = None;
     let (pf, lambdas, density, fitted): (f64, Option<[f64; 5]>, String, Distribution) =
         match MaxEntropy::fit(q.mean, std, q.skewness, q.kurtosis) {
@@ -615,14 +634,16 @@ impl ReliabilityMethod for Is {
             // Where the limit state wraps round the origin (βκ near −1: a sphere, a cylinder with
             // equal principal errors), the failure mass is spread far from the design points and
             // a mixture on them misses it without its weights showing it.
+            let mut hessians = 0;
             for d in &f.design_points {
-                let (grad, hess) = u_hessian(event, &d.u);
+                let (grad, hess, source) = u_hessian(event, &d.u);
+                hessians += source.cost(n);
                 wrap = sorm::curvatures(&grad, &hess).iter().fold(wrap, |m, k| m.min(d.beta * k));
                 points.push((d.beta, d.u.clone()));
                 let cov = sorm::tangent_covariance(&grad, &hess, d.beta, 1.0 + WRAP_LIMIT);
                 components.push((d.beta, importance::Gaussian::new(d.u.clone(), &cov)?));
             }
-            let cost = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + (4 * n * points.len()) as u64;
+            let cost = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + hessians;
             (importance::beta_weighted_mixture(components.clone())?, cost)
         };
         let with_defence =
@@ -745,8 +766,12 @@ impl ReliabilityMethod for Sorm {
         let f = form::form(&st, &self.form)?;
         let n = event.dim();
         let mut points = Vec::with_capacity(f.design_points.len());
+        let mut hessian = HessianSource::Exact;
         for d in &f.design_points {
-            let (grad, hess) = u_hessian(event, &d.u);
+            let (grad, hess, source) = u_hessian(event, &d.u);
+            if source != HessianSource::Exact {
+                hessian = source;
+            }
             points.push(sorm::sorm_point(d.beta, &sorm::curvatures(&grad, &hess))?);
         }
         // The series system of FORM's correlation structure with each point's second-order
@@ -782,7 +807,8 @@ impl ReliabilityMethod for Sorm {
             pf_form: f.pf_series,
             points,
             evaluations: st.evaluations.load(std::sync::atomic::Ordering::Relaxed)
-                + (4 * n * f.design_points.len()) as u64,
+                + hessian.cost(n) * f.design_points.len() as u64,
+            hessian,
             seconds: t0.elapsed().as_secs_f64(),
         })
     }
@@ -792,10 +818,9 @@ impl ReliabilityMethod for Sorm {
 /// standard normal space:
 /// `∂²G/∂uᵢ∂uⱼ = −2[(Jᵢx′ᵢ)·(Jⱼx′ⱼ) + (dᵀ∂²d/∂xᵢ∂xⱼ) x′ᵢx′ⱼ] − 2δᵢⱼ (d·Jᵢ) x″ᵢ`, with the analytic
 /// Jacobian `J`, the transforms' analytic `x′ = dx/du` and `x″ = −x′u − (d ln f/dx) x′²` (the
-/// inverse-function rule differentiated once more), and `dᵀ∂²d` by central differences of the
-/// analytic Jacobian with one Richardson extrapolation (error O(h⁴), h = 1e-3 σ: ~1e-12
-/// relative).
-fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
+/// inverse-function rule differentiated once more), and `dᵀ∂²d` exact where the model has second
+/// derivatives ([`contracted_hessian`], [`HessianSource`]).
+pub(crate) fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>, HessianSource) {
     let n = p.dim();
     let m = &p.marginals;
     let x: Vec<f64> = u.iter().zip(m.iter()).map(|(&u, m)| m.from_standard_normal(u)).collect();
@@ -803,9 +828,7 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
     let j = p.part_jacobian(&x);
     let xp: Vec<f64> = u.iter().zip(m.iter()).map(|(&u, m)| m.dx_du(u)).collect();
     let xpp: Vec<f64> = (0..n).map(|i| -xp[i] * u[i] - m[i].log_pdf_derivative(x[i]) * xp[i] * xp[i]).collect();
-    let h1 = contracted_hessian_step(p, &x, &d, 2e-3);
-    let h2 = contracted_hessian_step(p, &x, &d, 1e-3);
-    let hd = (h2 * 4.0 - h1) / 3.0;
+    let (hd, source) = contracted_hessian(p, &x, &d);
     let dj: Vec<f64> = (0..n).map(|i| d.dot(&j.column(i))).collect();
     let grad: Vec<f64> = (0..n).map(|i| -2.0 * dj[i] * xp[i]).collect();
     let mut h = DMatrix::zeros(n, n);
@@ -817,7 +840,7 @@ fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
         let corr = if xpp[a].is_finite() { xpp[a] } else { 0.0 };
         h[(a, a)] -= 2.0 * dj[a] * corr;
     }
-    (grad, h)
+    (grad, h, source)
 }
 
 /// An unbiased check of an event's failure probability on a small budget, the first of these

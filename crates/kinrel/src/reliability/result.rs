@@ -193,8 +193,10 @@ pub struct SormResult {
     pub pf_form: f64,
     /// The second-order estimates at every design point, most likely first.
     pub points: Vec<super::sorm::SormPoint>,
-    /// Model evaluations (FORM's, and the Hessians' Jacobians).
+    /// Model evaluations (FORM's, and the Hessians').
     pub evaluations: u64,
+    /// Where the Hessians came from (exact second derivatives where the model has them).
+    pub hessian: HessianSource,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
@@ -314,4 +316,38 @@ pub fn sample_quantile(values: &[f64], p: f64) -> Result<SampleQuantile> {
         _ => None,
     };
     Ok(SampleQuantile { e, ci95 })
+}
+
+/// Where a Hessian of the model came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HessianSource {
+    /// The model's own exact second derivatives
+    /// ([`crate::propagation::PoseErrorModel::pose_error_hessian`]: one
+    /// second-order forward-mode pass for a serial chain's exact model, closed form for the
+    /// linear model).
+    Exact,
+    /// Central differences of the analytic Jacobian with one Richardson extrapolation (error
+    /// O(h⁴), h = 10⁻³σ: about 1e-12 relative), for models without second derivatives of their
+    /// own (a parallel manipulator's piecewise Eq. 11, a loop closure solved per sample).
+    JacobianDifferences,
+}
+
+impl HessianSource {
+    /// Model evaluations one Hessian costs, a Jacobian or a second-order pass counted as one:
+    /// the pose error and Jacobian at the point and the pass, or the `4n` differenced
+    /// Jacobians.
+    pub fn cost(self, n: usize) -> u64 {
+        match self {
+            Self::Exact => 2,
+            Self::JacobianDifferences => 4 * n as u64,
+        }
+    }
+
+    /// In words, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Exact => "exact second derivatives (second-order forward mode)",
+            Self::JacobianDifferences => "second derivatives by central differences of the analytic Jacobian",
+        }
+    }
 }
