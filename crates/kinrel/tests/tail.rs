@@ -468,10 +468,11 @@ fn verification_flags_the_sofm_tail_and_forms_one_sigma_underestimate() {
 }
 
 // Reference: the path-wide Monte Carlo (1e6 samples, seed 3) of the SOFM arm's 10-point path
-// (normal case) at e_max = 19 mm, Pf of the series system ≈ 2e-3. Tolerance: the two-sample z
-// statistic from the stated intervals at most 3.
+// (normal case) at e_max = 19 mm, Pf of the series system ≈ 2e-3; subset simulation and
+// importance sampling on the points' design points (`is`; `is-ce` gives no series estimate).
+// Tolerance: the two-sample z statistic from the stated intervals at most 3.
 #[test]
-fn path_series_by_subset_simulation_agrees_with_the_path_monte_carlo() {
+fn path_series_by_subset_simulation_and_importance_sampling_agree_with_the_path_monte_carlo() {
     let study = load_example("sofm-6dof-normal.toml");
     let path = study.tool_path.as_ref().unwrap();
     let mut s = Settings { e_max: Some(study.e_max_from_file(19.0).unwrap()), ..Settings::default() };
@@ -480,23 +481,64 @@ fn path_series_by_subset_simulation_agrees_with_the_path_monte_carlo() {
     let r = kinrel::analysis::reliability::analyze_path(
         &study.scenario,
         path,
-        &[Method::Mcs, Method::Subset],
+        &[Method::Mcs, Method::Subset, Method::Is, Method::IsCe],
         &s,
         &RunContext::new(),
     )
     .unwrap();
     let mcs = r.series.unwrap();
-    let sub = r.series_subset.unwrap();
-    let (pm, ps) = (mcs.pf.unwrap(), sub.pf.unwrap());
+    let pm = mcs.pf.unwrap();
     let se_m = (pm * (1.0 - pm) / 1e6).sqrt();
-    let [a, b] = sub.pf_ci95.unwrap();
-    let se_s = if ps < pm { (b - ps) / 1.96 } else { (ps - a) / 1.96 };
-    let z = (ps - pm).abs() / (se_m * se_m + se_s * se_s).sqrt();
     assert!(pm > 5e-4 && pm < 1e-2, "{mcs:?}");
-    assert!(z <= 3.0, "subset {ps:e} [{a:e}, {b:e}] vs MCS {pm:e}: z = {z:.2}");
-    // Six link errors drawn once, six joint errors at each of the ten points: 6 + 6·10 inputs.
-    let perf = sub.performance.unwrap();
-    assert!(perf.contains("(66 standard normal inputs)"), "{perf}");
+    assert_eq!(r.series_is.len(), 1, "one series estimate by is, none by is-ce");
+    for m in std::iter::once(r.series_subset.as_ref().unwrap()).chain(&r.series_is) {
+        let ps = m.pf.unwrap();
+        let [a, b] = m.pf_ci95.unwrap();
+        let se_s = if ps < pm { (b - ps) / 1.96 } else { (ps - a) / 1.96 };
+        let z = (ps - pm).abs() / (se_m * se_m + se_s * se_s).sqrt();
+        eprintln!("{} {ps:e} [{a:e}, {b:e}] {} evaluations; MCS {pm:e}", m.method, m.evaluations);
+        assert!(z <= 3.0, "{} {ps:e} [{a:e}, {b:e}] vs MCS {pm:e}: z = {z:.2}", m.method);
+        // Six link errors drawn once, six joint errors at each of the ten points: 6 + 6·10 inputs.
+        let perf = m.performance.as_ref().unwrap();
+        assert!(perf.contains("(66 standard normal inputs)"), "{perf}");
+    }
+    assert_eq!(r.series_is[0].method, "is");
+    assert!(r.series_is[0].performance.as_ref().unwrap().contains("FORM design points"));
+}
+
+// Reference: subset simulation (pCN, 10⁴ samples a level) of the same path at e_max = 27 mm,
+// where the series system's Pf is about 1e-6, out of Monte Carlo's reach: `is` on the points'
+// design points agrees with it within the two-sample z ≤ 3 and reaches its 10 % CoV.
+#[test]
+fn path_series_at_1e_6_by_importance_sampling_agrees_with_subset_simulation() {
+    let study = load_example("sofm-6dof-normal.toml");
+    let path = study.tool_path.as_ref().unwrap();
+    let mut s = Settings { e_max: Some(study.e_max_from_file(27.0).unwrap()), ..Settings::default() };
+    s.mcs.seed = 5;
+    s.is.target_cov = 0.1;
+    s.subset.samples_per_level = 10_000;
+    let r = kinrel::analysis::reliability::analyze_path(
+        &study.scenario,
+        path,
+        &[Method::Subset, Method::Is],
+        &s,
+        &RunContext::new(),
+    )
+    .unwrap();
+    let sub = r.series_subset.unwrap();
+    let is = &r.series_is[0];
+    let (ps, pi) = (sub.pf.unwrap(), is.pf.unwrap());
+    eprintln!(
+        "subset {ps:e} {:?} {} ev; is {pi:e} {:?} {} ev",
+        sub.pf_ci95, sub.evaluations, is.pf_ci95, is.evaluations
+    );
+    assert!(ps > 1e-8 && ps < 1e-5, "{sub:?}");
+    let [a, b] = sub.pf_ci95.unwrap();
+    let se_s = if pi < ps { (b - ps) / 1.96 } else { (ps - a) / 1.96 };
+    let se_i = pi * is.cov.unwrap();
+    let z = (ps - pi).abs() / (se_s * se_s + se_i * se_i).sqrt();
+    assert!(z <= 3.0, "is {pi:e} vs subset {ps:e}: z = {z:.2}");
+    assert!(is.cov.unwrap() <= 0.1, "{is:?}");
 }
 
 // Reference: the SOFM arm at point A (normal case, 22.51 mm), Pf = 1.0e-6 (a 1e8-sample Monte
@@ -686,4 +728,105 @@ fn sorm_curvatures_with_non_normal_inputs_equal_differences_of_the_limit_state()
             assert!(big > 1e-3, "{name}: the limit state is curved at its design points");
         }
     }
+}
+
+/// `P(χ²_{2k} > t) = e^{−t/2} Σ_{j<k} (t/2)^j / j!` (closed form for even degrees of freedom).
+fn chi2_even_sf(k: usize, t: f64) -> f64 {
+    let (mut term, mut sum) = (1.0, 0.0);
+    for j in 0..k {
+        if j > 0 {
+            term *= t / 2.0 / j as f64;
+        }
+        sum += term;
+    }
+    (-t / 2.0).exp() * sum
+}
+
+// The check's last resort: on the isotropic χ²₂₀ (ε = ‖x‖ over 20 standard normal inputs, the
+// limit where P = 1e-4 by the closed form) the failure domain is the outside of a sphere. The
+// design-point mixture (`is`) wraps round it and the single cross-entropy Gaussian (`is-ce`)
+// covers a cap of it, so the check passes over both, says why, and answers by subset
+// simulation, whose 95 % interval widened by `verify::MARGIN` holds the exact value (fixed seed).
+#[test]
+fn the_check_falls_back_to_subset_simulation_where_both_importance_samplers_fail() {
+    use kinrel::reliability::methods::check_event;
+    use kinrel::reliability::verify::{MARGIN, verdict};
+    let dim = 20;
+    let (mut lo, mut hi) = (1.0f64, 20.0f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if chi2_even_sf(dim / 2, mid * mid) > 1e-4 { lo = mid } else { hi = mid }
+    }
+    let e = 0.5 * (lo + hi);
+    let exact = chi2_even_sf(dim / 2, e * e);
+    let model = Sphere(dim);
+    let params = normal_inputs(dim);
+    let event = Event::new(&model, &params, Limit::translation(e).unwrap(), SampleFuzzyAs::Triangular).unwrap();
+    let c = check_event(&event, 1, &RunContext::new()).unwrap();
+    eprintln!("χ²₂₀ e = {e}, exact {exact:e}: {c:?}");
+    assert_eq!(c.method, "subset", "{c:?}");
+    assert_eq!(c.skipped.len(), 2, "{c:?}");
+    assert!(c.skipped[0].starts_with("is: ") && c.skipped[1].starts_with("is-ce: "), "{c:?}");
+    let v = verdict("exact", exact, &c);
+    assert_eq!(v.trust, Trust::Agrees, "{v:?} (margin {MARGIN})");
+}
+
+/// `ε = ‖x‖` over `n` inputs (the translation part holds the norm).
+struct Sphere(usize);
+
+impl PoseErrorModel for Sphere {
+    fn dim(&self) -> usize {
+        self.0
+    }
+    fn pose_error(&self, x: &[f64]) -> Twist {
+        Twist::new(0.0, 0.0, 0.0, x.iter().map(|v| v * v).sum::<f64>().sqrt(), 0.0, 0.0)
+    }
+}
+
+// `is` where FORM finds no design point (here: one iteration allowed, so no start converges)
+// samples from the cross-entropy adapted Gaussian instead and says so, rather than failing.
+// Reference: the 1-D closed form 2Φ(−3) = 2.70e-3 inside the estimate's 95 % interval.
+#[test]
+fn is_falls_back_to_cross_entropy_where_form_finds_no_design_point() {
+    let model = Axes(vec![1.0]);
+    let params = normal_inputs(1);
+    let event = Event::new(&model, &params, Limit::translation(3.0).unwrap(), SampleFuzzyAs::Triangular).unwrap();
+    let is = Is {
+        options: is_opts(4),
+        form: FormOptions { max_iterations: 1, tolerance: 1e-15, ..FormOptions::default() },
+        ..Is::default()
+    };
+    assert!(
+        Form { options: is.form.clone() }.run(&event, &RunContext::new()).is_err(),
+        "FORM must fail here for the test to mean anything"
+    );
+    let r = is.run(&event, &RunContext::new()).unwrap();
+    assert!(r.notes.iter().any(|n| n.contains("FORM found no design point")), "{r:?}");
+    assert_eq!(r.design_points, 0);
+    let [a, b] = r.estimate.pf_ci95;
+    let exact = 2.0 * phi(-3.0);
+    assert!(a <= exact && exact <= b, "{a:e} {b:e} vs {exact:e}");
+    let m = MethodResult::from(&r);
+    assert_eq!(m.method, "is");
+    assert!(m.performance.unwrap().contains("cross-entropy"));
+}
+
+// Below `p₀^max_levels` (1e-30 by default) subset simulation answers with a bound instead of an
+// error: ε = |x|, e = 14, exact 2Φ(−14) = 3.2e-44 (closed form); no sample of the last level
+// fails, so Pf = 0 with the upper end of the interval the probability of the last intermediate
+// level (≈ 1e-30), which holds the exact value, and a note says it is a bound.
+#[test]
+fn subset_simulation_bounds_probabilities_below_its_last_level() {
+    let model = Axes(vec![1.0]);
+    let params = normal_inputs(1);
+    let event = Event::new(&model, &params, Limit::translation(14.0).unwrap(), SampleFuzzyAs::Triangular).unwrap();
+    let r = Subset { options: SubsetOptions { seed: 2, ..SubsetOptions::default() } }
+        .run(&event, &RunContext::new())
+        .unwrap();
+    let e = &r.estimate;
+    let exact = 2.0 * phi(-14.0);
+    assert_eq!(e.pf, 0.0, "{e:?}");
+    assert!(e.pf_ci95[1] >= exact && e.pf_ci95[1] < 1e-28, "{e:?}");
+    assert!(e.note.as_ref().is_some_and(|n| n.contains("a bound")), "{e:?}");
+    assert_eq!(MethodResult::from(&r).notes.len(), 1);
 }

@@ -333,16 +333,26 @@ pub fn run_path(a: &PathArgs) -> anyhow::Result<()> {
     if let Some(pf) = out.path_mcs.as_ref().and_then(|m| m.pf) {
         crate::outln!("whole path (series system, MCS): pf = {}", fmt_num(pf));
     }
-    if let Some(m) = &out.path_subset
-        && let (Some(pf), Some([lo, hi])) = (m.pf, m.pf_ci95)
-    {
-        crate::outln!(
-            "whole path (series system, subset simulation): pf = {} [{}, {}] ({} evaluations)",
-            fmt_num(pf),
-            fmt_num(lo),
-            fmt_num(hi),
-            m.evaluations
-        );
+    let sampled = out.path_subset.iter().map(|m| (m, "subset simulation")).chain(out.path_is.iter().map(|m| {
+        (
+            m,
+            if m.method == "is" {
+                "importance sampling on the design points"
+            } else {
+                "cross-entropy importance sampling"
+            },
+        )
+    }));
+    for (m, how) in sampled {
+        if let (Some(pf), Some([lo, hi])) = (m.pf, m.pf_ci95) {
+            crate::outln!(
+                "whole path (series system, {how}): pf = {} [{}, {}] ({} evaluations)",
+                fmt_num(pf),
+                fmt_num(lo),
+                fmt_num(hi),
+                m.evaluations
+            );
+        }
     }
     Ok(())
 }

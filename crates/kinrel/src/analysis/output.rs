@@ -265,6 +265,9 @@ pub struct PathReport {
     /// The path as a series system by subset simulation, when `subset` was asked.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub path_subset: Option<MethodResult>,
+    /// The path as a series system by importance sampling (`is`, `is-ce`), when asked.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub path_is: Vec<MethodResult>,
 }
 
 impl PathReport {
@@ -294,6 +297,7 @@ impl PathReport {
             table,
             path_mcs: r.series.clone(),
             path_subset: r.series_subset.clone(),
+            path_is: r.series_is.clone(),
         }
     }
 }

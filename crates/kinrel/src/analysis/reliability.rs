@@ -672,6 +672,10 @@ pub struct PathReliability {
     pub series: Option<MethodResult>,
     /// The same by subset simulation, when `subset` was asked: small path probabilities.
     pub series_subset: Option<MethodResult>,
+    /// The same by importance sampling on the points' design points, when `is` was asked
+    /// (`is-ce` has none: one adapted Gaussian cannot cover the points' separate failure
+    /// regions).
+    pub series_is: Vec<MethodResult>,
 }
 
 /// Runs `methods` at every point of `path`, and the path-wide MCS if `mcs` is among them: one
@@ -744,7 +748,14 @@ pub fn analyze_path(
     } else {
         None
     };
-    Ok(PathReliability { points, series, series_subset })
+    // `is-ce` has no series estimate: its single adapted Gaussian settles on one point's failure
+    // region and misses the others' without its weights showing it (on the SOFM arm's path,
+    // 7.8e-5 against the Monte Carlo's 2.5e-3).
+    let mut series_is = Vec::new();
+    if methods.contains(&Method::Is) {
+        series_is.push(path_is(scenario, &qs, path.clearances, settings, ctx)?);
+    }
+    Ok(PathReliability { points, series, series_subset, series_is })
 }
 
 /// The path's response in standard normal space: the worst point's error, each point with the
@@ -813,6 +824,104 @@ fn path_subset(
     ));
     m.evaluations *= qs.len() as u64;
     m.notes.push("evaluations counts one model evaluation per point of every sample".into());
+    Ok(m)
+}
+
+/// The path as a series system by importance sampling on the worst point's error
+/// ([`PathU`]): the failure set is the union of the points' failure sets, so the density is the
+/// mixture on every point's FORM design points (Melchers & Beck 2018, §5.4: a component at each
+/// design point of a series system, weights `Φ(−βₖ)`), each point's `u*` placed in the path's
+/// standard normal space — its link errors in the shared block, its joint clearances and errors
+/// in its own block where they are drawn per point — with unit covariance, and the defensive
+/// standard normal component (weight [`Settings::is_defensive`], 0.1 when that is 0) that
+/// covers a point where FORM finds no design point. A path where FORM finds none at any point
+/// is estimated by subset simulation instead, and the result says so.
+fn path_is(
+    scenario: &Scenario,
+    qs: &[Vec<f64>],
+    draw: Draw,
+    settings: &Settings,
+    ctx: &RunContext,
+) -> Result<MethodResult> {
+    use crate::reliability::importance::{self, Gaussian, ResponseU};
+    let t0 = std::time::Instant::now();
+    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
+    let params = scenario.parameters();
+    let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
+    let g = PathU { models: &models, marginals, redraw, response: limit.error };
+    let dim = g.dim();
+    let d = marginals.len();
+    let form = FormOptions { starts: settings.form.starts.max(21), ..settings.form.clone() };
+    let mut evaluations = 0u64;
+    let mut components = Vec::new();
+    let mut missed = 0;
+    for (i, m) in models.iter().enumerate() {
+        ctx.check("is")?;
+        let event = Event::with_marginals(m, params, marginals, limit)?;
+        match (Form { options: form.clone() }).run(&event, &ctx.without_progress()) {
+            Ok(f) => {
+                evaluations += f.evaluations;
+                for p in &f.design_points {
+                    let mut u = vec![0.0; dim];
+                    for k in 0..d {
+                        match g.redraw.iter().position(|&r| r == k) {
+                            Some(j) if i > 0 => u[d + (i - 1) * g.redraw.len() + j] = p.u[k],
+                            _ => u[k] = p.u[k],
+                        }
+                    }
+                    components.push((p.beta, Gaussian::shifted(u)));
+                }
+            }
+            Err(e @ Error::Cancelled { .. }) => return Err(e),
+            Err(_) => missed += 1,
+        }
+    }
+    if components.is_empty() {
+        let mut m = path_subset(scenario, qs, draw, settings, ctx)?;
+        m.notes.insert(
+            0,
+            format!(
+                "is: FORM found no design point at any of the {} points, so there is no mixture to sample from; this \
+                 is the path's subset simulation estimate",
+                qs.len()
+            ),
+        );
+        return Ok(m);
+    }
+    let mut notes = Vec::new();
+    if missed > 0 {
+        notes.push(format!(
+            "FORM found no design point at {missed} of the {} points: the mixture has no component there (its \
+             defensive standard normal component still samples them)",
+            qs.len()
+        ));
+    }
+    let options = IsOptions { seed: settings.mcs.seed, ..settings.is };
+    let defensive = if settings.is_defensive > 0.0 { settings.is_defensive } else { 0.1 };
+    let density = importance::beta_weighted_mixture(components.clone())?.defensive(defensive)?;
+    let estimate = importance::estimate(&g, limit.e_max, &density, &options, ctx)?;
+    evaluations += estimate.samples * qs.len() as u64;
+    notes.extend(estimate.warning());
+    notes.push("evaluations counts one model evaluation per point of every sample".into());
+    let r = crate::reliability::result::IsResult {
+        adaptive: false,
+        design_points: components.len(),
+        estimate,
+        thresholds: Vec::new(),
+        evaluations,
+        notes,
+        wraps: false,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    let mut m = MethodResult::from(&r);
+    m.model = Some(kind);
+    m.performance = Some(format!(
+        "max over the {} points of the path ({dim} standard normal inputs); link errors drawn once per path, joint \
+         clearances and errors {}; importance sampling from the mixture on the points' {} FORM design points",
+        qs.len(),
+        if draw == Draw::PerPoint { "at each point" } else { "once per path" },
+        r.design_points
+    ));
     Ok(m)
 }
 

@@ -277,7 +277,8 @@ impl MethodResult {
 impl From<&IsResult> for MethodResult {
     fn from(r: &IsResult) -> Self {
         let e = &r.estimate;
-        let performance = if r.adaptive {
+        // `is` falls back to the cross-entropy density where FORM finds no design point.
+        let performance = if r.adaptive || r.design_points == 0 {
             "ε > e_max; importance sampling from the cross-entropy adapted Gaussian".to_owned()
         } else {
             format!("ε > e_max; importance sampling from the mixture on FORM's {} design points", r.design_points)
@@ -314,6 +315,7 @@ impl From<&SubsetResult> for MethodResult {
             performance: Some(format!("ε > e_max; subset simulation, {} chains", r.sampler)),
             evaluations: e.evaluations,
             seconds: r.seconds,
+            notes: e.note.iter().cloned().collect(),
             ..Self::default()
         }
     }

@@ -624,13 +624,23 @@ impl ReliabilityMethod for Is {
         let mut points: Vec<(f64, Vec<f64>)> = Vec::new();
         // Their components: curvature-fitted at FORM's points, unit at discovered ones.
         let mut components: Vec<(f64, importance::Gaussian)> = Vec::new();
-        let (density, mut evaluations) = if self.adaptive {
-            let ce = importance::cross_entropy(&g, event.limit.e_max, &self.ce, self.options.seed, ctx)?;
-            thresholds = ce.thresholds;
-            (ce.density, ce.evaluations)
+        // `is` where FORM finds no design point: the cross-entropy density instead, said in a note.
+        let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
+        let mut form_failed = None;
+        let found = if self.adaptive {
+            None
         } else {
-            let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
-            let f = form::form(&st, &self.form)?;
+            match form::form(&st, &self.form) {
+                Ok(f) => Some(f),
+                Err(e @ Error::Cancelled { .. }) => return Err(e),
+                Err(e) => {
+                    form_failed = Some(e.to_string());
+                    None
+                }
+            }
+        };
+        let adaptive = found.is_none();
+        let (density, mut evaluations) = if let Some(f) = found {
             // Where the limit state wraps round the origin (βκ near −1: a sphere, a cylinder with
             // equal principal errors), the failure mass is spread far from the design points and
             // a mixture on them misses it without its weights showing it.
@@ -645,12 +655,16 @@ impl ReliabilityMethod for Is {
             }
             let cost = st.evaluations.load(std::sync::atomic::Ordering::Relaxed) + hessians;
             (importance::beta_weighted_mixture(components.clone())?, cost)
+        } else {
+            let ce = importance::cross_entropy(&g, event.limit.e_max, &self.ce, self.options.seed, ctx)?;
+            thresholds = ce.thresholds;
+            (ce.density, ce.evaluations + st.evaluations.load(std::sync::atomic::Ordering::Relaxed))
         };
         let with_defence =
             |d: importance::Mixture| if self.defensive > 0.0 { d.defensive(self.defensive) } else { Ok(d) };
         // `is` stops a first estimate early when one failed sample carries more than
         // DISCOVERY_SHARE of it (the discovery below then replaces it); the last one does not.
-        let watch = if self.adaptive { f64::INFINITY } else { DISCOVERY_SHARE };
+        let watch = if adaptive { f64::INFINITY } else { DISCOVERY_SHARE };
         let mut estimate =
             importance::estimate_watching(&g, event.limit.e_max, &with_defence(density)?, &self.options, watch, ctx)?;
         evaluations += estimate.samples;
@@ -658,7 +672,7 @@ impl ReliabilityMethod for Is {
         // Discovery (`is`): a failed sample that carries more than DISCOVERY_SHARE of the estimate
         // lies where the mixture is thin — most often a design point FORM's starts missed. The
         // search from it adds that point and the estimate is made again, up to three times.
-        if !self.adaptive {
+        if !adaptive {
             let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
             for round in 0..DISCOVERY_ROUNDS {
                 if estimate.heaviest_share <= DISCOVERY_SHARE || estimate.heaviest.is_empty() {
@@ -683,6 +697,15 @@ impl ReliabilityMethod for Is {
         }
         let discovered = &points[found_by_form..];
         let mut notes: Vec<String> = estimate.warning().into_iter().collect();
+        if let Some(e) = form_failed {
+            notes.insert(
+                0,
+                format!(
+                    "FORM found no design point to centre the mixture on ({e}); the density is the cross-entropy \
+                     adapted Gaussian of is-ce instead"
+                ),
+            );
+        }
         if !discovered.is_empty() {
             notes.push(format!(
                 "{} component(s) were added to the mixture where heavily weighted failed samples showed mass FORM's \
@@ -854,10 +877,11 @@ pub(crate) fn u_hessian(p: &Event, u: &[f64]) -> (Vec<f64>, DMatrix<f64>, Hessia
 ///    for that nearly Gaussian error; the 1e8-sample Monte Carlo gives 1.06e-6 ± 10 %) at 19
 ///    of 20 seeds, where the cross-entropy Gaussian's interval missed at 4 of 12;
 /// 2. `is-ce`, the cross-entropy adapted Gaussian (1000 samples a level), when FORM finds no
-///    design point, `is` fails, its estimate rests on too few effective failed samples, or
-///    the failure domain wraps round the origin at a design point (the mixture then misses
-///    mass without its weights showing it);
-/// 3. subset simulation (2000 samples a level) when `is-ce` fails or warns too.
+///    design point, `is` fails, its estimate rests on too few effective failed samples, does
+///    not reach the target CoV within the budget, or the failure domain wraps round the origin
+///    at a design point (the mixture then misses mass without its weights showing it);
+/// 3. subset simulation (2000 samples a level) when `is-ce` fails, warns or falls short of
+///    the CoV too.
 ///
 /// The check's [`Check::skipped`](super::verify::Check::skipped) says why an earlier one was passed over. The seed is the
 /// caller's plus 7, apart from the checked method's streams.
@@ -881,9 +905,23 @@ pub fn check_event(event: &Event, seed: u64, ctx: &RunContext) -> Result<super::
         let name = is.name();
         match is.run(event, ctx) {
             Ok(r) => {
-                let reason = r.estimate.warning().or_else(|| {
-                    r.wraps.then(|| "the failure domain wraps round the origin at a design point".to_owned())
-                });
+                // A density that fits the failure domain needs far fewer samples than the budget
+                // for the target CoV; one that ends the budget short of it (the cross-entropy
+                // Gaussian on a sphere in 20 dimensions: CoV 0.19 and 43 % low) has weights too
+                // uneven to be believed, its interval included.
+                let reason = r
+                    .estimate
+                    .warning()
+                    .or_else(|| r.wraps.then(|| "the failure domain wraps round the origin at a design point".to_owned()))
+                    .or_else(|| {
+                        (r.estimate.cov > options.target_cov).then(|| {
+                            format!(
+                                "it did not reach the check's CoV of {} within {} samples (CoV {:.3}): its density does \
+                                 not fit the failure domain",
+                                options.target_cov, options.max_samples, r.estimate.cov
+                            )
+                        })
+                    });
                 match reason {
                     None => {
                         return Ok(super::verify::Check {
@@ -913,7 +951,7 @@ pub fn check_event(event: &Event, seed: u64, ctx: &RunContext) -> Result<super::
         pf_ci95: s.estimate.pf_ci95,
         cov: s.estimate.cov,
         evaluations: spent + s.estimate.evaluations,
-        warning: None,
+        warning: s.estimate.note.clone(),
         skipped,
     })
 }

@@ -128,6 +128,11 @@ pub struct SubsetEstimate {
     pub levels: Vec<Level>,
     /// Model evaluations.
     pub evaluations: u64,
+    /// Set when the run ended at `max_levels` short of the limit: the estimate's last level is
+    /// then the limit itself from the last intermediate one, and where no sample of it fails the
+    /// result is the bound `P_f ≤ p₀^levels` (the interval's upper end).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub note: Option<String>,
 }
 
 /// Block size of level 0.
@@ -137,7 +142,8 @@ const BLOCK: usize = 256;
 ///
 /// # Errors
 /// Bad settings, a non-finite response, no progress between levels (a response that is flat),
-/// no convergence within `max_levels`, or a cancelled run.
+/// or a cancelled run. A run that ends at `max_levels` short of the limit returns its estimate
+/// (or the bound `P_f ≤ p₀^levels` where nothing fails) with [`SubsetEstimate::note`].
 pub fn subset(g: &dyn ResponseU, threshold: f64, opts: &SubsetOptions, ctx: &RunContext) -> Result<SubsetEstimate> {
     let n = g.dim();
     let big_n = opts.samples_per_level;
@@ -189,6 +195,7 @@ pub fn subset(g: &dyn ResponseU, threshold: f64, opts: &SubsetOptions, ctx: &Run
         Sampler::Pcn => 0.6,
     };
     let mut pf = 1.0;
+    let mut note = None;
     for level in 0..=opts.max_levels {
         ctx.check("subset simulation")?;
         let mut order: Vec<usize> = (0..big_n).collect();
@@ -200,17 +207,24 @@ pub fn subset(g: &dyn ResponseU, threshold: f64, opts: &SubsetOptions, ctx: &Run
         let p = indicator.iter().filter(|&&f| f).count() as f64 / big_n as f64;
         let (cov, gamma) = level_cov(&indicator, p, chained, seeds, chain_len);
         levels.push(Level { threshold: t, probability: p, cov, gamma, acceptance });
+        let reached = pf;
         pf *= p;
         if last {
             if b < threshold {
-                return Err(Error::NotApplicable {
-                    method: "subset".into(),
-                    message: format!(
-                        "subset simulation did not reach the limit in {} levels (last threshold {b:e} of \
-                         {threshold:e}): the failure probability is below {:e}; raise subset.max_levels",
-                        opts.max_levels,
-                        opts.p0.powf(opts.max_levels as f64)
-                    ),
+                note = Some(if p > 0.0 {
+                    format!(
+                        "subset simulation reached its {} levels short of the limit (last threshold {b:e} of \
+                         {threshold:e}, P = {reached:e}): its last level estimates the limit from there in one step, \
+                         so the estimate and its CoV are rough; raise subset.max_levels for a proper one",
+                        opts.max_levels
+                    )
+                } else {
+                    format!(
+                        "subset simulation reached its {} levels short of the limit (last threshold {b:e} of \
+                         {threshold:e}) and no sample of the last level fails: P_f ≤ {reached:e} (the upper end \
+                         of the interval), a bound, not an estimate; raise subset.max_levels for an estimate",
+                        opts.max_levels
+                    )
                 });
             }
             break;
@@ -264,9 +278,10 @@ pub fn subset(g: &dyn ResponseU, threshold: f64, opts: &SubsetOptions, ctx: &Run
     let pf_ci95 = if pf > 0.0 {
         [pf * (-super::mcs::Z975 * cov).exp(), (pf * (super::mcs::Z975 * cov).exp()).min(1.0)]
     } else {
-        [0.0, opts.p0.powf(levels.len() as f64 - 1.0)]
+        // No failure at the last level: the bound is the probability of the level before.
+        [0.0, levels[..levels.len() - 1].iter().map(|l| l.probability).product()]
     };
-    Ok(SubsetEstimate { pf, cov, cov_uncorrelated, cov_correlated, pf_ci95, levels, evaluations })
+    Ok(SubsetEstimate { pf, cov, cov_uncorrelated, cov_correlated, pf_ci95, levels, evaluations, note })
 }
 
 fn check_finite(ys: &[f64], level: usize) -> Result<()> {
