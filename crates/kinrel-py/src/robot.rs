@@ -176,13 +176,14 @@ impl Robot {
         self.chain().name.clone()
     }
 
-    /// Number of joints.
+    /// Number of independent joints (degrees of freedom): the length of a configuration. A
+    /// URDF joint that mimics another has no value of its own and is not counted.
     #[getter]
     fn dof(&self) -> usize {
-        self.chain().dof()
+        self.chain().independent_dof()
     }
 
-    /// The joints' names.
+    /// The joints' names, base to tip, the joints that mimic others included.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.chain().joints.iter().map(|j| j.name.clone()).collect()
@@ -228,11 +229,12 @@ impl Robot {
         }
         let n = shape[0];
         let chain = self.chain();
+        let independent = chain.independent_joints();
         let out = py.detach(|| {
             let mut out = vec![0.0; n * 16];
             out.par_chunks_mut(16).zip(values.par_chunks(dof.max(1))).for_each(|(o, row)| {
-                let q: Vec<f64> = row.iter().enumerate().map(|(i, &v)| chain.value_from_file(i, v)).collect();
-                let t = chain.pose(&q).to_homogeneous();
+                let qi: Vec<f64> = independent.iter().zip(row).map(|(&i, &v)| chain.value_from_file(i, v)).collect();
+                let t = chain.pose(&chain.expand(&qi)).to_homogeneous();
                 for (k, x) in o.iter_mut().enumerate() {
                     *x = t[(k / 4, k % 4)];
                 }
@@ -243,7 +245,8 @@ impl Robot {
     }
 
     /// The geometric Jacobian at `q` (file units): 6 × dof, rows `[ω; v]` in the base frame at
-    /// the end effector, per radian (revolute) or per length unit (prismatic) of each joint.
+    /// the end effector, per radian (revolute) or per length unit (prismatic) of each
+    /// independent joint (a mimic joint's column is added to its master's times the multiplier).
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let q = self.q(q)?;
         let j = self.chain().jacobian(&q);

@@ -472,17 +472,27 @@ fn urdf_robot_defaults_to_metres_radians_and_the_root() {
 }
 
 /// A mimic joint on the path was silently taken as an independent joint (one more variable, a
-/// different robot). Until coupled joints are modelled it is refused, naming both joints and the
-/// line; off the path it does not matter.
+/// different robot). It is honoured: `j2` follows `j1` (q2 = 2 q1), one variable drives both.
+/// Reference: two turns about the same z axis at the origin, so the tip frame turns by
+/// q1 + 2 q1 = 3 q1 (tolerance 1e-15); the coupled joint's limits ±1 bind the master to ±0.5.
+/// Off the path it does not matter.
 #[test]
-fn mimic_joint_on_the_path_is_refused_not_taken_as_independent() {
+fn mimic_joint_on_the_path_is_honoured_not_taken_as_independent() {
     let text = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n\
         <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>\
         <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n\
         <joint name=\"j2\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/><axis xyz=\"0 0 1\"/>\
         <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/><mimic joint=\"j1\" multiplier=\"2\"/></joint></robot>";
     let path = temp_urdf("mimic.urdf", text);
-    let msg = urdf_message(chain_from_urdf(&path, "a", "c", METRE_RAD));
-    assert!(msg.contains("line 3: joint `j2` mimics joint `j1`"), "{msg}");
+    let chain = chain_from_urdf(&path, "a", "c", METRE_RAD).unwrap();
+    assert_eq!((chain.dof(), chain.independent_dof()), (2, 1));
+    let q = chain.q_from_file(&[0.3]).unwrap();
+    assert_eq!(q, [0.3, 0.6]);
+    let angle = chain.pose(&q).rotation.angle();
+    assert!((angle - 0.9).abs() < 1e-15, "{angle}");
+    assert_eq!(chain.independent_limits(0), Some((-0.5, 0.5)));
+    assert!(chain.check_limits(&chain.q_from_file(&[0.6]).unwrap()).is_err());
+    let e = chain.q_from_file(&[0.3, 0.6]).unwrap_err().to_string();
+    assert!(e.contains("expected 1 joint values, one per independent joint [\"j1\"], found 2"), "{e}");
     assert_eq!(chain_from_urdf(&path, "a", "b", METRE_RAD).unwrap().dof(), 1);
 }

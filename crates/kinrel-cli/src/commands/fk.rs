@@ -4,13 +4,23 @@ use anyhow::Context;
 use kinrel::study::Study;
 
 use crate::args::FkArgs;
-use crate::output::{fmt_list, print_json};
+use crate::output::{fmt_list, fmt_num, print_json};
 
 pub use kinrel::analysis::output::PoseReport;
 
 /// Prints a pose report as a table.
 pub fn print_pose(r: &PoseReport) {
     crate::outln!("q        = {} ({} / {})", fmt_list(&r.q), r.angle_unit, r.length_unit);
+    for m in &r.mimic {
+        crate::outln!(
+            "mimic    {} = {} (derived: {} · {} + {})",
+            m.joint,
+            fmt_num(m.value),
+            fmt_num(m.multiplier),
+            m.master,
+            fmt_num(m.offset)
+        );
+    }
     crate::outln!("position = {} {}", fmt_list(&r.position), r.length_unit);
     for (i, row) in r.rotation.iter().enumerate() {
         crate::outln!("{} {}", if i == 0 { "rotation =" } else { "          " }, fmt_list(row));

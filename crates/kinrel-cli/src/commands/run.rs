@@ -38,6 +38,17 @@ struct JointSummary {
     name: String,
     kind: kinrel::mechanism::JointKind,
     limits: Option<[f64; 2]>,
+    /// The joint it follows (URDF `<mimic>`): no variable of its own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mimic: Option<MimicSummary>,
+}
+
+/// A coupled joint's master and coupling, file units: `q = multiplier · q_master + offset`.
+#[derive(Debug, Serialize)]
+struct MimicSummary {
+    master: String,
+    multiplier: f64,
+    offset: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -239,7 +250,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     };
     let robot = RobotSummary {
         name: chain.name.clone(),
-        dof: chain.dof(),
+        dof: chain.independent_dof(),
         joints: chain
             .joints
             .iter()
@@ -248,6 +259,11 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
                 name: j.name.clone(),
                 kind: j.kind,
                 limits: j.limits.map(|(lo, hi)| [chain.value_to_file(i, lo), chain.value_to_file(i, hi)]),
+                mimic: chain.mimic_of(i).map(|m| MimicSummary {
+                    master: chain.joints[m.master].name.clone(),
+                    multiplier: chain.value_to_file(i, m.multiplier * chain.value_from_file(m.master, 1.0)),
+                    offset: chain.value_to_file(i, m.offset),
+                }),
             })
             .collect(),
         length_unit: chain.units.length.symbol(),
@@ -413,8 +429,35 @@ struct Extra {
     markdown: String,
 }
 
+/// One line per coupled joint: which joint it follows and how (empty without mimics).
+fn mimic_lines(robot: &RobotSummary) -> Vec<String> {
+    robot
+        .joints
+        .iter()
+        .filter_map(|j| {
+            j.mimic.as_ref().map(|m| {
+                format!(
+                    "joint `{}` mimics `{}`: q = {} · q_{} + {} (derived, not part of q)",
+                    j.name,
+                    m.master,
+                    fmt_num(m.multiplier),
+                    m.master,
+                    fmt_num(m.offset)
+                )
+            })
+        })
+        .collect()
+}
+
 fn index(r: &Results, figs: &[Figure], extras: &[Extra]) -> String {
     let mut s = format!("# {}\n\nStudy: `{}`\n\n", r.robot.name, r.study);
+    let mimics = mimic_lines(&r.robot);
+    if !mimics.is_empty() {
+        for line in &mimics {
+            let _ = writeln!(s, "- {line}");
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "- `results.json`: every number of this run");
     let _ = writeln!(s, "- `study.toml`: the study as run, every method setting filled in");
     for m in &r.maps {
@@ -519,13 +562,15 @@ fn sensitivity_table(s: &mut String, e: &SensitivityEntry) {
 }
 
 fn print_summary(results: &Results, sens: Option<&SensitivityFile>) {
-    crate::outln!(
-        "{} — {} joints ({} / {})",
-        results.robot.name,
-        results.robot.dof,
-        results.robot.length_unit,
-        results.robot.angle_unit
-    );
+    let joints = if results.robot.joints.len() == results.robot.dof {
+        format!("{} joints", results.robot.dof)
+    } else {
+        format!("{} joints, {} independent", results.robot.joints.len(), results.robot.dof)
+    };
+    crate::outln!("{} — {joints} ({} / {})", results.robot.name, results.robot.length_unit, results.robot.angle_unit);
+    for line in mimic_lines(&results.robot) {
+        crate::outln!("  {line}");
+    }
     crate::outln!("home q = {}", fmt_list(&results.home.pose.q));
     crate::outln!("  position = {} {}", fmt_list(&results.home.pose.position), results.robot.length_unit);
     crate::outln!("  dexterity 1/κ(J_t) = {}", fmt_num(results.home.dexterity.dexterity));

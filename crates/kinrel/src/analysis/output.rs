@@ -17,12 +17,50 @@ use crate::reliability::context::RunContext;
 use crate::reliability::event::SampleFuzzyAs;
 use crate::units::Units;
 
+/// The derived value of a joint that mimics another (URDF `<mimic>`), in file units.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct MimicValue {
+    /// The coupled joint's name.
+    pub joint: String,
+    /// The name of the joint it follows.
+    pub master: String,
+    /// `q_joint = multiplier · q_master + offset`, in file units (joint's unit per master's).
+    pub multiplier: f64,
+    /// The offset, in the joint's file unit.
+    pub offset: f64,
+    /// The joint's derived value, file units.
+    pub value: f64,
+}
+
+impl MimicValue {
+    /// The derived values of every coupled joint of `chain` at `q` (every joint's values,
+    /// internal units), base to tip; empty for a chain without mimics.
+    pub fn list(chain: &Chain, q: &[f64]) -> Vec<Self> {
+        let all = chain.all_q_to_file(q);
+        chain
+            .mimics
+            .iter()
+            .map(|m| Self {
+                joint: chain.joints[m.joint].name.clone(),
+                master: chain.joints[m.master].name.clone(),
+                multiplier: chain.value_to_file(m.joint, m.multiplier * chain.value_from_file(m.master, 1.0)),
+                offset: chain.value_to_file(m.joint, m.offset),
+                value: all[m.joint],
+            })
+            .collect()
+    }
+}
+
 /// A pose of a chain, in file units.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PoseReport {
-    /// Joint values, file units.
+    /// Joint values, file units: one per independent joint (the configuration as given).
     pub q: Vec<f64>,
+    /// The joints that mimic others, with their derived values (absent from JSON when none).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Vec::is_empty"))]
+    pub mimic: Vec<MimicValue>,
     /// End-effector position, length unit.
     pub position: [f64; 3],
     /// End-effector rotation matrix, a list of rows.
@@ -45,6 +83,7 @@ impl PoseReport {
         let p = t.translation.vector;
         Self {
             q: chain.q_to_file(q),
+            mimic: MimicValue::list(chain, q),
             position: [p.x, p.y, p.z],
             rotation: [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]),
             length_unit: chain.units.length.symbol(),
@@ -62,6 +101,7 @@ impl PoseReport {
         let p = t.translation.vector;
         Self {
             q: table.q_to_file(theta),
+            mimic: Vec::new(),
             position: [p.x, p.y, p.z],
             rotation: [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]),
             length_unit: table.units.length.symbol(),

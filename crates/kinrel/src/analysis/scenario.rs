@@ -25,19 +25,24 @@ pub struct Robot {
 }
 
 impl Robot {
-    /// A robot with home configuration `home` (internal units), or zero moved into the joint
-    /// limits where zero is outside them.
+    /// A robot with home configuration `home` (internal units, every joint's value), or zero
+    /// moved into the joint limits where zero is outside them (for a joint others mimic, into
+    /// the range that keeps them within theirs too; the mimics then at their derived values).
     ///
     /// # Errors
     /// A home with the wrong number of values, or outside the joint limits.
     pub fn new(chain: Chain, home: Option<Vec<f64>>) -> Result<Self> {
-        let home = match home {
-            Some(q) => {
-                chain.check_q(&q)?;
-                chain.check_limits(&q)?;
-                q
-            }
-            None => chain.joints.iter().map(|j| j.limits.map_or(0.0, |(lo, hi)| 0.0f64.clamp(lo, hi))).collect(),
+        let home = if let Some(q) = home {
+            chain.check_q(&q)?;
+            chain.check_limits(&q)?;
+            q
+        } else {
+            let qi: Vec<f64> = chain
+                .independent_joints()
+                .into_iter()
+                .map(|j| chain.independent_limits(j).map_or(0.0, |(lo, hi)| 0.0f64.clamp(lo, hi)))
+                .collect();
+            chain.expand(&qi)
         };
         Ok(Self { chain, home })
     }

@@ -170,6 +170,18 @@ impl ClosedChain {
         let mut joints: Vec<Joint> = Vec::new();
         let mut built: Vec<Limb> = Vec::with_capacity(limbs.len());
         for (tip, chain) in limbs {
+            if let Some(m) = chain.mimics.first() {
+                // The closure's passive and actuated joints are each a variable: a coupled joint
+                // would be a constraint the closure solver does not hold.
+                return Err(input(
+                    format!("joint `{}`", chain.joints[m.joint].name),
+                    format!(
+                        "it mimics joint `{}` (<mimic>) on the limb to `{tip}`: closed chains do not take coupled \
+                         joints; make it a joint of its own (remove <mimic>) or `fixed` at its value",
+                        chain.joints[m.master].name
+                    ),
+                ));
+            }
             let mut idx = Vec::with_capacity(chain.dof());
             for (a, j) in chain.joints.iter().enumerate() {
                 if let Some(g) = joints.iter().position(|k| k.name == j.name) {
@@ -341,6 +353,7 @@ impl ClosedChain {
             joints: self.joints.clone(),
             tool: Iso3::identity(),
             link_parameters,
+            mimics: Vec::new(),
         }
     }
 

@@ -297,7 +297,15 @@ pub fn chain_from_dh(
                 }
                 None => last_x,
             };
-            Chain { name: name.to_owned(), units, base, joints: out, tool: tail, link_parameters: params }
+            Chain {
+                name: name.to_owned(),
+                units,
+                base,
+                joints: out,
+                tool: tail,
+                link_parameters: params,
+                mimics: Vec::new(),
+            }
         }
         DhConvention::Modified => {
             // F_k = X_k · Z_k with the row's own α_{k−1}, a_{k−1}; tail = tool row.
@@ -335,7 +343,15 @@ pub fn chain_from_dh(
                 }
                 None => id,
             };
-            Chain { name: name.to_owned(), units, base, joints: out, tool: tail, link_parameters: params }
+            Chain {
+                name: name.to_owned(),
+                units,
+                base,
+                joints: out,
+                tool: tail,
+                link_parameters: params,
+                mimics: Vec::new(),
+            }
         }
     }
 }

@@ -29,6 +29,14 @@
 //!   target's position out of reach ([`unreachable_bound`]); a proven target is refused without
 //!   running the starts, which all fail there.
 //!
+//! # Coupled joints
+//! A chain with joints that mimic others ([`crate::mechanism::chain::Mimic`]) is solved for its
+//! independent joints only: the Jacobian's columns are combined by the chain rule
+//! ([`Chain::combine_columns`]), each independent joint is held within the range that keeps its
+//! mimics within their limits too ([`Chain::independent_limits`]), and a revolute joint turns by
+//! whole turns only where that leaves every pose as it is ([`Chain::is_periodic`]). Warm starts
+//! and solutions are configurations of every joint, the coupled ones at their derived values.
+//!
 //! # Limits
 //! A local method: a multi-start search finds solutions with high probability, not certainty, and
 //! for redundant tasks (more joints than task rows) it returns a sample of the solution set.
@@ -204,17 +212,18 @@ pub fn solve(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<Vec<I
     {
         return Err(problem.proven_unreachable(gap));
     }
-    let n = chain.dof();
-    let mut work = Work::new(n);
+    let mut work = Work::new(chain);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    // the search runs over the independent joints' values (every joint's without mimics)
+    let from = opts.from.as_ref().map(|f| chain.independent_q(f));
     let mut found: Vec<IkSolution> = Vec::new();
     let mut best: Option<Outcome> = None;
     for start in 0..opts.starts {
-        match (start, &opts.from) {
+        match (start, &from) {
             (0, Some(from)) => work.q.copy_from_slice(from),
             (0, None) | (1, Some(_)) => work.q.fill(0.0),
             _ => {
-                for (v, j) in work.q.iter_mut().zip(&chain.joints) {
+                for (v, j) in work.q.iter_mut().zip(&problem.dofs) {
                     let u: f64 = rng.random::<f64>();
                     *v = match (j.limits, j.kind) {
                         (Some((lo, hi)), _) => lo + u * (hi - lo),
@@ -227,7 +236,8 @@ pub fn solve(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<Vec<I
         let outcome = problem.run(&mut work, opts.max_iterations, &found);
         if outcome.converged && !outcome.duplicate {
             problem.wrap(&mut work.q);
-            if chain.check_limits(&work.q).is_ok() && found.iter().all(|s| !problem.same(&s.q, &work.q)) {
+            if chain.check_limits(&chain.expand(&work.q)).is_ok() && found.iter().all(|s| !problem.same(&s.q, &work.q))
+            {
                 found.push(IkSolution {
                     q: work.q.clone(),
                     residual: outcome.position,
@@ -245,13 +255,18 @@ pub fn solve(chain: &Chain, target: &IkTarget, opts: &IkOptions) -> Result<Vec<I
     if found.is_empty() {
         return Err(problem.unreachable(opts.starts, best.as_ref()));
     }
-    match &opts.from {
+    match &from {
         Some(from) => {
             found.sort_by(|a, b| {
                 problem.distance(&a.q, from).total_cmp(&problem.distance(&b.q, from)).then_with(|| lex(&a.q, &b.q))
             });
         }
         None => found.sort_by(|a, b| lex(&a.q, &b.q)),
+    }
+    if !chain.mimics.is_empty() {
+        for s in &mut found {
+            s.q = chain.expand(&s.q);
+        }
     }
     Ok(found)
 }
@@ -279,7 +294,16 @@ pub fn unreachable_bound(chain: &Chain, position: &Vector3<f64>, max_boxes: usiz
     // the split joint changes from a box to its halves)
     let mut b = vec![0.0; w];
     for (k, j) in chain.joints.iter().enumerate() {
-        let (lo, hi) = match (j.limits, j.kind) {
+        // a coupled joint ranges over its master's range mapped through the coupling (the box
+        // ignores the coupling: it holds every configuration, so the bound stays sound)
+        let range = match chain.mimic_of(k) {
+            Some(m) => chain.independent_limits(m.master).map_or(j.limits, |(lo, hi)| {
+                let (a, b) = (m.value(lo), m.value(hi));
+                Some((a.min(b), a.max(b)))
+            }),
+            None => chain.independent_limits(k),
+        };
+        let (lo, hi) = match (range, j.kind) {
             (Some(l), _) => l,
             (None, JointKind::Revolute) => (-PI, PI),
             (None, JointKind::Prismatic) => return None,
@@ -487,9 +511,15 @@ fn wrap_angle(a: f64) -> f64 {
     if r > PI { r - TAU } else { r }
 }
 
-/// Buffers of one solve, allocated once and reused by every start and iteration.
+/// Buffers of one solve, allocated once and reused by every start and iteration. The joint
+/// values and the Jacobian are the independent joints' ([`Chain::independent_dof`]); the frames
+/// every joint's.
 struct Work {
     jac: Matrix6xX<f64>,
+    /// With coupled joints: the Jacobian with one column per joint, and every joint's values.
+    full_jac: Matrix6xX<f64>,
+    full_q: Vec<f64>,
+    full_trial: Vec<f64>,
     /// Joint frames (after each motion) at `q`, and the end-effector pose, from the last error
     /// evaluation at `q`: the Jacobian is assembled from them without a second forward pass.
     frames: Vec<Iso3>,
@@ -503,11 +533,16 @@ struct Work {
 }
 
 impl Work {
-    fn new(n: usize) -> Self {
+    fn new(chain: &Chain) -> Self {
+        let (n, all) = (chain.independent_dof(), chain.dof());
+        let coupled = if chain.mimics.is_empty() { 0 } else { all };
         Self {
             jac: Matrix6xX::zeros(n),
-            frames: vec![Iso3::identity(); n + 1],
-            trial_frames: vec![Iso3::identity(); n + 1],
+            full_jac: Matrix6xX::zeros(coupled),
+            full_q: vec![0.0; coupled],
+            full_trial: vec![0.0; coupled],
+            frames: vec![Iso3::identity(); all + 1],
+            trial_frames: vec![Iso3::identity(); all + 1],
             q: vec![0.0; n],
             trial: vec![0.0; n],
             step: vec![0.0; n],
@@ -529,9 +564,21 @@ struct Outcome {
     iterations: usize,
 }
 
+/// One variable of the search: an independent joint of the chain.
+#[derive(Debug, Clone, Copy)]
+struct Dof {
+    kind: JointKind,
+    /// [`Chain::independent_limits`]: its own limits and its mimics'.
+    limits: Option<(f64, f64)>,
+    /// [`Chain::is_periodic`]: a whole turn leaves the pose (every revolute joint without mimics).
+    periodic: bool,
+}
+
 /// A validated problem: the chain, the target and the scales derived from them.
 struct Problem<'a> {
     chain: &'a Chain,
+    /// The variables, one per independent joint.
+    dofs: Vec<Dof>,
     target: IkTarget,
     /// The chain's reach (with a prismatic joint without limits, at least the target's
     /// distance from the base): weight of the rotation rows, scale of the position tolerance.
@@ -552,13 +599,29 @@ impl<'a> Problem<'a> {
         } else {
             chain.reach()
         };
-        Self { chain, target: *target, reach, row0 }
+        let dofs = chain
+            .independent_joints()
+            .into_iter()
+            .map(|j| Dof {
+                kind: chain.joints[j].kind,
+                limits: chain.independent_limits(j),
+                periodic: chain.is_periodic(j),
+            })
+            .collect();
+        Self { chain, dofs, target: *target, reach, row0 }
     }
 
     /// The error `e = [reach · log(R_target Rᵀ); p_target − p]` at `q` (rotation rows zero for a
     /// position-only target). Leaves the joint frames at `q` and the end-effector pose in
-    /// `frames` (the forward pass of [`Chain::pose`], operation for operation).
-    fn error(&self, q: &[f64], frames: &mut [Iso3]) -> Vector6<f64> {
+    /// `frames` (the forward pass of [`Chain::pose`], operation for operation). With coupled
+    /// joints, `q` (the independent joints') is first expanded into `full`.
+    fn error(&self, q: &[f64], full: &mut [f64], frames: &mut [Iso3]) -> Vector6<f64> {
+        let q = if self.chain.mimics.is_empty() {
+            q
+        } else {
+            self.chain.expand_into(q, full);
+            &*full
+        };
         let mut t = self.chain.base;
         for ((f, j), &v) in frames.iter_mut().zip(&self.chain.joints).zip(q) {
             t *= j.transform(v);
@@ -587,8 +650,22 @@ impl<'a> Problem<'a> {
 
     /// The geometric Jacobian from the frames [`Problem::error`] left, rotation rows scaled by the
     /// reach: column j is revolute `[z_j; z_j × (p_e − p_j)]`, prismatic `[0; z_j]`, the same
-    /// arithmetic as [`Chain::jacobian_into`].
-    fn jacobian(&self, frames: &[Iso3], jac: &mut Matrix6xX<f64>) {
+    /// arithmetic as [`Chain::jacobian_into`]. With coupled joints the columns of every joint go
+    /// to `full` and are combined into `jac` ([`Chain::combine_columns`]).
+    fn jacobian(&self, frames: &[Iso3], full: &mut Matrix6xX<f64>, jac: &mut Matrix6xX<f64>) {
+        if self.chain.mimics.is_empty() {
+            self.joint_columns(frames, jac);
+        } else {
+            self.joint_columns(frames, full);
+            self.chain.combine_columns(full, jac);
+        }
+        if self.row0 == 0 {
+            jac.fixed_rows_mut::<3>(0).scale_mut(self.reach);
+        }
+    }
+
+    /// One Jacobian column per joint, unscaled ([`Problem::jacobian`]).
+    fn joint_columns(&self, frames: &[Iso3], jac: &mut Matrix6xX<f64>) {
         let pe = frames[self.chain.dof()].translation.vector;
         for (c, (j, t)) in self.chain.joints.iter().zip(frames).enumerate() {
             let z = t.rotation * Vector3::z();
@@ -604,31 +681,27 @@ impl<'a> Problem<'a> {
                 }
             }
         }
-        if self.row0 == 0 {
-            jac.fixed_rows_mut::<3>(0).scale_mut(self.reach);
-        }
     }
 
     /// Moves `q` into the joint limits: a revolute joint outside them first turns by whole turns
     /// (same pose) into them if it can, else goes to the nearer limit around the circle; a
-    /// prismatic joint is clamped.
+    /// prismatic joint (or a revolute joint a whole turn of which moves a mimic) is clamped.
     fn clamp(&self, q: &mut [f64]) {
-        for (v, j) in q.iter_mut().zip(&self.chain.joints) {
+        for (v, j) in q.iter_mut().zip(&self.dofs) {
             if let Some((lo, hi)) = j.limits
                 && !(lo..=hi).contains(v)
             {
-                *v = match j.kind {
-                    JointKind::Revolute => {
-                        let r = lo + (*v - lo).rem_euclid(TAU);
-                        if r <= hi {
-                            r
-                        } else if r - hi <= lo + TAU - r {
-                            hi
-                        } else {
-                            lo
-                        }
+                *v = if j.periodic {
+                    let r = lo + (*v - lo).rem_euclid(TAU);
+                    if r <= hi {
+                        r
+                    } else if r - hi <= lo + TAU - r {
+                        hi
+                    } else {
+                        lo
                     }
-                    JointKind::Prismatic => v.clamp(lo, hi),
+                } else {
+                    v.clamp(lo, hi)
                 };
             }
         }
@@ -637,15 +710,15 @@ impl<'a> Problem<'a> {
     /// The step from `a` to `b`, joint by joint, revolute joints modulo 2π (the pose is periodic
     /// in them, so this is the step the linear model sees).
     fn step_between(&self, a: &[f64], b: &[f64], step: &mut [f64]) {
-        for (((h, &x), &y), j) in step.iter_mut().zip(a).zip(b).zip(&self.chain.joints) {
-            *h = if j.kind == JointKind::Revolute { wrap_angle(y - x) } else { y - x };
+        for (((h, &x), &y), j) in step.iter_mut().zip(a).zip(b).zip(&self.dofs) {
+            *h = if j.periodic { wrap_angle(y - x) } else { y - x };
         }
     }
 
     /// Wraps continuous joints to (−π, π].
     fn wrap(&self, q: &mut [f64]) {
-        for (v, j) in q.iter_mut().zip(&self.chain.joints) {
-            if j.limits.is_none() && j.kind == JointKind::Revolute {
+        for (v, j) in q.iter_mut().zip(&self.dofs) {
+            if j.limits.is_none() && j.periodic {
                 *v = wrap_angle(*v);
             }
         }
@@ -653,8 +726,8 @@ impl<'a> Problem<'a> {
 
     /// The difference of joint `i`'s values, modulo 2π for continuous joints.
     fn joint_difference(&self, i: usize, a: f64, b: f64) -> f64 {
-        let j = &self.chain.joints[i];
-        if j.limits.is_none() && j.kind == JointKind::Revolute { wrap_angle(a - b) } else { a - b }
+        let j = &self.dofs[i];
+        if j.limits.is_none() && j.periodic { wrap_angle(a - b) } else { a - b }
     }
 
     /// Whether every joint of `a` and `b` differs by at most `r` (continuous joints modulo 2π).
@@ -742,9 +815,9 @@ impl<'a> Problem<'a> {
     /// `work.q`.
     fn run(&self, work: &mut Work, max_iterations: usize, found: &[IkSolution]) -> Outcome {
         self.clamp(&mut work.q);
-        let mut e = self.error(&work.q, &mut work.frames);
+        let mut e = self.error(&work.q, &mut work.full_q, &mut work.frames);
         let mut cost = 0.5 * e.norm_squared();
-        self.jacobian(&work.frames, &mut work.jac);
+        self.jacobian(&work.frames, &mut work.full_jac, &mut work.jac);
         let diag = self.max_diagonal(&work.jac);
         let mut mu = (INITIAL_DAMPING * diag).max(f64::MIN_POSITIVE);
         let mut nu = 2.0;
@@ -769,7 +842,7 @@ impl<'a> Problem<'a> {
             if moved <= MIN_STEP * (size + MIN_STEP) {
                 break;
             }
-            let e_new = self.error(&work.trial, &mut work.trial_frames);
+            let e_new = self.error(&work.trial, &mut work.full_trial, &mut work.trial_frames);
             let cost_new = 0.5 * e_new.norm_squared();
             let predicted = self.predicted_decrease(work, &e);
             let rho = if predicted > 0.0 { (cost - cost_new) / predicted } else { -1.0 };
@@ -778,7 +851,7 @@ impl<'a> Problem<'a> {
                 std::mem::swap(&mut work.frames, &mut work.trial_frames);
                 e = e_new;
                 cost = cost_new;
-                self.jacobian(&work.frames, &mut work.jac);
+                self.jacobian(&work.frames, &mut work.full_jac, &mut work.jac);
                 mu *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                 nu = 2.0;
                 converged = self.is_converged(&e);
@@ -820,7 +893,7 @@ impl<'a> Problem<'a> {
                 *t = q + h;
             }
             self.clamp(&mut work.trial);
-            let e_new = self.error(&work.trial, &mut work.trial_frames);
+            let e_new = self.error(&work.trial, &mut work.full_trial, &mut work.trial_frames);
             let cost_new = 0.5 * e_new.norm_squared();
             if cost_new >= cost {
                 break;
@@ -829,7 +902,7 @@ impl<'a> Problem<'a> {
             std::mem::swap(&mut work.frames, &mut work.trial_frames);
             e = e_new;
             cost = cost_new;
-            self.jacobian(&work.frames, &mut work.jac);
+            self.jacobian(&work.frames, &mut work.full_jac, &mut work.jac);
         }
         let (position, rotation) = self.residuals(&e);
         Outcome { cost, position, rotation, converged: self.is_converged(&e), duplicate: false, iterations }
@@ -844,13 +917,13 @@ impl<'a> Problem<'a> {
     /// descent direction `g` pointing out of it).
     fn freeze(&self, work: &mut Work, e: &Vector6<f64>) {
         let er = e.rows_range(self.row0..);
-        for (c, j) in self.chain.joints.iter().enumerate() {
+        for (c, j) in self.dofs.iter().enumerate() {
             let g = work.jac.column(c).rows_range(self.row0..).dot(&er);
             work.gradient[c] = g;
             let q = work.q[c];
             // a revolute joint whose limits span a full turn never blocks: it turns over instead
             work.frozen[c] = j.limits.is_some_and(|(lo, hi)| {
-                !(j.kind == JointKind::Revolute && hi - lo >= TAU) && ((q <= lo && g < 0.0) || (q >= hi && g > 0.0))
+                !(j.periodic && hi - lo >= TAU) && ((q <= lo && g < 0.0) || (q >= hi && g > 0.0))
             });
         }
     }
@@ -860,7 +933,7 @@ impl<'a> Problem<'a> {
     fn step(&self, work: &mut Work, e: &Vector6<f64>, mu: f64) -> bool {
         let r0 = self.row0;
         let m = 6 - r0;
-        let n = self.chain.dof();
+        let n = self.dofs.len();
         let jac = &work.jac;
         let mut a = [[0.0f64; 6]; 6];
         let mut b = [0.0f64; 6];

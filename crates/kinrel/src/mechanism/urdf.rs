@@ -17,6 +17,14 @@
 //! fixed transform the origin lies in (the next moving joint's, or the tool) by the adjoint of the
 //! rest of that transform, as the DH parameters are (see [`super::dh`]).
 //!
+//! A joint with `<mimic joint="m" multiplier="k" offset="c"/>` stays a joint of the chain (its
+//! frame, clearance and origin parameters are physical) and is recorded as coupled
+//! ([`super::chain::Mimic`], `q = k · q_m + c` in metres and radians, converted into the study's
+//! units; a mimic of a mimic resolved to the independent master): configurations give the
+//! independent joints only. A master that is not a movable joint on the path, the joint itself,
+//! a cycle, a non-finite or zero multiplier or a non-finite offset is refused, naming the joint
+//! and its line.
+//!
 //! Before the XML parser (which recurses) sees a file, a flat scan bounds its element nesting to
 //! [`MAX_URDF_DEPTH`] and blanks the elements that do not matter for kinematics (`<visual>`,
 //! `<collision>`, `<material>`: people write them in many dialects, e.g. an empty `<texture/>`),
@@ -380,7 +388,8 @@ fn chain_with_lines(
     let mut joints = Vec::new();
     let mut params = Vec::new();
     let mut open = OpenParameters::default();
-    for j in path_joints {
+    let mut coupled: Vec<(usize, &urdf_rs::Joint)> = Vec::new();
+    for j in path_joints.iter().copied() {
         let o = &j.origin;
         if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite())
             || o.xyz.iter().any(|v| !(v * scale).is_finite() || (v * scale).abs() > super::chain::MAX_LENGTH)
@@ -421,19 +430,8 @@ fn chain_with_lines(
                 ));
             }
         };
-        if let Some(m) = &j.mimic {
-            // Coupled joints are not modelled: refused rather than silently taken as independent.
-            return Err(urdf_error(
-                path,
-                format!(
-                    "{}joint `{}` mimics joint `{}` (<mimic>): kinrel does not model coupled joints, and taking it \
-                     as an independent joint would be wrong; pick a tip_link before it, or make it `fixed` at \
-                     its value",
-                    lines.at(&j.name),
-                    j.name,
-                    m.joint
-                ),
-            ));
+        if j.mimic.is_some() {
+            coupled.push((joints.len(), j));
         }
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
         let norm = axis.norm();
@@ -493,12 +491,152 @@ fn chain_with_lines(
             ),
         ));
     }
-    Ok(Chain {
+    let mut chain = Chain {
         name: robot.name.clone(),
         units,
         base: Iso3::identity(),
         joints,
         tool: pending,
         link_parameters: params,
-    })
+        mimics: Vec::new(),
+    };
+    chain.mimics = mimics(robot, path, &chain, &path_joints, &coupled, scale, lines)?;
+    Ok(chain)
+}
+
+/// The couplings of the joints on the path that carry a `<mimic joint= multiplier= offset=>`
+/// (`q = multiplier · q_master + offset` in the URDF's metres and radians; multiplier 1 and
+/// offset 0 when not given), in internal units, each resolved to an independent master: a mimic
+/// of a mimic follows the last one's master, multipliers multiplied and offsets carried through.
+///
+/// # Errors
+/// A master the file does not have, that is not a movable joint on the base→tip path, the joint
+/// itself or a cycle of mimics; a non-finite or zero multiplier, a non-finite offset; a master
+/// no value of which keeps it and its mimics within their limits. Each names the joint and its
+/// line.
+fn mimics(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    chain: &Chain,
+    on_path: &[&urdf_rs::Joint],
+    coupled: &[(usize, &urdf_rs::Joint)],
+    scale: f64,
+    lines: &Lines,
+) -> Result<Vec<super::chain::Mimic>> {
+    use super::chain::Mimic;
+    let n = chain.joints.len();
+    let index: HashMap<&str, usize> = chain.joints.iter().enumerate().map(|(k, j)| (j.name.as_str(), k)).collect();
+    let unit = |k: usize| if chain.joints[k].kind == JointKind::Prismatic { scale } else { 1.0 };
+    let mut direct: Vec<Option<Mimic>> = vec![None; n];
+    for &(k, j) in coupled {
+        let Some(m) = &j.mimic else { continue };
+        let at = lines.at(&j.name);
+        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        if !multiplier.is_finite() || !offset.is_finite() {
+            return Err(urdf_error(
+                path,
+                format!(
+                    "{at}joint `{}` mimics joint `{}` with multiplier {multiplier} and offset {offset}: both must be \
+                     finite numbers (q = multiplier · q_master + offset)",
+                    j.name, m.joint
+                ),
+            ));
+        }
+        if multiplier == 0.0 {
+            return Err(urdf_error(
+                path,
+                format!(
+                    "{at}joint `{}` mimics joint `{}` with multiplier 0: it never moves; make it `fixed` at its offset \
+                     {offset}",
+                    j.name, m.joint
+                ),
+            ));
+        }
+        if m.joint == j.name {
+            return Err(urdf_error(
+                path,
+                format!("{at}joint `{}` mimics itself: name the joint it follows in <mimic joint=\"…\">", j.name),
+            ));
+        }
+        let Some(&master) = index.get(m.joint.as_str()) else {
+            let why = if on_path.iter().any(|p| p.name == m.joint) {
+                "a fixed joint, which has no value to follow".to_owned()
+            } else if robot.joints.iter().any(|p| p.name == m.joint) {
+                format!(
+                    "not on the path from the base to the tip link{}: kinrel models only that path, so nothing \
+                     would drive it; pick a base and tip whose path holds both joints, or remove the <mimic>",
+                    lines.joint(&m.joint)
+                )
+            } else {
+                "not a joint of the file".to_owned()
+            };
+            return Err(urdf_error(path, format!("{at}joint `{}` mimics joint `{}`, which is {why}", j.name, m.joint)));
+        };
+        let (mu, mm) = (unit(k), unit(master));
+        direct[k] = Some(Mimic { joint: k, master, multiplier: multiplier * mu / mm, offset: offset * mu });
+    }
+    let mut out = Vec::new();
+    for k in 0..n {
+        let Some(mut m) = direct[k] else { continue };
+        let mut steps = 0;
+        while let Some(up) = direct[m.master] {
+            steps += 1;
+            if steps > n {
+                let name = &chain.joints[k].name;
+                return Err(urdf_error(
+                    path,
+                    format!(
+                        "{}joint `{name}` is on a cycle of <mimic> joints (each follows the next): one joint of the \
+                         cycle must be independent",
+                        lines.at(name)
+                    ),
+                ));
+            }
+            // q = a·(b·q_up + c) + d
+            m = Mimic {
+                joint: k,
+                master: up.master,
+                multiplier: m.multiplier * up.multiplier,
+                offset: m.multiplier * up.offset + m.offset,
+            };
+        }
+        if !m.multiplier.is_finite() || !m.offset.is_finite() || m.multiplier == 0.0 {
+            let name = &chain.joints[k].name;
+            return Err(urdf_error(
+                path,
+                format!(
+                    "{}joint `{name}` follows joint `{}` through a chain of <mimic> whose combined multiplier {} or \
+                     offset {} is not a finite non-zero number",
+                    lines.at(name),
+                    chain.joints[m.master].name,
+                    m.multiplier,
+                    m.offset
+                ),
+            ));
+        }
+        out.push(m);
+    }
+    let coupled_chain = Chain { mimics: out, ..chain.clone() };
+    for k in coupled_chain.independent_joints() {
+        if let Some((lo, hi)) = coupled_chain.independent_limits(k)
+            && lo > hi
+        {
+            let name = &chain.joints[k].name;
+            let followers: Vec<&str> = coupled_chain
+                .mimics
+                .iter()
+                .filter(|m| m.master == k)
+                .map(|m| chain.joints[m.joint].name.as_str())
+                .collect();
+            return Err(urdf_error(
+                path,
+                format!(
+                    "{}no value of joint `{name}` keeps it and the joints that mimic it {followers:?} within their \
+                     limits: check the limits, multipliers and offsets",
+                    lines.at(name)
+                ),
+            ));
+        }
+    }
+    Ok(coupled_chain.mimics)
 }

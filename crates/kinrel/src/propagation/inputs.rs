@@ -359,7 +359,8 @@ impl Inputs {
     }
 
     /// Adds an error on joint `joint`'s value (internal units), unchecked (see
-    /// [`Inputs::builder`]).
+    /// [`Inputs::builder`]). A joint that others mimic ([`crate::mechanism::chain::Mimic`])
+    /// drives them: the same error acts on each, times its multiplier.
     ///
     /// # Panics
     /// If `joint` is not a joint of `chain`.
@@ -374,6 +375,14 @@ impl Inputs {
             slot,
             role: Role::JointError { joint },
         });
+        for m in chain.mimics.iter().filter(|m| m.master == joint) {
+            self.terms.push(SiteTerm {
+                site: Site::AfterMotion(m.joint),
+                twist: chain.joints[m.joint].unit_twist() * m.multiplier,
+                slot,
+                role: Role::JointError { joint },
+            });
+        }
     }
 
     /// Adds a deviation of link parameter `parameter` (index into the chain's link parameters),
@@ -497,20 +506,33 @@ impl InputsBuilder<'_> {
     /// prismatic one; the SOFM paper's `θ = θ̄ + χ`).
     ///
     /// # Errors
-    /// An unknown joint, or a value out of its domain.
+    /// An unknown joint, a joint that mimics another (its master's error drives it), or a value
+    /// out of its domain.
     pub fn joint_error(mut self, joint: impl JointId, value: Uncertain) -> Result<Self> {
         let j = joint.index_in(self.chain)?;
+        if let Some(m) = self.chain.mimic_of(j) {
+            let master = &self.chain.joints[m.master].name;
+            return Err(input(
+                format!("{} error", self.chain.joint_label(j)),
+                format!(
+                    "the joint mimics joint `{master}` and has no actuator of its own: `{master}`'s error drives it \
+                     (times the multiplier {}); give the error on `{master}`",
+                    m.multiplier
+                ),
+            ));
+        }
         let name = format!("{} error", self.chain.joint_label(j));
         self.joint_errors[j] = Some(value.validate(&name).map_err(|e| e.at_input(&name))?);
         Ok(self)
     }
 
-    /// Sets the same error on every joint's value.
+    /// Sets the same error on every independent joint's value (a joint that mimics another
+    /// follows its master's error).
     ///
     /// # Errors
     /// A value out of its domain.
     pub fn joint_error_all(mut self, value: Uncertain) -> Result<Self> {
-        for j in 0..self.chain.dof() {
+        for j in self.chain.independent_joints() {
             self = self.joint_error(j, value)?;
         }
         Ok(self)

@@ -293,8 +293,9 @@ pub fn validate_inputs(
     if let Some(je) = joint_error {
         let mut per: Vec<Option<(Uncertain, String)>> = vec![None; n];
         if let Some(all) = je.all {
-            for p in &mut per {
-                *p = Some((all.0, "joint_error.all".to_owned()));
+            // every actuated joint: one that mimics another follows its master's error
+            for j in chain.independent_joints() {
+                per[j] = Some((all.0, "joint_error.all".to_owned()));
             }
         }
         for (j, entry) in per_joint("joint_error.joint", &je.joint, chain)?.into_iter().enumerate() {
