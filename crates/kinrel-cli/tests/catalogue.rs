@@ -39,6 +39,10 @@ const FK6: &[&str] = &["fk", "{s}", "--q", "0,0,0,0,0,0"];
 /// A robot from the UR5's URDF (copied next to the cases).
 const UR5: &str = "[robot]\nurdf = \"ur5.urdf\"\ntip_link = \"tool0\"\n";
 
+/// The arm with mimic joints of examples/mimic-arm.urdf (copied next to the cases): `forearm`
+/// mimics `elbow`, `slide` mimics `shoulder`; three independent joints.
+const MIMIC: &str = "[robot]\nurdf = \"mimic-arm.urdf\"\nbase_link = \"base\"\ntip_link = \"tool\"\n";
+
 /// A Delta robot from its URDF tree (copied next to the cases), as a closed chain; `{P}`, `{A}`
 /// and `{C}` are its platform tips, actuated joints and commanded coordinates.
 const DELTA: &str = "[robot]\nurdf = \"delta.urdf\"\nlength_unit = \"mm\"\nangle_unit = \"deg\"\n[parallel]\n\
@@ -282,6 +286,20 @@ fn cases() -> Vec<Case> {
             FK6,
             1,
             &["joint_error.joint", "given twice"],
+        ),
+        Case(
+            "joint error on a mimic joint",
+            Alone(format!("{MIMIC}[joint_error.joint]\nforearm = 0.1\n")),
+            FK,
+            1,
+            &["joint_error.joint.forearm", "mimics joint `elbow`", "give the error on `elbow`"],
+        ),
+        Case(
+            "every joint's value on a robot with mimic joints",
+            Alone(MIMIC.to_owned()),
+            &["fk", "{s}", "--q", "0,0,0,0,0"],
+            1,
+            &["--q", "one per independent joint", "\"forearm\", \"slide\"] mimic others"],
         ),
         Case(
             "unknown URDF origin joint",
@@ -706,6 +724,7 @@ fn every_bad_input_is_refused_naming_its_field() {
     std::fs::write(&good, &base).unwrap();
     std::fs::copy(example("ur5.urdf"), dir.join("ur5.urdf")).unwrap();
     std::fs::copy(example("delta.urdf"), dir.join("delta.urdf")).unwrap();
+    std::fs::copy(example("mimic-arm.urdf"), dir.join("mimic-arm.urdf")).unwrap();
     let all = cases();
     assert!(all.len() >= 60, "the catalogue has {} cases", all.len());
     let mut failures = Vec::new();
