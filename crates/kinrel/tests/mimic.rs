@@ -374,3 +374,28 @@ fn a_closed_chain_limb_with_a_mimic_is_refused_naming_the_joint() {
         .to_string();
     assert!(e.contains("joint `forearm`") && e.contains("mimics joint `elbow`") && e.contains("limb to `tool`"), "{e}");
 }
+
+/// A continuous master whose mimic turns by half its angle: a whole turn of the master moves the
+/// mimic by half a turn, so the search must not wrap the master (not periodic). Reference: the
+/// planar two-link position by hand, `p = R(a) e_x + R(a + a/2) e_x` (1 m links); the target is
+/// made at a = 2.5 rad and every solution reaches it to the solver's tolerance (1e-10 × reach).
+#[test]
+fn a_master_a_whole_turn_of_which_moves_its_mimic_is_not_wrapped() {
+    let text = "<robot name=\"r\"><link name=\"l0\"/><link name=\"l1\"/><link name=\"l2\"/><link name=\"l3\"/>\n\
+        <joint name=\"a\" type=\"continuous\"><parent link=\"l0\"/><child link=\"l1\"/><axis xyz=\"0 0 1\"/></joint>\n\
+        <joint name=\"b\" type=\"continuous\"><parent link=\"l1\"/><child link=\"l2\"/><origin xyz=\"1 0 0\"/>\
+        <axis xyz=\"0 0 1\"/><mimic joint=\"a\" multiplier=\"0.5\"/></joint>\n\
+        <joint name=\"t\" type=\"fixed\"><parent link=\"l2\"/><child link=\"l3\"/><origin xyz=\"1 0 0\"/></joint></robot>";
+    let chain = chain_from_urdf(&temp_urdf("half.urdf", text), "l0", "l3", METRE_RAD).unwrap();
+    assert!(!chain.is_periodic(0));
+    let a: f64 = 2.5;
+    let want = Vector3::new(a.cos() + (1.5 * a).cos(), a.sin() + (1.5 * a).sin(), 0.0);
+    let p = chain.pose(&chain.expand(&[a])).translation.vector;
+    assert!((p - want).norm() < 1e-12, "{p} vs {want}");
+    let sols = ik::solve(&chain, &IkTarget::position(want), &IkOptions::default()).unwrap();
+    for s in &sols {
+        chain.check_q(&s.q).unwrap();
+        let reached = chain.pose(&s.q).translation.vector;
+        assert!((reached - want).norm() <= 1e-10 * chain.reach(), "{:?}: {reached}", s.q);
+    }
+}
