@@ -802,9 +802,7 @@ fn path_subset(
     ctx: &RunContext,
 ) -> Result<MethodResult> {
     let t0 = std::time::Instant::now();
-    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
-    let params = scenario.parameters();
-    let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
+    let (limit, kind, models, marginals, redraw) = path_space(scenario, qs, draw, settings)?;
     let g = PathU { models: &models, marginals, redraw, response: limit.error };
     let opts = SubsetOptions { seed: settings.mcs.seed, ..settings.subset };
     let estimate = crate::reliability::subset::subset(&g, limit.e_max, &opts, ctx)?;
@@ -845,9 +843,8 @@ fn path_is(
 ) -> Result<MethodResult> {
     use crate::reliability::importance::{self, Gaussian, ResponseU};
     let t0 = std::time::Instant::now();
-    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
+    let (limit, kind, models, marginals, redraw) = path_space(scenario, qs, draw, settings)?;
     let params = scenario.parameters();
-    let redraw: Vec<usize> = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
     let g = PathU { models: &models, marginals, redraw, response: limit.error };
     let dim = g.dim();
     let d = marginals.len();
@@ -923,6 +920,21 @@ fn path_is(
         r.design_points
     ));
     Ok(m)
+}
+
+/// The path's standard normal space ([`PathU`]) as [`path_setup`] gives it, and the inputs
+/// drawn again at each point.
+#[allow(clippy::type_complexity)]
+fn path_space<'a>(
+    scenario: &'a Scenario,
+    qs: &[Vec<f64>],
+    draw: Draw,
+    settings: &Settings,
+) -> Result<(Limit, ModelKind, Vec<PointModel>, &'a [Distribution], Vec<usize>)> {
+    let (limit, kind, models, marginals) = path_setup(scenario, qs, settings)?;
+    let params = scenario.parameters();
+    let redraw = (0..params.len()).filter(|&k| drawn_per_point(&params[k], draw)).collect();
+    Ok((limit, kind, models, marginals, redraw))
 }
 
 /// What both path Monte Carlos start from: the limit, the error models at every configuration

@@ -259,7 +259,7 @@ pub fn chain_from_dh(
     let mut out = Vec::with_capacity(n);
     let mut params = Vec::new();
     let id = Iso3::identity();
-    match convention {
+    let tail = match convention {
         DhConvention::Standard => {
             // F_i = X_{i−1} · Z_i, X_0 = I; tail = X_n · (tool row).
             for (i, jr) in joints.iter().enumerate() {
@@ -285,7 +285,7 @@ pub fn chain_from_dh(
                 params.push(param(format!("alpha{k}"), site, &right, EX_ROT, r.alpha, Dimension::Angle));
             }
             let last_x = joints.last().map_or(id, |j| x_part_standard(&j.row));
-            let tail = match tool {
+            match tool {
                 Some(t) => {
                     let k = n + 1;
                     let xt = x_part_standard(&t);
@@ -296,15 +296,6 @@ pub fn chain_from_dh(
                     last_x * z_part(&t) * xt
                 }
                 None => last_x,
-            };
-            Chain {
-                name: name.to_owned(),
-                units,
-                base,
-                joints: out,
-                tool: tail,
-                link_parameters: params,
-                mimics: Vec::new(),
             }
         }
         DhConvention::Modified => {
@@ -331,7 +322,7 @@ pub fn chain_from_dh(
                 params.push(param(format!("theta{k}"), Site::AfterMotion(i), &id, EZ_ROT, r.theta, Dimension::Angle));
                 params.push(param(format!("d{k}"), Site::AfterMotion(i), &id, EZ_TRANS, r.d, Dimension::Length));
             }
-            let tail = match tool {
+            match tool {
                 Some(t) => {
                     let k = n + 1;
                     let z = z_part(&t);
@@ -342,18 +333,10 @@ pub fn chain_from_dh(
                     x_part_modified(&t) * z
                 }
                 None => id,
-            };
-            Chain {
-                name: name.to_owned(),
-                units,
-                base,
-                joints: out,
-                tool: tail,
-                link_parameters: params,
-                mimics: Vec::new(),
             }
         }
-    }
+    };
+    Chain { name: name.to_owned(), units, base, joints: out, tool: tail, link_parameters: params, mimics: Vec::new() }
 }
 
 /// The homogeneous transform of one DH row at joint value `q` (added to θ or d), written out by
