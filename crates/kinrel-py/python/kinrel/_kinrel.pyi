@@ -60,9 +60,11 @@ class Robot:
     @property
     def name(self) -> str: ...
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Independent joints: the length of every q (a URDF joint with <mimic> is derived)."""
     @property
-    def joint_names(self) -> List[str]: ...
+    def joint_names(self) -> List[str]:
+        """Every joint's name, base to tip, the joints that mimic others included."""
     @property
     def length_unit(self) -> str: ...
     @property
@@ -70,11 +72,12 @@ class Robot:
     @property
     def home(self) -> npt.NDArray[np.float64]: ...
     def fk(self, q: _Vec) -> npt.NDArray[np.float64]:
-        """The 4×4 end-effector pose at q."""
+        """The 4×4 end-effector pose at q (one value per independent joint)."""
     def fk_many(self, Q: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """n×dof configurations → n×4×4 poses (parallel, GIL released)."""
     def jacobian(self, q: _Vec) -> npt.NDArray[np.float64]:
-        """The 6×dof geometric Jacobian, rows [ω; v]."""
+        """The 6×dof geometric Jacobian, rows [ω; v], by independent joint (a mimic's column
+        added to its master's times the multiplier)."""
     def ik(
         self,
         position: _Vec,
