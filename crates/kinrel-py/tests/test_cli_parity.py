@@ -132,3 +132,16 @@ def test_closed_chain_at_a_platform_orientation_equals_cli():
     assert list(model.evaluate(model.nominal.reshape(1, -1))[0]) == err["dp"]
     tilted = dict(study.analyses)["tilted"]
     assert tilted["orientation"] == [4, -3, 6] or max(abs(a - b) for a, b in zip(tilted["orientation"], [4, -3, 6])) < 1e-12
+
+
+def test_mimic_joints_equal_cli():
+    # Reference: the CLI's fk of examples/mimic-arm.toml (URDF <mimic> joints: forearm follows
+    # the elbow, slide the shoulder), bit for bit; a q has one value per independent joint.
+    robot = kinrel.Study.load("examples/mimic-arm.toml").robot
+    assert robot.dof == 3 and len(robot.joint_names) == 5
+    ref = cli_json("fk", "examples/mimic-arm.toml", "--q", "20,30,-40")
+    t = robot.fk([20, 30, -40])
+    assert list(t[:3, 3]) == ref["position"]
+    assert robot.jacobian([20, 30, -40]).shape == (6, 3)
+    with pytest.raises(ValueError):
+        robot.fk([20, 30, -40, 0, 0])

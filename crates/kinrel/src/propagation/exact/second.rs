@@ -175,7 +175,7 @@ impl ExactModel {
 
     /// The exact second derivatives of the pose error contracted with `w`:
     /// `Σ_k w_k ∂²δp_k/∂x∂xᵀ` (dim × dim), from one second-order forward-mode pass over the
-    /// perturbed chain (module [`crate::jet`]: exact to rounding, no difference step). `None`
+    /// perturbed chain (second-order jets: exact to rounding, no difference step). `None`
     /// where the rotation error exceeds 120°.
     pub fn pose_error_hessian(&self, x: &[f64], w: &Twist) -> Option<DMatrix<f64>> {
         let jets = self.pose_error_jets(x)?;
