@@ -265,12 +265,7 @@ pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut cos = [0.0; N];
     if x.iter().all(|v| v.abs() <= SMALL_ANGLE) {
         for i in 0..N {
-            let r = x[i];
-            let z = r * r;
-            let ps = -1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0 + z * (1.0 / 362880.0)));
-            sin[i] = r + r * z * ps;
-            let pc = 1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0)));
-            cos[i] = 1.0 - 0.5 * z + z * z * pc;
+            (sin[i], cos[i]) = sin_cos_small(x[i]);
         }
     } else if x.iter().all(|v| v.abs() <= FAST_TRIG_LIMIT) {
         for i in 0..N {
@@ -282,6 +277,40 @@ pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
         }
     }
     (sin, cos)
+}
+
+/// The short Taylor polynomials of [`sin_cos_lanes`] for `|r| ≤ 1/8`.
+#[allow(clippy::inline_always)] // the hot path: inlined into every lane loop
+#[inline(always)]
+fn sin_cos_small(r: f64) -> (f64, f64) {
+    let z = r * r;
+    let ps = -1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0 + z * (1.0 / 362880.0)));
+    let pc = 1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0)));
+    (r + r * z * ps, 1.0 - 0.5 * z + z * z * pc)
+}
+
+/// [`sin_cos_lanes`] of the pairs `(x[2p], x[2p + 1])` of a block (`x.len()` even), into `sin` and
+/// `cos`: the same bits, pair by pair. A block whose angles are all within the small-angle bound
+/// (the joint errors of a Monte Carlo block, nearly always) takes the Taylor polynomials in one
+/// loop over the block, which the compiler maps onto the widest SIMD registers of the target;
+/// otherwise each pair picks its branch as [`sin_cos_lanes`] does.
+#[allow(clippy::inline_always)] // the hot path: inlined into the AVX2 copy (crate::simd)
+#[inline(always)]
+pub fn sin_cos_pairs(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    let n = x.len();
+    debug_assert!(n.is_multiple_of(2));
+    let (sin, cos) = (&mut sin[..n], &mut cos[..n]);
+    if x.iter().fold(true, |ok, v| ok & (v.abs() <= SMALL_ANGLE)) {
+        for ((r, s), c) in x.iter().zip(sin.iter_mut()).zip(cos.iter_mut()) {
+            (*s, *c) = sin_cos_small(*r);
+        }
+        return;
+    }
+    for ((p, s), c) in x.chunks_exact(2).zip(sin.chunks_exact_mut(2)).zip(cos.chunks_exact_mut(2)) {
+        let (ss, cc) = sin_cos_lanes(&[p[0], p[1]]);
+        s.copy_from_slice(&ss);
+        c.copy_from_slice(&cc);
+    }
 }
 
 /// The polynomial `Σ c_k t^k` (Horner).

@@ -21,8 +21,10 @@
 //! DH joint's `F · M(q)`, whose rotation is `Rx(α) Rz(φ)`, is applied as two rotations of two
 //! columns each, with a z rotation after the motion merged into `Rz(φ)`. For DH chains whose
 //! inputs are joint errors and link deviations (no clearances, nothing uncertain at the tool),
-//! `pose_error_batch` and [`ExactModel::translation_error_batch`] evaluate two samples side by
-//! side, one per SIMD lane.
+//! `pose_error_batch` evaluates two samples side by side, one per SIMD lane, and
+//! [`ExactModel::translation_error_batch`] / [`ExactModel::translation_error_columns`] carry one
+//! vector back through the joints for a block of 64 samples at a time, each factor in one loop
+//! over the block (four samples a register with AVX2).
 //!
 //! [`ExactModel::pose_error_and_jacobian`] gives the exact derivatives `∂δp/∂x` analytically: a
 //! parameter's unit twist `η` acting at the perturbed frame F right after its factor (through
@@ -38,7 +40,7 @@ use crate::error::Result;
 use crate::mechanism::chain::{Chain, Site};
 use crate::se3::{
     Iso3, Twist, asin_ratio_small, exp_twist, exp_twist_matrix, log_so3, se3_right_jacobian, sin_cos, sin_cos_branch,
-    sin_cos_lanes, so3_left_jacobian_inverse,
+    sin_cos_lanes, sin_cos_pairs, so3_left_jacobian_inverse,
 };
 use crate::simd::Isa;
 
@@ -368,8 +370,9 @@ pub struct ExactModel {
 /// Sines and cosines held on the stack for up to this many axis rotations.
 const STACK_ANGLES: usize = 16;
 
-/// Samples evaluated side by side by the translation-error batches: one SSE2 register a value
-/// (4 and 8 lanes measured slower on the 6-DOF study).
+/// Samples whose sines and cosines the translation-error batches take together (one polynomial
+/// for the pair, as [`sin_cos_lanes`] picks it): the batches' results are those of evaluating the
+/// samples this many at a time, whatever block size and instruction set run them.
 pub const TRANSLATION_LANES: usize = 2;
 
 impl ExactModel {
@@ -894,6 +897,92 @@ impl JointStep {
     }
 }
 
+/// Samples a block of [`ExactModel::translation_block`] takes: its scratch (the sines and cosines
+/// of every axis rotation and the tool points of the block, 17 KB) stays in the L1 cache.
+pub const BLOCK: usize = 64;
+
+/// Scratch of [`ExactModel::translation_block`].
+struct BlockScratch {
+    sin: [[f64; BLOCK]; STACK_ANGLES],
+    cos: [[f64; BLOCK]; STACK_ANGLES],
+    angle: [f64; BLOCK],
+    v: [[f64; BLOCK]; 3],
+    b: [f64; BLOCK],
+    g: [[f64; BLOCK]; 3],
+}
+
+impl Default for BlockScratch {
+    fn default() -> Self {
+        let z = [0.0; BLOCK];
+        Self { sin: [z; STACK_ANGLES], cos: [z; STACK_ANGLES], angle: z, v: [z; 3], b: z, g: [z; 3] }
+    }
+}
+
+/// How a DH joint's `Rx(α)` acts in [`dh_step`]: not at all, `α = ±π/2` exactly
+/// (`(x, −sin α · z, sin α · y)`), or in general.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Alpha {
+    None,
+    Quarter,
+    General,
+}
+
+/// `out ← s₀ + Σ c·x`, the terms in order, over a block (the sums the lane-by-lane form
+/// accumulates one term at a time, so the same bits).
+#[allow(clippy::inline_always)] // inlined into the chosen instruction set's copy
+#[inline(always)]
+fn sum_terms<'a>(out: &mut [f64], s0: f64, mut terms: impl Iterator<Item = (f64, &'a [f64])>) {
+    match terms.next() {
+        None => out.fill(s0),
+        Some((c, x)) => {
+            for (o, x) in out.iter_mut().zip(x) {
+                *o = s0 + c * x;
+            }
+            for (c, x) in terms {
+                for (o, x) in out.iter_mut().zip(x) {
+                    *o += c * x;
+                }
+            }
+        }
+    }
+}
+
+/// One DH joint of [`ExactModel::translation_block`] on a block, in one loop over its samples:
+/// `v₂ += b` (the z screw's translation, with `HAS_B`), `v ← Rz(φ + θ) v` (`θ` the z screw's
+/// angle by its sine `sz` and cosine `cz` with `MERGED`, else `v ← Rz(φ) v`), `v ← Rx(α) v`
+/// ([`Alpha`] `0`, `1`, `2` = `ALPHA`) and `v += g`: the operations of the lane-by-lane form.
+#[allow(clippy::inline_always)] // inlined into the chosen instruction set's copy
+#[inline(always)]
+fn dh_step<const MERGED: bool, const ALPHA: u8, const HAS_B: bool>(
+    v: [&mut [f64]; 3],
+    sz: &[f64],
+    cz: &[f64],
+    b: &[f64],
+    g: [&[f64]; 3],
+    [ca, sa, cp, sp]: [f64; 4],
+) {
+    let [v0, v1, v2] = v;
+    let n = v0.len();
+    let (v1, v2, b) = (&mut v1[..n], &mut v2[..n], &b[..n]);
+    let [g0, g1, g2] = g;
+    let (g0, g1, g2) = (&g0[..n], &g1[..n], &g2[..n]);
+    let (sz, cz) = if MERGED { (&sz[..n], &cz[..n]) } else { (sz, cz) };
+    for l in 0..n {
+        let z = if HAS_B { v2[l] + b[l] } else { v2[l] };
+        let (s2, c2) = if MERGED { (sp * cz[l] + cp * sz[l], cp * cz[l] - sp * sz[l]) } else { (sp, cp) };
+        let (a, bb) = (v0[l], v1[l]);
+        let (x, y) = (c2 * a - s2 * bb, s2 * a + c2 * bb);
+        let (y, z) = match ALPHA {
+            1 => (-sa * z, sa * y),
+            2 => (ca * y - sa * z, sa * y + ca * z),
+            _ => (y, z),
+        };
+        v0[l] = x + g0[l];
+        v1[l] = y + g1[l];
+        v2[l] = z + g2[l];
+    }
+}
+
 impl ExactModel {
     /// Whether the two-sample path applies: the base folded into the first joint, every later
     /// joint of DH form, translations before and z screws after the motions only, no
@@ -1025,15 +1114,12 @@ impl ExactModel {
         (r, t)
     }
 
-    /// The perturbed tool points of `N` samples at once, for the translation error alone: the
-    /// factors of [`Self::forward_pair`] applied to the tool point from the last to the first
-    /// (`p′ = T₀(T₁(⋯ T_{n−1}(p_tool)))`), so that each joint rotates one vector instead of
-    /// updating a rotation matrix (about a third of the operations). Only when
-    /// [`Self::pair_eligible`].
-    /// `x(l, i)` is input `i` of lane `l` (rows of a batch, or columns of a sample block).
+    /// The perturbed tool points of `N` samples at once, lane by lane: the reading of
+    /// [`Self::translation_block`] that its test holds it to (and the form it replaced; the block
+    /// form does the same operations a factor at a time over a whole block). `x(l, i)` is input
+    /// `i` of lane `l`. Only when [`Self::pair_eligible`].
+    #[cfg(test)]
     #[allow(clippy::needless_range_loop)] // lanes as index loops
-    #[allow(clippy::inline_always)] // one copy for each instruction set (crate::simd)
-    #[inline(always)]
     fn translation_lanes<const N: usize>(&self, x: impl Fn(usize, usize) -> f64 + Copy) -> [[f64; N]; 3] {
         let (mut sin, mut cos) = ([[0.0; N]; STACK_ANGLES], [[0.0; N]; STACK_ANGLES]);
         self.lanes_sin_cos(x, &mut sin, &mut cos);
@@ -1115,6 +1201,143 @@ impl ExactModel {
         v
     }
 
+    /// The perturbed tool points minus the nominal one (`p′ − p`) of a block of `out.len()`
+    /// samples (even, at most [`BLOCK`]), input `i` of the block's samples being the slice
+    /// `x(i)`: the factors of [`Self::forward_pair`] applied to the tool point from the last to
+    /// the first (`p′ = T₀(T₁(⋯ T_{n−1}(p_tool)))`), so that each joint rotates one vector
+    /// instead of updating a rotation matrix, each factor applied to the whole block in one loop
+    /// over its samples (which the compiler maps onto SIMD registers, four samples a register with
+    /// AVX2). Every sample's operations are those of the lane-by-lane form
+    /// (`translation_lanes` in the tests, the sines and cosines pair by pair by
+    /// [`sin_cos_pairs`]), so its bits. Only when [`Self::pair_eligible`].
+    #[allow(clippy::inline_always)] // one copy for each instruction set (crate::simd)
+    #[inline(always)]
+    fn translation_block<'c>(&self, x: impl Fn(usize) -> &'c [f64], sc: &mut BlockScratch, out: &mut [Vector3<f64>]) {
+        let n = out.len();
+        assert!(n <= BLOCK && n.is_multiple_of(2));
+        // The axis angles a₀ + Σ c x_i (the terms in order) and their sines and cosines.
+        for (slot, &a0) in self.angle_offsets.iter().enumerate() {
+            let a = &mut sc.angle[..n];
+            a.fill(a0);
+            for &(k, i, c) in &self.angle_terms {
+                if k == slot {
+                    for (a, v) in a.iter_mut().zip(&x(i)[..n]) {
+                        *a += c * v;
+                    }
+                }
+            }
+            sin_cos_pairs(a, &mut sc.sin[slot][..n], &mut sc.cos[slot][..n]);
+        }
+        let tool = &self.fixed.tool.t;
+        let BlockScratch { sin, cos, v, b, g, .. } = sc;
+        let [v0, v1, v2] = v;
+        let (v0, v1, v2) = (&mut v0[..n], &mut v1[..n], &mut v2[..n]);
+        v0.fill(tool.x);
+        v1.fill(tool.y);
+        v2.fill(tool.z);
+        for (k, s) in self.steps.iter().enumerate().rev() {
+            let fm = &s.fixed_motion;
+            // b₀ + Σ c x_i (the z screw after the motion) and t + Σ w x_i (the translation before
+            // it) per sample, the terms in order; then the step's rotations in one loop
+            let b = &mut b[..n];
+            match &s.after {
+                Op::Axis { b0, trans, slot, .. } => {
+                    if !s.merge_z
+                        && let Some(a) = slot
+                    {
+                        // v ← Rz(θ) v
+                        let (sz, cz) = (&sin[*a][..n], &cos[*a][..n]);
+                        for (((v0, v1), s), c) in v0.iter_mut().zip(v1.iter_mut()).zip(sz).zip(cz) {
+                            let (a, b) = (*v0, *v1);
+                            *v0 = c * a - s * b;
+                            *v1 = s * a + c * b;
+                        }
+                    }
+                    sum_terms(b, *b0, trans.iter().map(|&(i, c)| (c, &x(i)[..n])));
+                }
+                _ => b.fill(0.0),
+            }
+            let has_b = matches!(s.after, Op::Axis { .. });
+            let t = [fm.t.x, fm.t.y, fm.t.z];
+            for (c, g) in g.iter_mut().enumerate() {
+                match &s.before {
+                    Op::Translation { terms, .. } => {
+                        sum_terms(&mut g[..n], t[c], terms.iter().map(|(i, w)| (w[c], &x(*i)[..n])));
+                    }
+                    _ => g[..n].fill(t[c]),
+                }
+            }
+            let [g0, g1, g2] = &*g;
+            let (g0, g1, g2) = (&g0[..n], &g1[..n], &g2[..n]);
+            if k == 0 {
+                let r = &fm.r;
+                let (r00, r01, r02) = (r[(0, 0)], r[(0, 1)], r[(0, 2)]);
+                let (r10, r11, r12) = (r[(1, 0)], r[(1, 1)], r[(1, 2)]);
+                let (r20, r21, r22) = (r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+                for l in 0..n {
+                    let (a, b, c) = (v0[l], v1[l], if has_b { v2[l] + b[l] } else { v2[l] });
+                    v0[l] = (r00 * a + r01 * b + r02 * c) + g0[l];
+                    v1[l] = (r10 * a + r11 * b + r12 * c) + g1[l];
+                    v2[l] = (r20 * a + r21 * b + r22 * c) + g2[l];
+                }
+                continue;
+            }
+            let [ca, sa, cp, sp] = s.dh.unwrap_or([1.0, 0.0, 1.0, 0.0]);
+            let alpha = if ca == 0.0 {
+                Alpha::Quarter
+            } else if sa != 0.0 || ca != 1.0 {
+                Alpha::General
+            } else {
+                Alpha::None
+            };
+            let merged = match (&s.after, s.merge_z) {
+                (Op::Axis { slot: Some(a), .. }, true) => Some(*a),
+                _ => None,
+            };
+            let v = [&mut *v0, &mut *v1, &mut *v2];
+            let gs = [g0, g1, g2];
+            match (merged, alpha, has_b) {
+                (Some(a), Alpha::Quarter, true) => {
+                    dh_step::<true, 1, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
+                }
+                (Some(a), Alpha::General, true) => {
+                    dh_step::<true, 2, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
+                }
+                (Some(a), Alpha::None, true) => {
+                    dh_step::<true, 0, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
+                }
+                (_, Alpha::Quarter, hb) => {
+                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
+                    if hb {
+                        dh_step::<false, 1, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    } else {
+                        dh_step::<false, 1, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    }
+                }
+                (_, Alpha::General, hb) => {
+                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
+                    if hb {
+                        dh_step::<false, 2, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    } else {
+                        dh_step::<false, 2, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    }
+                }
+                (_, Alpha::None, hb) => {
+                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
+                    if hb {
+                        dh_step::<false, 0, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    } else {
+                        dh_step::<false, 0, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
+                    }
+                }
+            }
+        }
+        let p = self.fixed.nominal_rt.t;
+        for (((o, a), b), c) in out.iter_mut().zip(v0.iter()).zip(v1.iter()).zip(v2.iter()) {
+            *o = Vector3::new(a - p.x, b - p.y, c - p.z);
+        }
+    }
+
     /// The pose errors of two samples from [`Self::forward_pair`]: `M = R′ (T_tool,R R_nᵀ)` and
     /// its log lane by lane (the series of [`log_so3`] when both rotations are small, else
     /// [`log_so3`] per lane).
@@ -1150,73 +1373,56 @@ impl ExactModel {
     }
 
     /// Translation errors `p′ − p` of many parameter vectors stored one after another in `xs`
-    /// (as [`ExactModel::translation_error`], [`TRANSLATION_LANES`] samples at a time where the
-    /// chain allows).
+    /// (as [`ExactModel::translation_error`]; by blocks of samples, as
+    /// [`ExactModel::translation_error_columns`], where the chain allows).
     pub fn translation_error_batch(&self, xs: &[f64], out: &mut [Vector3<f64>]) {
-        let d = self.dim.max(1);
-        self.translation_errors(out, |j, i| xs[j * d + i]);
+        let (d, n) = (self.dim.max(1), out.len());
+        let mut columns = vec![0.0; d * n];
+        for (j, x) in xs.chunks_exact(d).take(n).enumerate() {
+            for (i, v) in x.iter().enumerate() {
+                columns[i * n + j] = *v;
+            }
+        }
+        self.translation_error_columns(&columns, n, out);
     }
 
     /// Translation errors of `out.len()` samples stored by input: input `i` of sample `j` at
     /// `columns[i · stride + j]` (the layout block sampling draws; no assembly of rows). The
-    /// same values as [`ExactModel::translation_error_batch`] on the assembled rows.
+    /// same values as [`ExactModel::translation_error_batch`] on the assembled rows: blocks of
+    /// [`BLOCK`] samples where the chain allows ([`Self::pair_eligible`]), with AVX2 where the CPU
+    /// has it (the same bits, see [`Self::translation_errors_with`]), the rest one by one.
     pub fn translation_error_columns(&self, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) {
-        self.translation_errors(out, |j, i| columns[i * stride + j]);
+        self.translation_errors_with(Isa::detect(), columns, stride, out);
     }
 
-    /// The translation errors of samples `0..out.len()`, input `i` of sample `j` being
-    /// `x(j, i)`: lanes of [`TRANSLATION_LANES`] where the chain allows, the rest one by one;
-    /// with AVX2 where the CPU has it (the same bits, see [`Self::translation_errors_with`]).
-    #[allow(clippy::inline_always)] // one copy per layout, the accessor inlined into the lanes
-    #[inline(always)]
-    fn translation_errors(&self, out: &mut [Vector3<f64>], x: impl Fn(usize, usize) -> f64 + Copy) {
-        self.translation_errors_with(Isa::detect(), out, x);
-    }
-
-    /// [`Self::translation_errors`] with the instruction set `isa`. With AVX2 the lanes are
-    /// evaluated four samples at a time, in 256-bit registers: the same operations on each lane
-    /// as two at a time (the sines and cosines by pairs, as the two-lane path pairs them; no FMA,
-    /// see `crate::simd`), so the same bits as the portable path, pair by pair.
-    #[allow(clippy::inline_always)] // one copy per layout, the accessor inlined into the lanes
-    #[inline(always)]
-    fn translation_errors_with(&self, isa: Isa, out: &mut [Vector3<f64>], x: impl Fn(usize, usize) -> f64 + Copy) {
-        const N: usize = TRANSLATION_LANES;
-        let p = self.fixed.nominal_rt.t;
+    /// [`Self::translation_error_columns`] with the instruction set `isa`: blocks of [`BLOCK`]
+    /// samples by [`Self::translation_block`] (with AVX2, its loops over the block in 256-bit
+    /// registers; no FMA, see `crate::simd`, so the same bits on every machine), a last odd
+    /// sample by [`ExactModel::translation_error`].
+    fn translation_errors_with(&self, isa: Isa, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) {
         let mut done = 0;
         if self.dim > 0 && self.pair_eligible() {
-            if isa == Isa::Avx2 {
-                // (inlined into the AVX2 copy: a closure left out of line would be compiled for
-                // the baseline target)
-                #[allow(clippy::inline_always)]
-                let lanes = isa.run(
-                    #[inline(always)]
-                    || {
-                        const W: usize = 2 * N;
-                        let mut done = 0;
-                        for (j, o) in out.chunks_exact_mut(W).enumerate() {
-                            let t = self.translation_lanes::<W>(|l, i| x(W * j + l, i));
-                            for l in 0..W {
-                                o[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
-                            }
-                            done += W;
-                        }
-                        done
-                    },
-                );
-                done = lanes;
-            }
-            for (j, o) in out[done..].chunks_exact_mut(N).enumerate() {
-                let t = self.translation_lanes::<N>(|l, i| x(done + N * j + l, i));
-                for l in 0..N {
-                    o[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
-                }
-            }
-            done = out.len() / N * N;
+            let even = out.len() / 2 * 2;
+            let (lanes, _) = out.split_at_mut(even);
+            // (inlined into the AVX2 copy: a closure left out of line would be compiled for the
+            // baseline target)
+            #[allow(clippy::inline_always)]
+            isa.run(
+                #[inline(always)]
+                || {
+                    let mut scratch = BlockScratch::default();
+                    for (b, o) in lanes.chunks_mut(BLOCK).enumerate() {
+                        let (j0, n) = (b * BLOCK, o.len());
+                        self.translation_block(|i| &columns[i * stride + j0..i * stride + j0 + n], &mut scratch, o);
+                    }
+                },
+            );
+            done = even;
         }
         let mut row = vec![0.0; self.dim];
         for (j, o) in out.iter_mut().enumerate().skip(done) {
             for (i, v) in row.iter_mut().enumerate() {
-                *v = x(j, i);
+                *v = columns[i * stride + j];
             }
             *o = self.translation_error(&row);
         }
@@ -1346,15 +1552,16 @@ mod tests {
         assert!((t[0] - want.fixed_rows::<3>(3)).amax() < 1e-9, "{} vs {want}", t[0]);
     }
 
-    // The AVX2 lanes (four samples at a time, where the CPU has AVX2) against the portable
-    // two-lane path: the same bits for every sample, including the tail of lengths that are not
-    // multiples of 4 (a pair and a single sample). Inputs at 3σ (σ = 0.5° and the link
-    // tolerances), some joint-4 angles beyond `sin_cos_lanes`'s small-angle bound of 0.125 rad
-    // and some within it, so that pairs of one quadruple take different polynomials. The values
-    // themselves are checked against the chain's FK in `rx_pi_is_not_the_identity` and
-    // tests/propagation.rs; here only the agreement of the two instruction sets.
+    // The block kernel, portable and AVX2 (where the CPU has it), against the lane-by-lane form
+    // of the two-sample path (`translation_lanes`, pairs of samples, the last odd sample by
+    // `translation_error`): the same bits for every sample, including blocks shorter than
+    // `BLOCK` and odd lengths. Inputs at 3σ (σ = 0.5° and the link tolerances), some joint angles
+    // beyond `sin_cos_lanes`'s small-angle bound of 0.125 rad and some within it, so that pairs of
+    // one block take different polynomials; and a run of inputs all within it (one polynomial for
+    // the whole block). The values themselves are checked against the chain's FK in
+    // `rx_pi_is_not_the_identity` and tests/propagation.rs; here only the agreement of the forms.
     #[test]
-    fn avx2_lanes_give_the_portable_bits() {
+    fn block_kernel_gives_the_lane_bits_on_every_isa() {
         let (c6, i6) = super::super::papers::sofm_arm().unwrap();
         let q6: Vec<f64> = [15.94f64, -87.43, -2.62, 0.0, 90.06, 61.68].iter().map(|v| v.to_radians()).collect();
         let m = ExactModel::new(&c6, &i6, &q6).unwrap();
@@ -1364,9 +1571,10 @@ mod tests {
         let mut cols = vec![0.0; 12 * n];
         crate::random::standard_normal_block(&mut rng, &mut cols);
         for (j, v) in cols.iter_mut().enumerate() {
-            // joint errors (inputs 6..12 here) to ±0.3 rad on every 7th sample, else 3 × 0.5°
-            let i = j / n;
-            *v *= if i >= 6 && (j % n) % 7 == 0 {
+            // joint errors (inputs 6..12 here) to ±0.3 rad on every 7th sample of the first
+            // 2000, else 3 × 0.5°
+            let (i, s) = (j / n, j % n);
+            *v *= if i >= 6 && s % 7 == 0 && s < 2000 {
                 0.1
             } else if i >= 6 {
                 0.026
@@ -1374,18 +1582,36 @@ mod tests {
                 0.3
             };
         }
-        let (mut a, mut b) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
-        for len in [n, n - 1, n - 2, n - 3, 1] {
-            let x = |j: usize, i: usize| cols[i * n + j];
-            m.translation_errors_with(Isa::Portable, &mut a[..len], x);
-            m.translation_errors_with(Isa::Avx2, &mut b[..len], x);
-            for (j, (u, v)) in a[..len].iter().zip(&b[..len]).enumerate() {
-                assert!(
-                    u.iter().zip(v.iter()).all(|(p, q)| p.to_bits() == q.to_bits()),
-                    "sample {j} of {len}: {u} vs {v}"
-                );
+        let x = |j: usize, i: usize| cols[i * n + j];
+        let mut want = vec![Vector3::zeros(); n];
+        for (j, w) in want.chunks_exact_mut(2).enumerate() {
+            let t = m.translation_lanes::<2>(|l, i| x(2 * j + l, i));
+            let p = m.fixed.nominal_rt.t;
+            for l in 0..2 {
+                w[l] = Vector3::new(t[0][l] - p.x, t[1][l] - p.y, t[2][l] - p.z);
             }
         }
+        let row: Vec<f64> = (0..12).map(|i| x(n - 1, i)).collect();
+        want[n - 1] = m.translation_error(&row);
+        let mut got = vec![Vector3::zeros(); n];
+        for isa in [Isa::Portable, Isa::Avx2] {
+            for len in [n, n - 1, n - 2, n - 3, 70, 1] {
+                m.translation_errors_with(isa, &cols, n, &mut got[..len]);
+                let want_last = if len % 2 == 1 {
+                    m.translation_error(&(0..12).map(|i| x(len - 1, i)).collect::<Vec<_>>())
+                } else {
+                    want[len - 1]
+                };
+                for (j, (u, v)) in got[..len].iter().zip(&want[..len]).enumerate() {
+                    let v = if j == len - 1 { &want_last } else { v };
+                    assert!(
+                        u.iter().zip(v.iter()).all(|(p, q)| p.to_bits() == q.to_bits()),
+                        "{isa:?}, sample {j} of {len}: {u} vs {v}"
+                    );
+                }
+            }
+        }
+        let a = &got;
         assert!(a.iter().any(|t| t.norm() > 1.0) && a.iter().all(|t| t.norm().is_finite()));
     }
 }
