@@ -10,9 +10,15 @@
 //! `propagation/exact.rs`); with FMA they would differ in the last bits from
 //! machine to machine (docs/design.md, "SIMD").
 //!
+//! One kernel is written with AVX2 intrinsics instead, [`xoshiro_x4`]: four xoshiro256++
+//! generators side by side, for which the compiler finds no SIMD form (it keeps the sixteen
+//! state words in scalar registers and spills them). Integer operations only, so the same bits
+//! as the portable loop it replaces (`random.rs`, tested there).
+//!
 //! This is the crate's only `unsafe`: calling a `#[target_feature]` function is unsafe because
 //! it is undefined behaviour on a CPU without the feature, and the call is made only after
-//! `is_x86_feature_detected!` has found the feature on the running CPU.
+//! `is_x86_feature_detected!` has found the feature on the running CPU; the kernel's unaligned
+//! loads and stores take raw pointers, each to a whole array or slice part of the right size.
 #![allow(unsafe_code)]
 
 /// The instruction set a hot loop runs with.
@@ -64,4 +70,61 @@ pub(crate) fn has_avx2() -> bool {
     {
         false
     }
+}
+
+/// Four xoshiro256++ generators side by side (Blackman & Vigna 2021), one per 64-bit lane of a
+/// 256-bit register, where the CPU has AVX2 (`None` elsewhere: the caller runs its portable
+/// loop). `g[w][k]` is state word `w` of generator `k`; one step a pair of slots, generators 0
+/// and 1's outputs to `first`, 2 and 3's to `second` (as long as `first`; whole pairs); returns
+/// the states after the last step.
+#[allow(clippy::inline_always)] // the dispatch is one branch before the loop
+#[inline(always)]
+pub(crate) fn xoshiro_x4(g: [[u64; 4]; 4], first: &mut [u64], second: &mut [u64]) -> Option<[[u64; 4]; 4]> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the running CPU has AVX2 (detected just above).
+        return Some(unsafe { xoshiro_x4_avx2(g, first, second) });
+    }
+    let _ = (g, first, second);
+    None
+}
+
+/// [`xoshiro_x4`] with AVX2 intrinsics (no rotate instruction: shifts and an OR).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn xoshiro_x4_avx2(g: [[u64; 4]; 4], first: &mut [u64], second: &mut [u64]) -> [[u64; 4]; 4] {
+    use std::arch::x86_64::{
+        __m256i, _mm_storeu_si128, _mm256_add_epi64, _mm256_castsi256_si128, _mm256_extracti128_si256,
+        _mm256_loadu_si256, _mm256_or_si256, _mm256_slli_epi64, _mm256_srli_epi64, _mm256_storeu_si256,
+        _mm256_xor_si256,
+    };
+    macro_rules! rotl {
+        ($x:expr, $r:literal, $rr:literal) => {
+            _mm256_or_si256(_mm256_slli_epi64::<$r>($x), _mm256_srli_epi64::<$rr>($x))
+        };
+    }
+    // SAFETY (the loads): each pointer is to a whole [u64; 4], 32 readable bytes.
+    let [mut s0, mut s1, mut s2, mut s3]: [__m256i; 4] =
+        std::array::from_fn(|w| unsafe { _mm256_loadu_si256(g[w].as_ptr().cast()) });
+    for (a, b) in first.chunks_exact_mut(2).zip(second.chunks_exact_mut(2)) {
+        let out = _mm256_add_epi64(rotl!(_mm256_add_epi64(s0, s3), 23, 41), s0);
+        let t = _mm256_slli_epi64::<17>(s1);
+        s2 = _mm256_xor_si256(s2, s0);
+        s3 = _mm256_xor_si256(s3, s1);
+        s1 = _mm256_xor_si256(s1, s2);
+        s0 = _mm256_xor_si256(s0, s3);
+        s2 = _mm256_xor_si256(s2, t);
+        s3 = rotl!(s3, 45, 19);
+        // SAFETY: `a` and `b` are two u64 each, 16 writable bytes.
+        unsafe {
+            _mm_storeu_si128(a.as_mut_ptr().cast(), _mm256_castsi256_si128(out));
+            _mm_storeu_si128(b.as_mut_ptr().cast(), _mm256_extracti128_si256::<1>(out));
+        }
+    }
+    let mut after = [[0u64; 4]; 4];
+    for (w, v) in after.iter_mut().zip([s0, s1, s2, s3]) {
+        // SAFETY: each pointer is to a whole [u64; 4], 32 writable bytes.
+        unsafe { _mm256_storeu_si256(w.as_mut_ptr().cast(), v) };
+    }
+    after
 }

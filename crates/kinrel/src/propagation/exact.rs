@@ -1218,14 +1218,8 @@ impl ExactModel {
         // The axis angles a₀ + Σ c x_i (the terms in order) and their sines and cosines.
         for (slot, &a0) in self.angle_offsets.iter().enumerate() {
             let a = &mut sc.angle[..n];
-            a.fill(a0);
-            for &(k, i, c) in &self.angle_terms {
-                if k == slot {
-                    for (a, v) in a.iter_mut().zip(&x(i)[..n]) {
-                        *a += c * v;
-                    }
-                }
-            }
+            let terms = self.angle_terms.iter().filter(|t| t.0 == slot);
+            sum_terms(a, a0, terms.map(|&(_, i, c)| (c, &x(i)[..n])));
             sin_cos_pairs(a, &mut sc.sin[slot][..n], &mut sc.cos[slot][..n]);
         }
         let tool = &self.fixed.tool.t;

@@ -11,7 +11,7 @@
 //! others): they check the parameters once, and the numerical methods then trust them.
 
 use crate::error::{Result, invalid};
-use crate::random::{standard_normal, standard_normal_block, unit_block, unit_f64};
+use crate::random::{normal_block, standard_normal, standard_normal_block, unit_block, unit_f64};
 use crate::special::{gauss_legendre, integrate, norm_cdf, norm_pdf, norm_quantile, norm_quantile_upper, norm_sf};
 use crate::uncertainty::johnson::Johnson;
 use crate::uncertainty::maxent::MaxEntropy;
@@ -732,20 +732,15 @@ impl Distribution {
     /// Fills `out` with independent draws from this distribution, deterministic given the
     /// generator's state. The kind is matched once per block: the normal and Johnson kinds fill
     /// the block with ziggurat normals ([`standard_normal_block`]: not the values of repeated
-    /// [`Distribution::sample`] calls, the same distribution) and then transform it in one loop
-    /// (affine map; Johnson's translation with a branch-free exponential, as in
-    /// [`Johnson::transform_fast`]); the uniform and triangular kinds run their inverse cdf in a
+    /// [`Distribution::sample`] calls, the same distribution) and transform them (the affine map
+    /// as each normal is made, [`crate::random::normal_block`]; Johnson's translation in one loop
+    /// with a branch-free exponential, as in [`Johnson::transform_fast`]); the uniform and triangular kinds run their inverse cdf in a
     /// loop (the values of repeated `sample` calls); the other kinds call `sample`.
     ///
     /// [`Johnson::transform_fast`]: crate::uncertainty::johnson::Johnson::transform_fast
     pub fn sample_into<R: rand::Rng + ?Sized>(&self, rng: &mut R, out: &mut [f64]) {
         match *self {
-            Self::Normal { mean, std } => {
-                standard_normal_block(rng, out);
-                for v in out.iter_mut() {
-                    *v = mean + std * *v;
-                }
-            }
+            Self::Normal { mean, std } => normal_block(rng, out, mean, std),
             Self::Johnson(ref j) => {
                 standard_normal_block(rng, out);
                 j.transform_fast(out);
