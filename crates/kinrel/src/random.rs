@@ -209,10 +209,8 @@ impl Stream {
         let (first, second) = self.ahead.split_at_mut(AHEAD / 2);
         let fast = if isa == Isa::Avx2 { crate::simd::xoshiro_x4(g, first, second) } else { None };
         let g = fast.unwrap_or_else(|| four_generators(g, first, second));
-        for l in 0..LANES {
-            for w in 0..4 {
-                self.s[w][l] = g[w][LANES + l];
-            }
+        for (s, g) in self.s.iter_mut().zip(&g) {
+            s.copy_from_slice(&g[LANES..]);
         }
         self.taken = 0;
     }
@@ -534,7 +532,8 @@ fn candidates_with<const AFFINE: bool>(
             let i = (w & 0xff) as usize;
             let x = signed_53_to_f64(w) * zig.x_scaled[i];
             *v = if AFFINE { mean + std * x } else { x };
-            m |= u64::from(!(x.abs() < zig.x[i + 1])) << j;
+            let inside = x.abs() < zig.x[i + 1];
+            m |= u64::from(!inside) << j;
         }
         *mask = m;
     }
