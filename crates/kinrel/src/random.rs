@@ -28,10 +28,10 @@ const BUFFER: usize = 2 * LANES;
 /// A random stream: two xoshiro256++ generators interleaved (output `j` of the stream is lane
 /// `j mod 2`'s output `j div 2`), seeded from a ChaCha8 stream.
 ///
-/// Bulk reads of [`AHEAD_MIN`] outputs or more make the stream generate [`AHEAD`] outputs ahead
-/// into a buffer, four generators at a time ([`Stream::generate_ahead`]): each lane's next
+/// Bulk reads of `AHEAD_MIN` outputs or more make the stream generate `AHEAD` outputs ahead
+/// into a buffer, four generators at a time (`Stream::generate_ahead`): each lane's next
 /// `AHEAD / 2` steps as two segments, the second from the lane's state jumped ahead by
-/// `AHEAD / 4` steps (the precomputed linear map of xoshiro's state update, [`JUMP`]). Every
+/// `AHEAD / 4` steps (the precomputed linear map of xoshiro's state update, `JUMP`). Every
 /// read takes the next whole steps of the same sequence, buffered or not, so the outputs are
 /// those of the two generators stepped one step at a time.
 #[derive(Debug, Clone)]

@@ -899,7 +899,7 @@ impl JointStep {
     }
 }
 
-/// Samples a block of [`ExactModel::translation_block`] takes: its scratch (the sines and cosines
+/// Samples a block of `ExactModel::translation_block` takes: its scratch (the sines and cosines
 /// of every axis rotation and the tool points of the block, 17 KB) stays in the L1 cache.
 pub const BLOCK: usize = 64;
 
@@ -1385,8 +1385,8 @@ impl ExactModel {
     /// Translation errors of `out.len()` samples stored by input: input `i` of sample `j` at
     /// `columns[i · stride + j]` (the layout block sampling draws; no assembly of rows). The
     /// same values as [`ExactModel::translation_error_batch`] on the assembled rows: blocks of
-    /// [`BLOCK`] samples where the chain allows ([`Self::pair_eligible`]), with AVX2 where the CPU
-    /// has it (the same bits, see [`Self::translation_errors_with`]), the rest one by one.
+    /// [`BLOCK`] samples where the chain allows (`pair_eligible`), with AVX2 where the CPU
+    /// has it (the same bits, see `translation_errors_with`), the rest one by one.
     pub fn translation_error_columns(&self, columns: &[f64], stride: usize, out: &mut [Vector3<f64>]) {
         self.translation_errors_with(Isa::detect(), columns, stride, out);
     }
