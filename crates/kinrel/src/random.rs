@@ -307,13 +307,10 @@ impl TryRng for Stream {
             }
             let w = self.take_ahead(words);
             let n = (8 * w.len()).min(dst.len());
-            let mut bytes = dst[..n].chunks_exact_mut(8);
-            for (b, v) in (&mut bytes).zip(w) {
-                b.copy_from_slice(&v.to_le_bytes());
-            }
-            let rest = bytes.into_remainder();
-            if let Some(v) = w.last().filter(|_| !rest.is_empty()) {
-                rest.copy_from_slice(&v.to_le_bytes()[..rest.len()]);
+            let whole = n / 8;
+            crate::simd::words_to_le_bytes(&w[..whole], &mut dst[..8 * whole]);
+            if whole < w.len() {
+                dst[8 * whole..n].copy_from_slice(&w[whole].to_le_bytes()[..n - 8 * whole]);
             }
             dst = &mut dst[n..];
         }

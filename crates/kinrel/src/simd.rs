@@ -15,10 +15,14 @@
 //! state words in scalar registers and spills them). Integer operations only, so the same bits
 //! as the portable loop it replaces (`random.rs`, tested there).
 //!
+//! [`words_to_le_bytes`] copies a stream's buffered words into a byte buffer as one `memcpy` on
+//! little-endian targets (the bytes of a `u64` slice are its little-endian bytes there).
+//!
 //! This is the crate's only `unsafe`: calling a `#[target_feature]` function is unsafe because
 //! it is undefined behaviour on a CPU without the feature, and the call is made only after
 //! `is_x86_feature_detected!` has found the feature on the running CPU; the kernel's unaligned
-//! loads and stores take raw pointers, each to a whole array or slice part of the right size.
+//! loads and stores take raw pointers, each to a whole array or slice part of the right size; the
+//! copy of words into bytes writes exactly the bytes of the words, into a slice at least as long.
 #![allow(unsafe_code)]
 
 /// The instruction set a hot loop runs with.
@@ -127,4 +131,26 @@ fn xoshiro_x4_avx2(g: [[u64; 4]; 4], first: &mut [u64], second: &mut [u64]) -> [
         unsafe { _mm256_storeu_si256(w.as_mut_ptr().cast(), v) };
     }
     after
+}
+
+/// `dst[8j .. 8j + 8] = words[j].to_le_bytes()` for every word, as one `memcpy` on
+/// little-endian targets (the same bytes; the element loop it replaces stored one word a cycle).
+///
+/// # Panics
+/// If `dst` is shorter than `8 · words.len()`.
+#[inline]
+pub(crate) fn words_to_le_bytes(words: &[u64], dst: &mut [u8]) {
+    let dst = &mut dst[..8 * words.len()];
+    #[cfg(target_endian = "little")]
+    {
+        // SAFETY: `dst` has exactly `8 · words.len()` bytes (sliced above, which panics
+        // otherwise); the two slices cannot overlap (one is borrowed mutably); on a little-endian
+        // target a word's memory is its little-endian bytes, and every byte of a `u64` is
+        // initialised.
+        unsafe { std::ptr::copy_nonoverlapping(words.as_ptr().cast::<u8>(), dst.as_mut_ptr(), dst.len()) };
+    }
+    #[cfg(not(target_endian = "little"))]
+    for (b, v) in dst.chunks_exact_mut(8).zip(words) {
+        b.copy_from_slice(&v.to_le_bytes());
+    }
 }
