@@ -949,28 +949,83 @@ fn sum_terms<'a>(out: &mut [f64], s0: f64, mut terms: impl Iterator<Item = (f64,
     }
 }
 
+/// A per-sample value of [`dh_step`] over a block: a constant (`f64`), a block array
+/// (`&[f64]`) or a one-term sum [`OneTerm`], formed where it is used instead of through an array.
+trait Lanes: Copy {
+    /// The first `n` samples.
+    fn cut(self, n: usize) -> Self;
+    /// Sample `l`.
+    fn at(self, l: usize) -> f64;
+}
+
+#[allow(clippy::inline_always)] // inlined into the joint's loop
+impl Lanes for f64 {
+    #[inline(always)]
+    fn cut(self, _: usize) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn at(self, _: usize) -> f64 {
+        self
+    }
+}
+
+#[allow(clippy::inline_always)] // inlined into the joint's loop
+impl Lanes for &[f64] {
+    #[inline(always)]
+    fn cut(self, n: usize) -> Self {
+        &self[..n]
+    }
+    #[inline(always)]
+    fn at(self, l: usize) -> f64 {
+        self[l]
+    }
+}
+
+/// `s₀ + c·x` per sample: the one-term case of [`sum_terms`], the same operation.
+#[derive(Clone, Copy)]
+struct OneTerm<'a> {
+    s0: f64,
+    c: f64,
+    x: &'a [f64],
+}
+
+#[allow(clippy::inline_always)] // inlined into the joint's loop
+impl Lanes for OneTerm<'_> {
+    #[inline(always)]
+    fn cut(self, n: usize) -> Self {
+        Self { x: &self.x[..n], ..self }
+    }
+    #[inline(always)]
+    fn at(self, l: usize) -> f64 {
+        self.s0 + self.c * self.x[l]
+    }
+}
+
 /// One DH joint of [`ExactModel::translation_block`] on a block, in one loop over its samples:
 /// `v₂ += b` (the z screw's translation, with `HAS_B`), `v ← Rz(φ + θ) v` (`θ` the z screw's
 /// angle by its sine `sz` and cosine `cz` with `MERGED`, else `v ← Rz(φ) v`), `v ← Rx(α) v`
 /// ([`Alpha`] `0`, `1`, `2` = `ALPHA`) and `v += g`: the operations of the lane-by-lane form.
+/// `b` and `g` are constants, arrays or one-term sums ([`Lanes`]), the same values either way.
 #[allow(clippy::inline_always)] // inlined into the chosen instruction set's copy
 #[inline(always)]
-fn dh_step<const MERGED: bool, const ALPHA: u8, const HAS_B: bool>(
+fn dh_step<const MERGED: bool, const ALPHA: u8, const HAS_B: bool, B: Lanes, G: Lanes>(
     v: [&mut [f64]; 3],
     sz: &[f64],
     cz: &[f64],
-    b: &[f64],
-    g: [&[f64]; 3],
+    b: B,
+    g: [G; 3],
     [ca, sa, cp, sp]: [f64; 4],
 ) {
     let [v0, v1, v2] = v;
     let n = v0.len();
-    let (v1, v2, b) = (&mut v1[..n], &mut v2[..n], &b[..n]);
+    let (v1, v2) = (&mut v1[..n], &mut v2[..n]);
+    let b = if HAS_B { b.cut(n) } else { b };
     let [g0, g1, g2] = g;
-    let (g0, g1, g2) = (&g0[..n], &g1[..n], &g2[..n]);
+    let (g0, g1, g2) = (g0.cut(n), g1.cut(n), g2.cut(n));
     let (sz, cz) = if MERGED { (&sz[..n], &cz[..n]) } else { (sz, cz) };
     for l in 0..n {
-        let z = if HAS_B { v2[l] + b[l] } else { v2[l] };
+        let z = if HAS_B { v2[l] + b.at(l) } else { v2[l] };
         let (s2, c2) = if MERGED { (sp * cz[l] + cp * sz[l], cp * cz[l] - sp * sz[l]) } else { (sp, cp) };
         let (a, bb) = (v0[l], v1[l]);
         let (x, y) = (c2 * a - s2 * bb, s2 * a + c2 * bb);
@@ -979,9 +1034,36 @@ fn dh_step<const MERGED: bool, const ALPHA: u8, const HAS_B: bool>(
             2 => (ca * y - sa * z, sa * y + ca * z),
             _ => (y, z),
         };
-        v0[l] = x + g0[l];
-        v1[l] = y + g1[l];
-        v2[l] = z + g2[l];
+        v0[l] = x + g0.at(l);
+        v1[l] = y + g1.at(l);
+        v2[l] = z + g2.at(l);
+    }
+}
+
+/// [`dh_step`] with its kinds chosen: the z screw's angle merged (its sines and cosines), the
+/// [`Alpha`] kind, and whether the joint has a z screw's translation `b`.
+#[allow(clippy::inline_always)] // inlined into the chosen instruction set's copy
+#[inline(always)]
+fn dh_dispatch<B: Lanes, G: Lanes>(
+    v: [&mut [f64]; 3],
+    merged: Option<(&[f64], &[f64])>,
+    alpha: Alpha,
+    has_b: bool,
+    b: B,
+    gs: [G; 3],
+    dh: [f64; 4],
+) {
+    let e: &[f64] = &[];
+    match (merged, alpha, has_b) {
+        (Some((s, c)), Alpha::Quarter, true) => dh_step::<true, 1, true, B, G>(v, s, c, b, gs, dh),
+        (Some((s, c)), Alpha::General, true) => dh_step::<true, 2, true, B, G>(v, s, c, b, gs, dh),
+        (Some((s, c)), Alpha::None, true) => dh_step::<true, 0, true, B, G>(v, s, c, b, gs, dh),
+        (_, Alpha::Quarter, true) => dh_step::<false, 1, true, B, G>(v, e, e, b, gs, dh),
+        (_, Alpha::Quarter, false) => dh_step::<false, 1, false, B, G>(v, e, e, b, gs, dh),
+        (_, Alpha::General, true) => dh_step::<false, 2, true, B, G>(v, e, e, b, gs, dh),
+        (_, Alpha::General, false) => dh_step::<false, 2, false, B, G>(v, e, e, b, gs, dh),
+        (_, Alpha::None, true) => dh_step::<false, 0, true, B, G>(v, e, e, b, gs, dh),
+        (_, Alpha::None, false) => dh_step::<false, 0, false, B, G>(v, e, e, b, gs, dh),
     }
 }
 
@@ -1233,39 +1315,61 @@ impl ExactModel {
         v2.fill(tool.z);
         for (k, s) in self.steps.iter().enumerate().rev() {
             let fm = &s.fixed_motion;
-            // b₀ + Σ c x_i (the z screw after the motion) and t + Σ w x_i (the translation before
-            // it) per sample, the terms in order; then the step's rotations in one loop
             let b = &mut b[..n];
-            match &s.after {
-                Op::Axis { b0, trans, slot, .. } => {
-                    if !s.merge_z
-                        && let Some(a) = slot
-                    {
-                        // v ← Rz(θ) v
-                        let (sz, cz) = (&sin[*a][..n], &cos[*a][..n]);
-                        for (((v0, v1), s), c) in v0.iter_mut().zip(v1.iter_mut()).zip(sz).zip(cz) {
-                            let (a, b) = (*v0, *v1);
-                            *v0 = c * a - s * b;
-                            *v1 = s * a + c * b;
-                        }
-                    }
-                    sum_terms(b, *b0, trans.iter().map(|&(i, c)| (c, &x(i)[..n])));
-                }
-                _ => b.fill(0.0),
-            }
             let has_b = matches!(s.after, Op::Axis { .. });
             let t = [fm.t.x, fm.t.y, fm.t.z];
-            for (c, g) in g.iter_mut().enumerate() {
-                match &s.before {
-                    Op::Translation { terms, .. } => {
-                        sum_terms(&mut g[..n], t[c], terms.iter().map(|(i, w)| (w[c], &x(*i)[..n])));
-                    }
-                    _ => g[..n].fill(t[c]),
+            // v ← Rz(θ) v for a z screw not merged into the DH rotation
+            if let Op::Axis { slot: Some(a), .. } = &s.after
+                && !s.merge_z
+            {
+                let (sz, cz) = (&sin[*a][..n], &cos[*a][..n]);
+                for (((v0, v1), s), c) in v0.iter_mut().zip(v1.iter_mut()).zip(sz).zip(cz) {
+                    let (a, b) = (*v0, *v1);
+                    *v0 = c * a - s * b;
+                    *v1 = s * a + c * b;
                 }
             }
+            // b₀ + Σ c x_i (the z screw after the motion) and t + Σ w x_i (the translation before
+            // it) per sample, the terms in order: into arrays, or (a DH joint's one-term sums and
+            // constants) formed in the joint's loop
+            let dh_joint = k != 0;
+            let b_one = match &s.after {
+                Op::Axis { b0, trans, .. } if dh_joint && trans.len() == 1 => {
+                    Some(OneTerm { s0: *b0, c: trans[0].1, x: &x(trans[0].0)[..n] })
+                }
+                Op::Axis { b0, trans, .. } => {
+                    sum_terms(b, *b0, trans.iter().map(|&(i, c)| (c, &x(i)[..n])));
+                    None
+                }
+                _ => {
+                    b.fill(0.0);
+                    None
+                }
+            };
+            let g_kind = match &s.before {
+                Op::Translation { terms, .. } if dh_joint && terms.len() == 1 => {
+                    let (i, w) = (terms[0].0, terms[0].1);
+                    let xi = &x(i)[..n];
+                    Ok(Some([0, 1, 2].map(|c| OneTerm { s0: t[c], c: w[c], x: xi })))
+                }
+                Op::Translation { terms, .. } => {
+                    for (c, g) in g.iter_mut().enumerate() {
+                        sum_terms(&mut g[..n], t[c], terms.iter().map(|(i, w)| (w[c], &x(*i)[..n])));
+                    }
+                    Err(())
+                }
+                _ if dh_joint => Ok(None),
+                _ => {
+                    for (c, g) in g.iter_mut().enumerate() {
+                        g[..n].fill(t[c]);
+                    }
+                    Err(())
+                }
+            };
             let [g0, g1, g2] = &*g;
             let (g0, g1, g2) = (&g0[..n], &g1[..n], &g2[..n]);
-            if k == 0 {
+            let b = &*b;
+            if !dh_joint {
                 let r = &fm.r;
                 let (r00, r01, r02) = (r[(0, 0)], r[(0, 1)], r[(0, 2)]);
                 let (r10, r11, r12) = (r[(1, 0)], r[(1, 1)], r[(1, 2)]);
@@ -1278,7 +1382,8 @@ impl ExactModel {
                 }
                 continue;
             }
-            let [ca, sa, cp, sp] = s.dh.unwrap_or([1.0, 0.0, 1.0, 0.0]);
+            let dh = s.dh.unwrap_or([1.0, 0.0, 1.0, 0.0]);
+            let [ca, sa, ..] = dh;
             let alpha = if ca == 0.0 {
                 Alpha::Quarter
             } else if sa != 0.0 || ca != 1.0 {
@@ -1287,45 +1392,17 @@ impl ExactModel {
                 Alpha::None
             };
             let merged = match (&s.after, s.merge_z) {
-                (Op::Axis { slot: Some(a), .. }, true) => Some(*a),
+                (Op::Axis { slot: Some(a), .. }, true) => Some((&sin[*a][..n], &cos[*a][..n])),
                 _ => None,
             };
             let v = [&mut *v0, &mut *v1, &mut *v2];
-            let gs = [g0, g1, g2];
-            match (merged, alpha, has_b) {
-                (Some(a), Alpha::Quarter, true) => {
-                    dh_step::<true, 1, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
-                }
-                (Some(a), Alpha::General, true) => {
-                    dh_step::<true, 2, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
-                }
-                (Some(a), Alpha::None, true) => {
-                    dh_step::<true, 0, true>(v, &sin[a][..n], &cos[a][..n], b, gs, [ca, sa, cp, sp]);
-                }
-                (_, Alpha::Quarter, hb) => {
-                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
-                    if hb {
-                        dh_step::<false, 1, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    } else {
-                        dh_step::<false, 1, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    }
-                }
-                (_, Alpha::General, hb) => {
-                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
-                    if hb {
-                        dh_step::<false, 2, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    } else {
-                        dh_step::<false, 2, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    }
-                }
-                (_, Alpha::None, hb) => {
-                    let (z, zc) = (&sin[0][..0], &cos[0][..0]);
-                    if hb {
-                        dh_step::<false, 0, true>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    } else {
-                        dh_step::<false, 0, false>(v, z, zc, b, gs, [ca, sa, cp, sp]);
-                    }
-                }
+            match (b_one, g_kind) {
+                (Some(bo), Ok(Some(go))) => dh_dispatch(v, merged, alpha, has_b, bo, go, dh),
+                (Some(bo), Ok(None)) => dh_dispatch(v, merged, alpha, has_b, bo, t, dh),
+                (Some(bo), Err(())) => dh_dispatch(v, merged, alpha, has_b, bo, [g0, g1, g2], dh),
+                (None, Ok(Some(go))) => dh_dispatch(v, merged, alpha, has_b, b, go, dh),
+                (None, Ok(None)) => dh_dispatch(v, merged, alpha, has_b, b, t, dh),
+                (None, Err(())) => dh_dispatch(v, merged, alpha, has_b, b, [g0, g1, g2], dh),
             }
         }
         let p = self.fixed.nominal_rt.t;
