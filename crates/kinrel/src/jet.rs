@@ -275,13 +275,11 @@ pub(crate) fn exp_twist(w: &JetVec3, v: &JetVec3) -> (JetMat3, JetVec3) {
         (s.div(&th), co.scale(-1.0).add_const(1.0).mul(&inv2), th.sub(&s).mul(&inv2).div(&th))
     };
     // [ω]×² = ωωᵀ − θ² I.
+    let diagonal = b.mul(&t2).scale(-1.0).add_const(1.0);
     let mut r: JetMat3 = std::array::from_fn(|i| {
         std::array::from_fn(|j| {
-            let mut e = b.mul(&w[i].mul(&w[j]));
-            if i == j {
-                e = e.sub(&b.mul(&t2)).add_const(1.0);
-            }
-            e
+            let e = b.mul(&w[i].mul(&w[j]));
+            if i == j { e.add(&diagonal) } else { e }
         })
     });
     let aw: JetVec3 = std::array::from_fn(|k| a.mul(&w[k]));

@@ -813,16 +813,29 @@ fn path_subset(
         seconds: t0.elapsed().as_secs_f64(),
     };
     let mut m = MethodResult::from(&r);
+    m.evaluations *= qs.len() as u64;
+    Ok(path_series_report(m, kind, qs.len(), dim, draw, "subset simulation"))
+}
+
+/// A path's series estimate by a sampling method in the path's standard normal space
+/// ([`PathU`]): its model kind, what it computed (`how`, the method in words) and the note on
+/// how its evaluations count.
+fn path_series_report(
+    mut m: MethodResult,
+    kind: ModelKind,
+    points: usize,
+    dim: usize,
+    draw: Draw,
+    how: &str,
+) -> MethodResult {
     m.model = Some(kind);
     m.performance = Some(format!(
-        "max over the {} points of the path ({dim} standard normal inputs); link errors drawn once per path, joint \
-         clearances and errors {}; subset simulation",
-        qs.len(),
+        "max over the {points} points of the path ({dim} standard normal inputs); link errors drawn once per path, \
+         joint clearances and errors {}; {how}",
         if draw == Draw::PerPoint { "at each point" } else { "once per path" }
     ));
-    m.evaluations *= qs.len() as u64;
     m.notes.push("evaluations counts one model evaluation per point of every sample".into());
-    Ok(m)
+    m
 }
 
 /// The path as a series system by importance sampling on the worst point's error
@@ -899,7 +912,6 @@ fn path_is(
     let estimate = importance::estimate(&g, limit.e_max, &density, &options, ctx)?;
     evaluations += estimate.samples * qs.len() as u64;
     notes.extend(estimate.warning());
-    notes.push("evaluations counts one model evaluation per point of every sample".into());
     let r = crate::reliability::result::IsResult {
         adaptive: false,
         design_points: components.len(),
@@ -910,16 +922,8 @@ fn path_is(
         wraps: false,
         seconds: t0.elapsed().as_secs_f64(),
     };
-    let mut m = MethodResult::from(&r);
-    m.model = Some(kind);
-    m.performance = Some(format!(
-        "max over the {} points of the path ({dim} standard normal inputs); link errors drawn once per path, joint \
-         clearances and errors {}; importance sampling from the mixture on the points' {} FORM design points",
-        qs.len(),
-        if draw == Draw::PerPoint { "at each point" } else { "once per path" },
-        r.design_points
-    ));
-    Ok(m)
+    let how = format!("importance sampling from the mixture on the points' {} FORM design points", r.design_points);
+    Ok(path_series_report(MethodResult::from(&r), kind, qs.len(), dim, draw, &how))
 }
 
 /// The path's standard normal space ([`PathU`]) as [`path_setup`] gives it, and the inputs

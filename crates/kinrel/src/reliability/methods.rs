@@ -673,7 +673,6 @@ impl ReliabilityMethod for Is {
         // lies where the mixture is thin — most often a design point FORM's starts missed. The
         // search from it adds that point and the estimate is made again, up to three times.
         if !adaptive {
-            let st = UState { p: event, scales: event.scales(), evaluations: 0.into() };
             for round in 0..DISCOVERY_ROUNDS {
                 if estimate.heaviest_share <= DISCOVERY_SHARE || estimate.heaviest.is_empty() {
                     break;
